@@ -1,0 +1,1 @@
+"""Coarse-graining of LAMMPS granular dumps into continuum profiles with error bars."""

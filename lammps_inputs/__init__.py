@@ -1,0 +1,1 @@
+"""LAMMPS scenes for granular Couette flow: deck generation, runner, restitution checks."""
