@@ -1,0 +1,372 @@
+"""Coarse-grained Couette fields per slice (thesis Section 6.2.1), streaming, with blocked errors.
+
+Structure follows MDAnalysis' analysis classes: :meth:`_prepare`, :meth:`_single_frame`, :meth:`_conclude`,
+driven by :meth:`run`. Every frame is reduced to *additive* sums per slice (vectorised numpy: dense
+(slices x particles) kernel weights and one matrix product, no per-particle Python loop); those are
+time-averaged, and the ratios (``u``, ``T``, stresses, slip, ...) are formed afterwards. Errors come from
+reblocking the ratio estimator (:mod:`granpost.blocking`).
+
+Definitions (dimensionless units; flowing spheres = atom type 1 unless told otherwise; particle density 1):
+
+* weights: ``w_ik`` = fraction of sphere ``i`` inside slice ``k`` (:mod:`granpost.kernels`); ``kernel="sphere"``
+  (Babić, default) or ``"point"`` (centre counting). ``nu`` always uses the exact sphere–slab volumes.
+* ``nu_k = sum_i w_ik V_i / (L_x L_z Δs)``;  ``S0 = sum w m``, ``u = sum w m v / S0`` (mass-weighted).
+* temperature without shear bias: within each slice the mean velocity is taken linear in the particle
+  height, ``v ≈ ū + b (y_i - c)``, with ``c`` the weighted mean height and ``b`` the weighted least-squares
+  slope, both from the time-averaged moments ``S0, Σwmy, Σwmy², Σwmv, Σwmvy``. The fluctuation tensor about
+  this local mean is exactly ``T_ij = Σwm v_i v_j/S0 - ū_i ū_j - b_i b_j var_y``. A linear velocity profile
+  therefore leaves no ``(u' Δs)^2/12`` bias in ``T_xx``; curvature leaves ``O(u''^2 Δs^4)``.
+  ``du_dy`` is the slope ``b_x``. ``T = (T_xx + T_yy + T_zz)/3``.
+* stress (momentum flux ``P``, compression positive): ``P = K + C``,
+  ``K_ij = Σ w m V_i V_j / V_slice = S0 T_ij / V_slice``,
+  ``C_ij = Σ_contacts f_i l_j λ_k / V_slice`` with ``l = x_id1 - x_id2``, ``f`` the force on ``id1``, and
+  ``λ_k`` the line integral of the same kernel along the branch segment inside slice ``k`` (Babić).
+  Reported: ``sigma_xx = P_xx``, ``sigma_yy = P_yy``, ``sigma_zz = P_zz``, ``sigma_xy = -P_xy`` (so that the
+  shear stress transmitted from the moving top wall is positive, as the contract says). With one kernel for
+  both parts, ``K + C`` obeys the coarse-grained momentum balance exactly, so ``sigma_yy`` and ``sigma_xy``
+  are constant across a steady gap.
+* glued spheres (types 2, 3) carry no kinetic part (their kernels lie in ``[-1, 0]`` and ``[H, H+1]``);
+  a flowing–glued contact is spread along its whole branch vector, of which only the part above ``y = 0``
+  (below ``y = H``) lands in slices. Because a flowing sphere touching a glued one (centre at ``-0.5``)
+  has its contact point at ``y <= 0``, this equals "segment to the contact point": the wall side of the
+  contact is outside the gap either way. Flat-wall contacts (``fix wall/gran``) act on spheres centred
+  below 0 (above H) and do not enter any slice; their force is still part of the wall force (below).
+* wall forces from the dump: ``F_glued`` = sum of the per-atom forces of the glued spheres; the flat-wall
+  reaction = minus the sum over flowing spheres of (per-atom force - sum of their pair forces), split
+  by half-gap. ``sigma_wall = F_y/A`` (top), ``-F_y/A`` (bottom); ``tau_wall = -F_x/A`` (top), ``F_x/A`` (bottom).
+* slip: the wall-adjacent slice's linear fit extrapolated to the wall plane,
+  ``u(0) = ū_0 + b_0 (0 - c_0)``, ``u(H) = ū_n + b_n (H - c_n)``; ``u_slip_bottom = u(0) - U_bottom``,
+  ``u_slip_top = U_top - u(H)``. ``nu_0``, ``T_0`` are the wall-adjacent slices' values (mean of both walls,
+  and each wall separately).
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterable, Iterator
+
+import numpy as np
+
+from .blocking import BlockResult, StreamingBlocker
+from .dumpio import ATOM_COLUMNS, CONTACT_COLUMNS, DumpFormatError, DumpFrame, iter_dumps
+from .kernels import segment_weights, slab_weights
+
+# per-slice additive moments
+_SLAB = ["vol", "S0", "S1", "S2", "Svx", "Svy", "Svz", "Syvx", "Syvy", "Syvz",
+         "Sxx", "Syy", "Szz", "Sxy", "Sxz", "Syz"] + [f"C{a}{b}" for a in "xyz" for b in "xyz"]
+_SI = {k: i for i, k in enumerate(_SLAB)}
+# per-frame additive scalars
+_SCAL = ["Fg_bot_x", "Fg_bot_y", "Fg_bot_z", "Fg_top_x", "Fg_top_y", "Fg_top_z",
+         "Ff_bot_x", "Ff_bot_y", "Ff_bot_z", "Ff_top_x", "Ff_top_y", "Ff_top_z", "n_flow", "vol_flow"]
+_CI = {k: i for i, k in enumerate(_SCAL)}
+_PAIRS = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+
+
+class CouetteTrajectory:
+    """Paired per-atom and per-contact frames (same timesteps), streamed from dump files."""
+
+    def __init__(self, atom_files, contact_files=None, window=None, dt=None):
+        self.atom_files = [str(p) for p in atom_files]
+        self.contact_files = [str(p) for p in contact_files] if contact_files else []
+        self.window = window  # (t0, t1) in time units (needs dt) -- frames outside are skipped
+        self.dt = dt
+        if not self.atom_files:
+            raise FileNotFoundError("no per-atom dump files given")
+
+    def __iter__(self) -> Iterator[tuple[DumpFrame, DumpFrame | None]]:
+        atoms = iter_dumps(self.atom_files, ATOM_COLUMNS)
+        contacts = iter_dumps(self.contact_files, CONTACT_COLUMNS) if self.contact_files else None
+        for fa in atoms:
+            fc = None
+            if contacts is not None:
+                fc = next(contacts, None)
+                if fc is None:
+                    raise DumpFormatError(
+                        f"{fa.path}: frame {fa.index} (timestep {fa.timestep}) has no matching contact frame "
+                        f"(contact dumps end early)")
+                if fc.timestep != fa.timestep:
+                    raise DumpFormatError(
+                        f"{fc.path}: frame {fc.index} has timestep {fc.timestep} but the atom frame "
+                        f"{fa.path}: frame {fa.index} has timestep {fa.timestep}")
+            if self.window is not None and self.dt is not None:
+                t = fa.timestep * self.dt
+                if t < self.window[0] - 0.5 * self.dt or t > self.window[1] + 0.5 * self.dt:
+                    continue
+            yield fa, fc
+        if contacts is not None:
+            extra = next(contacts, None)
+            if extra is not None:
+                raise DumpFormatError(f"{extra.path}: frame {extra.index} (timestep {extra.timestep}) has no "
+                                      f"matching atom frame (atom dumps end early)")
+
+
+class AnalysisBase:
+    """Minimal MDAnalysis-style driver: ``run()`` calls ``_prepare``, ``_single_frame`` per frame, ``_conclude``."""
+
+    def __init__(self, trajectory: Iterable, n_frames: int | None = None):
+        self._trajectory = trajectory
+        self.n_frames_hint = n_frames
+        self.results: dict = {}
+
+    def run(self, progress: bool = False):
+        self._prepare()
+        it = iter(self._trajectory)
+        if progress:
+            from tqdm import tqdm
+
+            it = tqdm(it, total=self.n_frames_hint, unit="frame", desc="granpost", mininterval=0.5)
+        self.n_frames = 0
+        for frame in it:
+            self._single_frame(frame)
+            self.n_frames += 1
+        if self.n_frames == 0:
+            raise ValueError("no frames to analyse (empty dumps or production window outside the dumps)")
+        self._conclude()
+        return self
+
+
+class CouetteProfile(AnalysisBase):
+    """Slice fields of a Couette run; see the module docstring for definitions.
+
+    Parameters: ``H`` gap, ``n_slices`` (or ``slice_thickness``), ``kernel`` ("sphere" | "point"),
+    ``U_bottom``/``U_top`` wall speeds, ``flow_type``/``bottom_type``/``top_type``, ``nu_bar`` (for the
+    trapped-layer thickness 6.30), ``rho_p`` particle density.
+    """
+
+    def __init__(self, trajectory, H: float, n_slices: int | None = 20, slice_thickness: float | None = None,
+                 kernel: str = "sphere", U_bottom: float = 0.0, U_top: float = 1.0, flow_type: int = 1,
+                 bottom_type: int = 2, top_type: int = 3, nu_bar: float | None = None, rho_p: float = 1.0,
+                 n_frames: int | None = None, min_blocks: int = 8):
+        super().__init__(trajectory, n_frames)
+        if slice_thickness is not None:
+            n_slices = int(round(H / slice_thickness))
+            if n_slices < 1 or abs(n_slices * slice_thickness - H) > 1e-9 * H:
+                raise ValueError(f"slice thickness {slice_thickness} does not divide H = {H}")
+        if not n_slices or n_slices < 1:
+            raise ValueError("n_slices must be >= 1")
+        if kernel not in ("sphere", "point"):
+            raise ValueError(f"kernel must be 'sphere' or 'point', got {kernel!r}")
+        self.H = float(H)
+        self.n = int(n_slices)
+        self.ds = self.H / self.n
+        self.edges = np.linspace(0.0, self.H, self.n + 1)
+        self.y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        self.kernel = kernel
+        self.U_bottom, self.U_top = float(U_bottom), float(U_top)
+        self.types = (int(flow_type), int(bottom_type), int(top_type))
+        self.nu_bar = nu_bar
+        self.rho_p = float(rho_p)
+        self.min_blocks = min_blocks
+
+    # ------------------------------------------------------------------ per-frame reduction
+    def _prepare(self):
+        self._blocker = StreamingBlocker(self._derive)
+        self._timesteps: list[int] = []
+        self._Tbar: list[float] = []
+        self.area = None
+        self.box = None
+
+    def _frame_sums(self, fa: DumpFrame, fc: DumpFrame | None) -> np.ndarray:
+        where = f"{fa.path}: frame {fa.index} (timestep {fa.timestep})"
+        box = fa.box
+        area = (box[0, 1] - box[0, 0]) * (box[2, 1] - box[2, 0])
+        if self.area is None:
+            self.area, self.box = area, box.copy()
+        elif abs(area - self.area) > 1e-9 * self.area:
+            raise DumpFormatError(f"{where}: box changed (area {area} vs {self.area})")
+        d = fa.data
+        typ = d[:, 1].astype(np.int64)
+        flow = typ == self.types[0]
+        fl = d[flow]
+        y = fl[:, 3]
+        v = fl[:, 5:8]
+        R = fl[:, 8]
+        if not np.all(R > 0):
+            raise DumpFormatError(f"{where}: non-positive radius")
+        vol_i = (4.0 / 3.0) * math.pi * R ** 3
+        m = self.rho_p * vol_i
+        wv = slab_weights(self.edges, y, R, "sphere")
+        W = wv if self.kernel == "sphere" else slab_weights(self.edges, y, R, "point")
+        # moment matrix (n_particles, n_moments) -> (n_slices, n_moments) by one matrix product
+        M = np.empty((y.size, 15))
+        M[:, 0] = m
+        M[:, 1] = m * y
+        M[:, 2] = m * y * y
+        M[:, 3:6] = m[:, None] * v
+        M[:, 6:9] = (m * y)[:, None] * v
+        mv = m[:, None] * v
+        M[:, 9] = mv[:, 0] * v[:, 0]
+        M[:, 10] = mv[:, 1] * v[:, 1]
+        M[:, 11] = mv[:, 2] * v[:, 2]
+        M[:, 12] = mv[:, 0] * v[:, 1]
+        M[:, 13] = mv[:, 0] * v[:, 2]
+        M[:, 14] = mv[:, 1] * v[:, 2]
+        slab = np.zeros((self.n, len(_SLAB)))
+        slab[:, 0] = wv @ vol_i
+        slab[:, 1:16] = W @ M
+        scal = np.zeros(len(_SCAL))
+        for k, t in ((0, self.types[1]), (3, self.types[2])):
+            scal[k:k + 3] = d[typ == t][:, 9:12].sum(axis=0)
+        scal[_CI["n_flow"]] = flow.sum()
+        scal[_CI["vol_flow"]] = vol_i.sum()
+
+        # per-atom external (flat-wall) force on flowing spheres = dump force - sum of pair forces
+        ids = d[:, 0].astype(np.int64)
+        fpair = np.zeros((d.shape[0], 3))
+        if fc is not None and fc.data.shape[0]:
+            c = fc.data
+            id1 = c[:, 0].astype(np.int64)
+            id2 = c[:, 1].astype(np.int64)
+            lut = np.full(max(ids.max(), id1.max(), id2.max()) + 1, -1, dtype=np.int64)
+            lut[ids] = np.arange(ids.size)
+            r1, r2 = lut[id1], lut[id2]
+            if (r1 < 0).any() or (r2 < 0).any():
+                raise DumpFormatError(f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact ids not "
+                                      f"in the atom frame {where}")
+            l = c[:, 4:7]
+            f = c[:, 7:10]
+            y1 = d[r1, 3]
+            y2 = y1 - l[:, 1]
+            bad = np.abs(y2 - d[r2, 3]) > 1e-3
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise DumpFormatError(
+                    f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact {int(id1[k])}-{int(id2[k])} has "
+                    f"dy = {l[k, 1]:.6g} but y_id1 - y_id2 = {d[r1[k], 3] - d[r2[k], 3]:.6g}: the contact dump must "
+                    f"hold dx = x_id1 - x_id2 (docs/CONTRACTS.md)")
+            # both ends glued: not part of the flow (the contract excludes them; skip if present)
+            keep = (typ[r1] == self.types[0]) | (typ[r2] == self.types[0])
+            Rc = d[r1, 8]
+            lam = segment_weights(self.edges, y1[keep], y2[keep], Rc[keep], self.kernel)
+            fl_ = (f[keep][:, :, None] * l[keep][:, None, :]).reshape(-1, 9)  # f_i l_j
+            slab[:, 16:25] = lam @ fl_
+            nat = d.shape[0]
+            for k in range(3):
+                fpair[:, k] = np.bincount(r1, f[:, k], nat) - np.bincount(r2, f[:, k], nat)
+        fext = d[flow, 9:12] - fpair[flow]
+        lower = y < 0.5 * self.H
+        scal[6:9] = -fext[lower].sum(axis=0)  # force of the flow on the bottom flat wall
+        scal[9:12] = -fext[~lower].sum(axis=0)
+        return np.concatenate([slab.ravel(), scal])
+
+    def _single_frame(self, frame):
+        fa, fc = frame
+        a = self._frame_sums(fa, fc)
+        self._blocker.push(a)
+        self._timesteps.append(fa.timestep)
+        # space-averaged temperature of this frame: mass-weighted mean of the local (per-slice) T
+        slab = a[: self.n * len(_SLAB)].reshape(self.n, len(_SLAB))
+        with np.errstate(all="ignore"):
+            Tij, S0, _, _ = self._temperature(slab)
+            T = (Tij["xx"] + Tij["yy"] + Tij["zz"]) / 3.0
+            ok = (S0 > 0) & np.isfinite(T)
+            self._Tbar.append(float((S0[ok] * T[ok]).sum() / S0[ok].sum()) if ok.any() else float("nan"))
+
+    # ------------------------------------------------------------------ estimators (of time-averaged sums)
+    def _temperature(self, slab):
+        S0 = slab[:, _SI["S0"]]
+        ubar = np.stack([slab[:, _SI[k]] for k in ("Svx", "Svy", "Svz")], axis=1) / S0[:, None]
+        c = slab[:, _SI["S1"]] / S0
+        var_y = slab[:, _SI["S2"]] / S0 - c * c
+        cov = np.stack([slab[:, _SI[k]] for k in ("Syvx", "Syvy", "Syvz")], axis=1) / S0[:, None] - c[:, None] * ubar
+        tiny = var_y <= 1e-12 * max(self.ds, 1.0) ** 2
+        b = np.where(tiny[:, None], 0.0, cov / np.where(tiny, 1.0, var_y)[:, None])
+        var_y = np.where(tiny, 0.0, var_y)
+        T = {}
+        for name, (i, j) in _PAIRS.items():
+            T[name] = slab[:, _SI["S" + name]] / S0 - ubar[:, i] * ubar[:, j] - b[:, i] * b[:, j] * var_y
+        return T, S0, ubar, (b, c)
+
+    def _derive(self, a: np.ndarray) -> np.ndarray:
+        n = self.n
+        slab = a[: n * len(_SLAB)].reshape(n, len(_SLAB))
+        sc = a[n * len(_SLAB):]
+        A = self.area
+        Vs = A * self.ds
+        out: dict[str, np.ndarray] = {}
+        out["nu"] = slab[:, _SI["vol"]] / Vs
+        Tij, S0, ubar, (b, c) = self._temperature(slab)
+        out["u"] = ubar[:, 0]
+        out["v_y"] = ubar[:, 1]
+        out["v_z"] = ubar[:, 2]
+        out["du_dy"] = b[:, 0]
+        for k in ("xx", "yy", "zz", "xy"):
+            out["T_" + k] = Tij[k]
+        out["T"] = (Tij["xx"] + Tij["yy"] + Tij["zz"]) / 3.0
+        P = {}
+        for name, (i, j) in _PAIRS.items():
+            K = S0 * Tij[name] / Vs
+            C = slab[:, _SI["C" + "xyz"[i] + "xyz"[j]]] / Vs
+            P[name] = (K, C)
+        for k in ("xx", "yy", "zz"):
+            out["sigma_" + k] = P[k][0] + P[k][1]
+            out["sigma_kin_" + k] = P[k][0]
+        out["sigma_xy"] = -(P["xy"][0] + P["xy"][1])
+        out["sigma_kin_xy"] = -P["xy"][0]
+        # the other shear component order (f_y l_x); equal to sigma_xy for frictionless contacts
+        out["sigma_yx"] = -(P["xy"][0] + slab[:, _SI["Cyx"]] / Vs)
+        # scalars
+        s = {}
+        s["sigma"] = out["sigma_yy"].mean()
+        s["tau"] = out["sigma_xy"].mean()
+        s["tau_over_sigma"] = s["tau"] / s["sigma"]
+        Fg_b, Fg_t = sc[0:3], sc[3:6]
+        Ff_b, Ff_t = sc[6:9], sc[9:12]
+        s["sigma_wall_bottom"] = -(Fg_b[1] + Ff_b[1]) / A
+        s["sigma_wall_top"] = (Fg_t[1] + Ff_t[1]) / A
+        s["tau_wall_bottom"] = (Fg_b[0] + Ff_b[0]) / A
+        s["tau_wall_top"] = -(Fg_t[0] + Ff_t[0]) / A
+        s["sigma_flatwall_bottom"] = -Ff_b[1] / A
+        s["sigma_flatwall_top"] = Ff_t[1] / A
+        s["sigma_wall"] = 0.5 * (s["sigma_wall_bottom"] + s["sigma_wall_top"])
+        s["tau_wall"] = 0.5 * (s["tau_wall_bottom"] + s["tau_wall_top"])
+        s["tau_over_sigma_wall"] = s["tau_wall"] / s["sigma_wall"]
+        s["tau_over_sigma_wall_bottom"] = s["tau_wall_bottom"] / s["sigma_wall_bottom"]
+        s["tau_over_sigma_wall_top"] = s["tau_wall_top"] / s["sigma_wall_top"]
+        u0 = ubar[0, 0] + b[0, 0] * (0.0 - c[0])
+        uH = ubar[-1, 0] + b[-1, 0] * (self.H - c[-1])
+        s["u_wall_bottom"] = u0
+        s["u_wall_top"] = uH
+        s["u_slip_bottom"] = u0 - self.U_bottom
+        s["u_slip_top"] = self.U_top - uH
+        s["nu_0_bottom"], s["nu_0_top"] = out["nu"][0], out["nu"][-1]
+        s["T_0_bottom"], s["T_0_top"] = out["T"][0], out["T"][-1]
+        s["nu_0"] = 0.5 * (s["nu_0_bottom"] + s["nu_0_top"])
+        s["T_0"] = 0.5 * (s["T_0_bottom"] + s["T_0_top"])
+        # 6.28 left-hand side, u_w sigma / (T0^1/2 tau), per wall
+        s["slip_ratio_bottom"] = s["u_slip_bottom"] * s["sigma"] / (np.sqrt(s["T_0_bottom"]) * s["tau"])
+        s["slip_ratio_top"] = s["u_slip_top"] * s["sigma"] / (np.sqrt(s["T_0_top"]) * s["tau"])
+        s["nu_mean"] = out["nu"].mean()
+        s["T_mean"] = (S0 * out["T"]).sum() / S0.sum()
+        n_flow = sc[_CI["n_flow"]]
+        s["N_flow"] = n_flow
+        s["N_in_gap"] = slab[:, _SI["vol"]].sum() / (sc[_CI["vol_flow"]] / n_flow)
+        s["volume_outside_gap_fraction"] = 1.0 - slab[:, _SI["vol"]].sum() / sc[_CI["vol_flow"]]
+        if self.nu_bar:
+            # (6.30): Δ = N/(2 Lx Lz) (1 - nu_DEM / nu_bar), thickness in d (N counted with its volume pi/6)
+            s["trapped_layer"] = n_flow / (2.0 * A) * (1.0 - s["nu_mean"] / self.nu_bar)
+        # Fig. 6.5 inferred functions, with the gap-averaged sigma, tau
+        out["sigma_over_T"] = s["sigma"] / out["T"]
+        out["f2_inferred"] = s["tau"] / (np.sqrt(out["T"]) * out["du_dy"])
+        self._names_fields = list(out)
+        self._names_scalars = list(s)
+        return np.concatenate([np.concatenate([out[k] for k in out]), np.array([s[k] for k in s], dtype=float)])
+
+    def _conclude(self):
+        res: BlockResult = self._blocker.result(self.min_blocks)
+        n = self.n
+        nf = len(self._names_fields)
+        fields, errors, neff, conv = {"y": self.y.copy()}, {}, {}, {}
+        for i, k in enumerate(self._names_fields):
+            sl = slice(i * n, (i + 1) * n)
+            fields[k], errors[k], neff[k], conv[k] = res.value[sl], res.err[sl], res.n_eff[sl], res.converged[sl]
+        scalars, scalar_err, scalar_neff = {}, {}, {}
+        off = nf * n
+        for j, k in enumerate(self._names_scalars):
+            scalars[k] = float(res.value[off + j])
+            scalar_err[k] = float(res.err[off + j])
+            scalar_neff[k] = float(res.n_eff[off + j])
+            conv[k] = bool(res.converged[off + j])
+        self.results = dict(fields=fields, errors=errors, n_eff=neff, converged=conv, scalars=scalars,
+                            scalar_errors=scalar_err, scalar_n_eff=scalar_neff, n_frames=res.n_frames,
+                            timesteps=np.asarray(self._timesteps), T_bar=np.asarray(self._Tbar),
+                            area=self.area, box=self.box, mean_sums=self._blocker.mean())
