@@ -135,3 +135,18 @@ def test_bad_input():
         ss.stress_ratio_collisional(0.7, 0.8, 0.619)
     with pytest.raises(ValueError, match="sigma"):
         ss.nu_cs(-1.0, steel)
+
+
+def test_figures_cli_writes_png_and_csv(tmp_path):
+    import csv
+    from theory import figures
+    assert figures.main(["-o", str(tmp_path), "--only", "fig5_14", "fig5_6"]) == 0
+    for nm in ("fig5_14", "fig5_6"):
+        assert (tmp_path / f"{nm}.png").stat().st_size > 10_000
+    rows = list(csv.DictReader(l for l in open(tmp_path / "fig5_14.csv") if not l.startswith("#")))
+    ext = {r["curve"]: float(r["nu"]) for r in rows if r["curve"] in ("minimum", "maximum")}
+    assert round(ext["minimum"], 2) == 0.23 and round(ext["maximum"], 2) == 0.49
+    assert sum(r["curve"].startswith("root_") for r in rows) == 3
+    nums = {r["quantity"]: r["value"] for r in csv.DictReader(
+        l for l in open(tmp_path / "numbers.csv") if not l.startswith("#"))}
+    assert round(float(nums["nu_star"]), 4) == 0.6074

@@ -56,11 +56,12 @@ def _shear_functions(nu, m: Material, g0="thesis"):
     return dict(f0=kin.f0(nu, m.nu_rlp, m.nu_s, m.a), f1=fn["f1"], f2=fn["f2"], f6=f6, G=fn["G"])
 
 
-def nu_grid(nu_s, n=4000, nu_min=1e-3):
-    """Concentration grid on (nu_min, nu_s), refined geometrically towards nu_s (helper for branches)."""
-    lin = np.linspace(nu_min, nu_s, n // 2, endpoint=False)
-    geo = nu_s - np.geomspace(nu_s - nu_min, 1e-10 * nu_s, n // 2)
-    return np.unique(np.concatenate([lin, geo]))
+def nu_grid(nu_top, n=4000, nu_min=1e-3, closest=1e-15):
+    """Concentration grid on (nu_min, nu_top), refined geometrically to nu_top (1 - closest) (helper for branches)."""
+    lin = np.linspace(nu_min, nu_top, n // 2, endpoint=False)
+    geo = nu_top - np.geomspace(nu_top - nu_min, closest * nu_top, n // 2)
+    g = np.unique(np.concatenate([lin, geo]))
+    return g[g < nu_top]
 
 
 def _roots(fun, grid):
@@ -185,7 +186,7 @@ def pressure_imposed_branch(sigma, material, nu=None, g0="thesis"):
         raise ValueError(f"sigma={sigma!r} must be > 0")
     ncs = float(nu_cs(sigma, m))
     if nu is None:
-        nu = nu_grid(min(ncs, m.nu_s * (1 - 1e-12)), 3000, 2e-3)
+        nu = nu_grid(min(ncs, m.nu_s), 3000, 2e-3)
     nu = np.asarray(nu, dtype=float)
     nu = nu[(nu > 0) & (nu < ncs) & (nu < m.nu_s)]
     F = _shear_functions(nu, m, g0)
@@ -262,8 +263,15 @@ def stress_ratio_imposed(ratio, material, nu=None, g0="thesis"):
     m = _check_material(material)
     ratio = float(ratio)
     if nu is None:
-        nu = np.concatenate([np.linspace(m.nu_rlp, m.nu_s, 4000, endpoint=False)[1:],
-                             m.nu_s - np.geomspace(1e-3, 1e-11, 2000) * (m.nu_s - m.nu_rlp)])
+        span = m.nu_s - m.nu_rlp
+        cl = np.geomspace(1.0, 1e-14, 1500)
+        parts = [np.linspace(m.nu_rlp, m.nu_s, 3000, endpoint=False)[1:],
+                 m.nu_s - cl * span, m.nu_rlp + cl * span]
+        # where R(nu) = tau/sigma the denominator of (5.30) vanishes and sigma diverges: refine around it
+        for x in collisional_roots(ratio, m.e, m.nu_s, None, m.nu_m, g0):
+            if m.nu_rlp < x < m.nu_s:
+                parts += [x + cl * (m.nu_s - x), x - cl * (x - m.nu_rlp)]
+        nu = np.concatenate(parts)
     nu = np.unique(np.asarray(nu, dtype=float))
     nu = nu[(nu > m.nu_rlp) & (nu < m.nu_s)]
     co = dict(nu=np.array([]), sigma=np.array([]), gdot=np.array([]))
