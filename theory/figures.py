@@ -93,7 +93,7 @@ def fig5_3(out, m=steel_1mm):
     ax.plot(ncs, sig, "k-", label=r"$\nu_{cs}$ (5.20)")
     ax.axvline(m.nu_rlp, color="k", ls=":", lw=0.8)
     ax.axvline(m.nu_s, color="k", ls="--", lw=0.8)
-    ax.text(0.5 * (0.58 + m.nu_rlp), 1e8, "collisional", ha="center", rotation=90, fontsize=8)
+    ax.text(0.5 * (0.58 + m.nu_rlp), 1e2, "collisional", ha="center", fontsize=8)
     ax.text(0.6145, 1e-1, "no steady\nstate", fontsize=8, ha="center")
     ax.text(m.nu_rlp + 4e-4, 3e6, "collisional +\nquasi-static", fontsize=8, rotation=90)
     ax.set_yscale("log")
@@ -101,7 +101,7 @@ def fig5_3(out, m=steel_1mm):
     ax.set_xlabel(r"$\nu$")
     ax.set_ylabel(r"$\sigma$ [Pa]")
     ax.set_title(r"Fig. 5.3: $\nu_{rlp}$ = %.3f (dotted), $\nu_s$ = %.3f (dashed)" % (m.nu_rlp, m.nu_s), fontsize=9)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="center right", fontsize=8)
     _save(fig, out, "fig5_3", _rows("nu_cs", sigma_Pa=sig, nu_cs=ncs),
           "Fig. 5.3 phase diagram, steel preset: critical-state concentration nu_cs(sigma), Eq. 5.20")
 
