@@ -131,7 +131,7 @@ def _pressure_figure(out, name, m, title, xkey="gdot"):
         ax.set_xlim(xmin, xmax)
         ax.set_xlabel(r"$\dot\gamma$ [1/s]" if xkey == "gdot" else r"$I$")
     a.set_ylim(0.35 if m.nu_rlp < m.nu_s else 0.2, 0.64)
-    b.set_ylim(*((0.2, 0.48) if m.nu_rlp < m.nu_s else (0.0, 0.6)))
+    b.set_ylim(*((0.2, 0.48) if m.nu_rlp < m.nu_s else (0.0, 0.8)))
     a.set_ylabel(r"$\nu$")
     b.set_ylabel(r"$\tau/\sigma$")
     a.legend(fontsize=8, loc="lower left")
