@@ -1,0 +1,20 @@
+# Tiny end-to-end run executed by tests/test_workflow.py (<= 3 minutes on 2 cores): two cases,
+# a few hundred spheres, short times. Not physics: it exercises every rule and every output.
+results: results_smoke
+e: [0.7, 0.92]
+psi: ["pi/5"]
+scene:
+  H: 8
+  Lx: 6
+  Lz: 4
+  nu_bar: 0.4
+  N: null
+dem:
+  t_max: 60
+  t_production: 20
+  steady_window: 20
+cg:
+  slices: 8
+theory:
+  walls: [richman, corrected, neutral]
+theory_figures: false

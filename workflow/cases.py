@@ -1,0 +1,188 @@
+"""Configuration handling of the Snakefile: validation messages, psi parsing, the case table.
+
+No physics here: this module turns the validated config into the list of cases and the per-case
+parameter JSON that ``python -m lammps_inputs scene --params`` reads (contract: docs/CONTRACTS.md).
+It is imported by the Snakefile and by tests/test_workflow.py.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import re
+from pathlib import Path
+
+SCHEMA = Path(__file__).resolve().parent / "schemas" / "config.schema.yaml"
+
+_PSI_RE = re.compile(r"^\s*(?:([0-9]+(?:\.[0-9]*)?)\s*\*?\s*)?pi\s*(?:/\s*([0-9]+(?:\.[0-9]*)?))?\s*$")
+PSI_MIN, PSI_MAX = math.pi / 6, math.pi / 2
+
+
+class ConfigError(ValueError):
+    """An invalid configuration value; the message names the key and the allowed range."""
+
+
+def parse_psi(value, key: str = "psi") -> float:
+    """psi in radians from a number or a string like 'pi/5', '2*pi/7', '3 pi/10'."""
+    if isinstance(value, bool):
+        raise ConfigError(f"config key {key}: {value!r} is not a number or 'M*pi/N' string")
+    if isinstance(value, (int, float)):
+        psi = float(value)
+    elif isinstance(value, str):
+        m = _PSI_RE.match(value)
+        if not m:
+            raise ConfigError(f"config key {key}: {value!r} is not a number or 'M*pi/N' string")
+        num = float(m.group(1)) if m.group(1) else 1.0
+        den = float(m.group(2)) if m.group(2) else 1.0
+        if den == 0:
+            raise ConfigError(f"config key {key}: {value!r} divides by zero")
+        psi = num * math.pi / den
+    else:
+        raise ConfigError(f"config key {key}: {value!r} is not a number or 'M*pi/N' string")
+    if not (PSI_MIN - 1e-12 <= psi <= PSI_MAX + 1e-12):
+        raise ConfigError(
+            f"config key {key}: {value!r} = {psi:.6g} rad is outside the allowed range "
+            f"[pi/6, pi/2] = [{PSI_MIN:.6g}, {PSI_MAX:.6g}] rad"
+        )
+    return psi
+
+
+def psi_label(value) -> str:
+    """Short file-name-safe label of a psi entry: 'pi5' for 'pi/5', '2pi7' for '2*pi/7', else radians."""
+    if isinstance(value, str):
+        m = _PSI_RE.match(value)
+        num = m.group(1) or ""
+        den = m.group(2) or ""
+        return f"{num}pi{den}".replace(".", "p")
+    return f"{float(value):.4f}".replace(".", "p")
+
+
+def format_validation_error(err, schema: dict | None = None) -> str:
+    """One-line message of a jsonschema ValidationError: key path, offending value, allowed range."""
+    path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in err.absolute_path).lstrip(".")
+    desc = err.schema.get("description") if isinstance(err.schema, dict) else None
+    if schema is not None:  # the deepest description on the schema path states the allowed range
+        cur = schema
+        for p in err.absolute_schema_path:
+            try:
+                cur = cur[p]
+            except (KeyError, IndexError, TypeError):
+                break
+            if isinstance(cur, dict) and "description" in cur:
+                desc = cur["description"]
+    msg = f"invalid config value at '{path or '(top level)'}': {err.message}"
+    if desc:
+        msg += f" -- allowed: {' '.join(str(desc).split())}"
+    return msg
+
+
+def validate_config(config: dict, validate=None) -> dict:
+    """Validate ``config`` in place (filling defaults from the schema) and check cross-key rules.
+
+    ``validate`` is ``snakemake.utils.validate`` inside the Snakefile; tests may pass None to use
+    the same schema through jsonschema directly (same default-filling semantics).
+    Raises ConfigError with a message naming the key and the allowed range.
+    """
+    import yaml
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    try:
+        if validate is None:
+            _validate_with_defaults(config, schema)
+        else:
+            validate(config, str(SCHEMA))
+    except Exception as exc:  # snakemake wraps the jsonschema error in a WorkflowError
+        verr = _find_validation_error(exc)
+        if verr is None:
+            raise
+        raise ConfigError(format_validation_error(verr, schema)) from None
+    _cross_checks(config)
+    return config
+
+
+def _find_validation_error(exc):
+    """The jsonschema ValidationError behind ``exc`` (snakemake re-raises it inside a WorkflowError)."""
+    import jsonschema
+
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, jsonschema.exceptions.ValidationError):
+            return exc
+        for a in getattr(exc, "args", ()):
+            if isinstance(a, jsonschema.exceptions.ValidationError):
+                return a
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _validate_with_defaults(config: dict, schema: dict) -> None:
+    from jsonschema import Draft202012Validator, validators
+
+    validate_properties = Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        for prop, sub in properties.items():
+            if "default" in sub and isinstance(instance, dict):
+                instance.setdefault(prop, json.loads(json.dumps(sub["default"])))
+        yield from validate_properties(validator, properties, instance, schema)
+
+    V = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    V(schema).validate(config)
+
+
+def _cross_checks(config: dict) -> None:
+    for i, p in enumerate(config["psi"]):
+        parse_psi(p, key=f"psi[{i}]")
+    labels = [psi_label(p) for p in config["psi"]]
+    if len(set(labels)) != len(labels) or len({round(parse_psi(p), 9) for p in config["psi"]}) != len(labels):
+        raise ConfigError(f"config key psi: duplicate bumpiness values {config['psi']!r}")
+    sc = config["scene"]
+    if (sc["nu_bar"] is None) == (sc["N"] is None):
+        raise ConfigError(
+            "config keys scene.nu_bar / scene.N: give exactly one of them and set the other to null "
+            f"(got nu_bar={sc['nu_bar']!r}, N={sc['N']!r})"
+        )
+    dem = config["dem"]
+    if not dem["t_production"] < dem["t_max"]:
+        raise ConfigError(
+            f"config key dem.t_production: {dem['t_production']!r} must be smaller than dem.t_max = {dem['t_max']!r}"
+        )
+    if not dem["steady_window"] < dem["t_max"]:
+        raise ConfigError(
+            f"config key dem.steady_window: {dem['steady_window']!r} must be smaller than dem.t_max = {dem['t_max']!r}"
+        )
+
+
+def case_name(e: float, psi_entry, seed: int) -> str:
+    return f"e{float(e):.3f}_psi{psi_label(psi_entry)}_s{int(seed)}"
+
+
+def cases(config: dict) -> dict[str, dict]:
+    """Ordered mapping case name -> parameters (the JSON given to the scene generator)."""
+    out: dict[str, dict] = {}
+    for e, p, seed in itertools.product(config["e"], config["psi"], config["scene"]["seeds"]):
+        name = case_name(e, p, seed)
+        sc = {k: v for k, v in config["scene"].items() if k != "seeds"}
+        sc.update(e=float(e), psi=parse_psi(p), psi_label=str(p), seed=int(seed))
+        params = dict(sc)
+        params.update(config["dem"])
+        params["slices"] = config["cg"]["slices"]
+        params["case"] = name
+        out[name] = params
+    return out
+
+
+def dissipation_prefactor(value) -> float:
+    """The (6.19) prefactor as a number ('sqrt(pi/2)' and 'sqrt(2/pi)' are accepted as strings)."""
+    if isinstance(value, str):
+        return {"sqrt(pi/2)": math.sqrt(math.pi / 2), "sqrt(2/pi)": math.sqrt(2 / math.pi)}[value]
+    return float(value)
+
+
+def write_case_json(params: dict, path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(params, indent=2, sort_keys=True) + "\n")
+    tmp.replace(path)

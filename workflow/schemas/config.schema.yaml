@@ -1,0 +1,208 @@
+# JSON Schema (draft 2020-12, written as YAML) of the workflow configuration.
+# This file is the ONE place where defaults live: snakemake.utils.validate(config, ..., set_default=True)
+# fills every missing key from the "default" below. config.yaml / configs/*.yaml / tests/smoke.yaml only
+# override. Each "description" states the allowed range; it is quoted in the error message.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: granular-shear workflow configuration
+type: object
+additionalProperties: false
+properties:
+  results:
+    type: string
+    minLength: 1
+    default: results
+    description: "output folder (relative to the working directory)"
+  theory_figures:
+    type: boolean
+    default: true
+    description: "also draw the chapter-5 theory-only figures (rule theory_figures) as part of 'all'"
+  e:
+    description: "list of restitution coefficients, each 0 < e <= 1; cases are the product e x psi x seeds"
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1
+    default: [0.7, 0.8, 0.92]
+  psi:
+    description: >-
+      list of wall bumpiness angles psi (sin psi = (1 + l)/2), each in [pi/6, pi/2], given either as a
+      number in radians or as a string "pi", "pi/N", "M*pi/N" or "M pi/N" (e.g. "pi/5", "2*pi/7")
+    type: array
+    minItems: 1
+    items:
+      anyOf:
+        - type: number
+          minimum: 0.5235987755982988   # pi/6: s = 2 sin psi >= 1, glued spheres may not overlap
+          maximum: 1.5707963267948966   # pi/2
+        - type: string
+          pattern: "^\\s*([0-9]+(\\.[0-9]*)?\\s*\\*?\\s*)?pi\\s*(/\\s*[0-9]+(\\.[0-9]*)?)?\\s*$"
+    default: ["pi/5"]
+  scene:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      H:
+        type: number
+        minimum: 2
+        maximum: 200
+        default: 18
+        description: "gap between the glued-sphere planes y=0 and y=H, in d; 2 <= H <= 200"
+      Lx:
+        type: number
+        minimum: 2
+        default: 20
+        description: "box length along x (flow), in d, >= 2 (fitted to the hexagonal lattice by the scene generator)"
+      Lz:
+        type: number
+        minimum: 2
+        default: 10
+        description: "box width along z, in d, >= 2 (fitted to the lattice)"
+      nu_bar:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 0.6
+        default: null
+        description: "mean concentration of the flow, 0 < nu_bar <= 0.6; give exactly one of nu_bar and N (set the other to null)"
+      N:
+        type: [integer, "null"]
+        minimum: 1
+        default: 3132
+        description: "number of flowing spheres, >= 1; give exactly one of nu_bar and N (set the other to null)"
+      wall:
+        enum: [hex, disordered]
+        default: hex
+        description: "bumpy wall: 'hex' (regular hexagonal glued array) or 'disordered'"
+      init:
+        enum: [rest, linear, theory]
+        default: rest
+        description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory'"
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 1}
+        default: [1]
+        description: "random seeds (positive integers); each seed is a separate replica case"
+  dem:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      kn:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: "normal stiffness k_n in rho_p d V^2 (> 0), or null: chosen from fr_tol and kn_over_sigma_min"
+      fr_tol:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.01
+        description: "tolerance on the stiffness function f_r (0 < fr_tol <= 0.5)"
+      kn_over_sigma_min:
+        type: number
+        minimum: 1
+        default: 1.0e+5
+        description: "minimum k_n/sigma (>= 1; thesis 1e5)"
+      nc:
+        type: number
+        minimum: 10
+        maximum: 1000
+        default: 50
+        description: "time steps per contact time t_c/dt, 10 <= nc <= 1000 (thesis ~50)"
+      t_max:
+        type: number
+        exclusiveMinimum: 0
+        default: 3000
+        description: "maximum simulated time in d/V (> 0), including the production window"
+      t_production:
+        type: number
+        exclusiveMinimum: 0
+        default: 500
+        description: "length of the averaging (production) window in d/V, 0 < t_production < t_max"
+      dump_every:
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+        description: "steps between dumps (>= 1) or null: from the decorrelation time"
+      steady_tol:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.1
+        description: "steady when the mean temperature fluctuates less than steady_tol (relative, 0 < tol <= 1; thesis 0.1) about its window average"
+      steady_window:
+        type: number
+        exclusiveMinimum: 0
+        default: 200
+        description: "length (d/V, > 0) of the window on which the steady criterion is tested"
+      ranks:
+        type: integer
+        minimum: 1
+        maximum: 4096
+        default: 1
+        description: "MPI ranks per LAMMPS run, 1..4096"
+      threads:
+        type: integer
+        minimum: 1
+        maximum: 256
+        default: 1
+        description: "OpenMP threads per rank, 1..256"
+  cg:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      slices:
+        type: integer
+        minimum: 2
+        maximum: 1000
+        default: 20
+        description: "number of slices over the gap for coarse-graining, 2..1000 (thesis 20, checked against 40)"
+  theory:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      walls:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [richman, corrected, neutral]}
+        default: [richman, corrected, neutral]
+        description: "wall models to solve, any of 'richman', 'corrected', 'neutral'"
+      slip_a:
+        type: number
+        minimum: -50
+        maximum: 50
+        default: 7.3
+        description: "coefficient a of the corrected slip h exp(a - b e), -50..50 (thesis 7.3)"
+      slip_b:
+        type: number
+        minimum: -50
+        maximum: 50
+        default: 8.6
+        description: "coefficient b of the corrected slip h exp(a - b e), -50..50 (thesis 8.6)"
+      dissipation_prefactor:
+        description: "prefactor of the wall dissipation in (6.19): 'sqrt(pi/2)' (as printed), 'sqrt(2/pi)', or a number in (0, 10]"
+        anyOf:
+          - enum: ["sqrt(pi/2)", "sqrt(2/pi)"]
+          - type: number
+            exclusiveMinimum: 0
+            maximum: 10
+        default: "sqrt(pi/2)"
+      g0:
+        enum: [thesis, carnahan_starling, torquato]
+        default: thesis
+        description: "radial distribution function: 'thesis' (4.28), 'carnahan_starling' or 'torquato'"
+      nu_bar_sources:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [scene, dem]}
+        default: [scene, dem]
+        description: "solve the theory at the scene's nu_bar ('scene') and/or at the mean concentration of the DEM profile ('dem')"
