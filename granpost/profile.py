@@ -1,0 +1,260 @@
+"""A DEM run directory -> one DEM profile file (``theory.profiles`` schema), with errors and derived scalars.
+
+``profile_run(RUN_DIR, n_slices=20)`` reads ``scene.json`` (H, box, N, nu_bar, dt, ...), ``run.json``
+(production window), ``dump/atoms.*.gz`` + ``dump/contacts.*.gz`` (streamed, see :mod:`granpost.fields`)
+and, when present, ``timeseries.csv`` (space-averaged temperature and wall forces over the whole run).
+Nothing is written until every number has been computed; :func:`theory.profiles.write_profile` then
+writes atomically, so an error never leaves an output file.
+
+Scalars (in ``/scalars``, each with ``<name>_err`` and ``<name>_n_eff``):
+
+* ``sigma``, ``tau``, ``tau_over_sigma``: gap averages of the ``sigma_yy``, ``sigma_xy`` profiles;
+* ``sigma_wall*``, ``tau_wall*``, ``tau_over_sigma_wall*``: from the forces on the walls in the dumps
+  (glued spheres + flat-wall reaction), per wall and averaged; ``*_ts`` the same from ``timeseries.csv``;
+* ``u_slip_bottom``, ``u_slip_top``, ``u_w`` (their mean): linear fit inside the wall slice extrapolated
+  to the wall plane; ``nu_0``, ``T_0`` (and per wall): the wall slices' values;
+* ``trapped_layer`` (6.30) with the scene's ``nu_bar``; ``nu_mean``; ``T_mean``;
+* ``haff_exponent`` (Fig. 6.3): ``T ∝ (1 + (t - t0)/t_H)^(-p)`` fitted to the space-averaged temperature.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import platform
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from theory.profiles import Profile, write_profile
+
+from .blocking import reblock
+from .dumpio import numbered_files
+from .fields import CouetteProfile, CouetteTrajectory
+
+STANDARD = ("nu", "u", "T", "T_xx", "T_yy", "T_zz", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "du_dy")
+EXTRA_FIELDS = ("T_xy", "v_y", "v_z", "sigma_yx", "sigma_kin_xx", "sigma_kin_yy", "sigma_kin_zz", "sigma_kin_xy")
+
+SCALAR_UNITS = {
+    "sigma": "rho_p V^2", "tau": "rho_p V^2", "tau_over_sigma": "1", "u_slip_bottom": "V", "u_slip_top": "V",
+    "u_w": "V", "nu_0": "1", "T_0": "V^2", "trapped_layer": "d", "haff_exponent": "1", "nu_mean": "1",
+    "T_mean": "V^2",
+}
+
+
+def _get(d: dict, *keys, default=None):
+    for k in keys:
+        cur = d
+        ok = True
+        for part in k.split("."):
+            if isinstance(cur, dict) and part in cur:
+                cur = cur[part]
+            else:
+                ok = False
+                break
+        if ok and cur is not None:
+            return cur
+    return default
+
+
+def _window(run: dict) -> tuple[float, float] | None:
+    w = _get(run, "production_window", "production", "window.production", "steady_window")
+    if isinstance(w, dict):
+        w = [_get(w, "t0", "start"), _get(w, "t1", "end", "stop")]
+    if isinstance(w, (list, tuple)) and len(w) == 2 and all(isinstance(v, (int, float)) for v in w):
+        return float(w[0]), float(w[1])
+    return None
+
+
+def read_timeseries(path: Path) -> dict[str, np.ndarray]:
+    """``timeseries.csv`` as columns (float arrays); lines starting with '#' are comments."""
+    with open(path, newline="") as fh:
+        rows = [r for r in csv.reader(ln for ln in fh if not ln.startswith("#")) if r]
+    if not rows:
+        return {}
+    head = [h.strip() for h in rows[0]]
+    data = np.array([[float(v) if v.strip() not in ("", "nan", "None") else np.nan for v in r] for r in rows[1:]],
+                    dtype=float).reshape(-1, len(head))
+    return {h: data[:, i] for i, h in enumerate(head)}
+
+
+def _find(cols: dict, *cands) -> np.ndarray | None:
+    low = {k.lower(): k for k in cols}
+    for c in cands:
+        if c.lower() in low:
+            return cols[low[c.lower()]]
+    return None
+
+
+def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
+    """Fit ``T = T0 (1 + (t - t[0])/t_H)^(-p)`` (least squares in log T); Haff's law has ``p = 2``.
+
+    Also the plain log-log slope ``d ln T / d ln(t - t[0] + t_H)`` over the last half of the series.
+    Errors are from the fit covariance scaled by the residuals (they ignore autocorrelation).
+    """
+    from scipy.optimize import curve_fit
+
+    t = np.asarray(t, float)
+    T = np.asarray(T, float)
+    ok = np.isfinite(t) & np.isfinite(T) & (T > 0)
+    t, T = t[ok], T[ok]
+    out = {"haff_exponent": float("nan"), "haff_exponent_err": float("nan"), "haff_tH": float("nan"),
+           "haff_loglog_slope": float("nan")}
+    if t.size < 5:
+        return out
+    s = t - t[0]
+    span = max(s[-1], 1e-12)
+
+    def model(x, lnT0, ln_tH, p):
+        return lnT0 - p * np.log1p(x / np.exp(ln_tH))
+
+    try:
+        popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0), maxfev=20000)
+        out["haff_exponent"] = float(popt[2])
+        out["haff_exponent_err"] = float(np.sqrt(pcov[2, 2])) if np.isfinite(pcov[2, 2]) else float("nan")
+        out["haff_tH"] = float(np.exp(popt[1]))
+        half = s >= 0.5 * span
+        if half.sum() >= 3:
+            x = np.log(s[half] + out["haff_tH"])
+            out["haff_loglog_slope"] = float(np.polyfit(x, np.log(T[half]), 1)[0])
+    except Exception:
+        pass
+    return out
+
+
+def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,
+                min_blocks: int = 8) -> tuple[Profile, CouetteProfile]:
+    run_dir = Path(run_dir)
+    scene_path = run_dir / "scene.json"
+    if not scene_path.exists():
+        raise FileNotFoundError(f"{scene_path} not found (a run directory needs scene.json, docs/CONTRACTS.md)")
+    scene = json.loads(scene_path.read_text())
+    run = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
+    H = _get(scene, "H", "box.H")
+    if H is None:
+        raise ValueError(f"{scene_path}: no 'H'")
+    dt = _get(scene, "dt", "dem.dt")
+    V = float(_get(scene, "V", "U_top", default=1.0))
+    nu_bar = _get(scene, "nu_bar", "nu_bar_realized")
+    atoms = numbered_files(run_dir / "dump", "atoms.*")
+    contacts = numbered_files(run_dir / "dump", "contacts.*")
+    if not atoms:
+        raise FileNotFoundError(f"{run_dir / 'dump'}: no atoms.* dump files")
+    if not contacts:
+        raise FileNotFoundError(f"{run_dir / 'dump'}: no contacts.* dump files (needed for the contact stress)")
+    window = _window(run)
+    traj = CouetteTrajectory(atoms, contacts, window=window, dt=dt)
+    hint = len(atoms) if len(atoms) > 1 else None
+    an = CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
+                        n_frames=hint, min_blocks=min_blocks).run(progress=progress)
+    r = an.results
+
+    fields = {"y": r["fields"]["y"]}
+    errors = {}
+    for k in STANDARD:
+        fields[k] = r["fields"][k]
+        errors[k] = r["errors"][k]
+    scalars: dict[str, Any] = {}
+    for k, v in r["scalars"].items():
+        scalars[k] = v
+        scalars[k + "_err"] = r["scalar_errors"][k]
+        scalars[k + "_n_eff"] = r["scalar_n_eff"][k]
+    # mean slip of the two walls, its error from the (independent-ish) wall errors -- conservative: the
+    # two slips are blocked separately; combine as for independent estimates
+    scalars["u_w"] = 0.5 * (scalars["u_slip_bottom"] + scalars["u_slip_top"])
+    scalars["u_w_err"] = 0.5 * math.hypot(scalars["u_slip_bottom_err"], scalars["u_slip_top_err"])
+    scalars["H"] = float(H)
+
+    extra: dict[str, dict[str, np.ndarray]] = {
+        "slices": {"y_edges": an.edges, "y_lo": an.edges[:-1], "y_hi": an.edges[1:]},
+        "fields": {k: r["fields"][k] for k in EXTRA_FIELDS},
+        "fields_err": {k: r["errors"][k] for k in EXTRA_FIELDS},
+        "n_eff": {k: r["n_eff"][k] for k in STANDARD + EXTRA_FIELDS},
+        "fig65": {"nu": r["fields"]["nu"], "nu_err": r["errors"]["nu"],
+                  "sigma_over_T": r["fields"]["sigma_over_T"], "sigma_over_T_err": r["errors"]["sigma_over_T"],
+                  "tau_over_sqrtT_du_dy": r["fields"]["f2_inferred"],
+                  "tau_over_sqrtT_du_dy_err": r["errors"]["f2_inferred"]},
+        "frames": {"timestep": r["timesteps"], "T_bar": r["T_bar"]},
+    }
+    if dt is not None:
+        extra["frames"]["t"] = r["timesteps"] * float(dt)
+
+    # timeseries.csv: wall stresses over the production window, T_mean over the whole run (Haff fit)
+    ts_path = run_dir / "timeseries.csv"
+    ts_info: dict[str, Any] = {"present": ts_path.exists()}
+    if ts_path.exists():
+        cols = read_timeseries(ts_path)
+        t = _find(cols, "t", "time")
+        Tm = _find(cols, "T_mean", "T_bar", "Tmean")
+        if t is not None:
+            extra["timeseries"] = {k.replace("/", "_"): v for k, v in cols.items()}
+            A = an.area
+            sel = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t <= window[1])
+            fb = {c: _find(cols, f"bottom_{c}", f"fx_bottom" if c == "fx" else "fy_bottom", f"bot_{c}",
+                           f"F_bottom_{c[1]}", f"f_bottom_{c[1]}") for c in ("fx", "fy")}
+            ft = {c: _find(cols, f"top_{c}", f"fx_top" if c == "fx" else "fy_top", f"F_top_{c[1]}",
+                           f"f_top_{c[1]}") for c in ("fx", "fy")}
+            ts_info["wall_force_columns"] = all(v is not None for v in list(fb.values()) + list(ft.values()))
+            if ts_info["wall_force_columns"] and sel.sum() >= 16:
+                series = {"sigma_wall_bottom_ts": -fb["fy"][sel] / A, "sigma_wall_top_ts": ft["fy"][sel] / A,
+                          "tau_wall_bottom_ts": fb["fx"][sel] / A, "tau_wall_top_ts": -ft["fx"][sel] / A}
+                for k, x in series.items():
+                    br = reblock(x, min_blocks)
+                    scalars[k], scalars[k + "_err"], scalars[k + "_n_eff"] = float(br.value), float(br.err), float(br.n_eff)
+                sig = 0.5 * (series["sigma_wall_bottom_ts"] + series["sigma_wall_top_ts"])
+                tau = 0.5 * (series["tau_wall_bottom_ts"] + series["tau_wall_top_ts"])
+                for k, x in (("sigma_wall_ts", sig), ("tau_wall_ts", tau)):
+                    br = reblock(x, min_blocks)
+                    scalars[k], scalars[k + "_err"] = float(br.value), float(br.err)
+                scalars["tau_over_sigma_wall_ts"] = scalars["tau_wall_ts"] / scalars["sigma_wall_ts"]
+            if Tm is not None:
+                scalars.update(haff_fit(t, Tm))
+                ts_info["haff_source"] = "timeseries.csv T_mean (whole run)"
+    if "haff_exponent" not in scalars and extra["frames"].get("t") is not None:
+        scalars.update(haff_fit(extra["frames"]["t"], r["T_bar"]))
+        ts_info["haff_source"] = "dump frames (production window)"
+
+    conv = r["converged"]
+    n_eff_min = {k: float(np.nanmin(r["n_eff"][k])) for k in STANDARD}
+    attrs = {
+        "H": float(H),
+        "n_slices": an.n,
+        "slice_thickness": an.ds,
+        "kernel": kernel,
+        "n_frames": r["n_frames"],
+        "n_eff_min": n_eff_min,
+        "blocking_converged": {k: bool(np.all(conv[k])) for k in STANDARD},
+        "area": an.area,
+        "box": an.box.tolist(),
+        "window": list(window) if window is not None else "all dump frames",
+        "run_status": run.get("status", "unknown"),
+        "lammps_version": _get(scene, "lammps_version", "lammps.version", default="unknown"),
+        "units": {**{k: v for k, v in SCALAR_UNITS.items()}, "lengths": "d", "velocities": "V",
+                  "stress": "rho_p V^2", "temperature": "V^2", "time": "d/V"},
+        "scene": scene,
+        "stress_sign": "compression positive; sigma_xy = -P_xy > 0 for the shear transmitted from the moving top wall",
+        "slip_definition": "wall-slice linear fit u = ubar + b (y - c) extrapolated to y=0 / y=H",
+        "T_definition": "fluctuations about the within-slice linear mean velocity (no shear bias)",
+    }
+    prov = {
+        "generator": "granpost.profile.profile_run",
+        "run_dir": str(run_dir.resolve()),
+        "atom_files": len(atoms),
+        "contact_files": len(contacts),
+        "first_timestep": int(r["timesteps"][0]),
+        "last_timestep": int(r["timesteps"][-1]),
+        "run_json": run,
+        "timeseries": ts_info,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+    }
+    prof = Profile(source="dem", fields=fields, errors=errors, scalars=scalars, attrs=attrs, provenance=prov,
+                   extra=extra)
+    prof.validate()
+    return prof, an
+
+
+def write_run_profile(run_dir, output, n_slices: int = 20, kernel: str = "sphere", progress: bool = False) -> Path:
+    prof, _ = profile_run(run_dir, n_slices=n_slices, kernel=kernel, progress=progress)
+    return write_profile(output, prof)
