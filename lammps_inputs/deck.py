@@ -1,0 +1,217 @@
+"""The LAMMPS deck and data file of a Couette scene.
+
+``in.couette`` is a plain, commented LAMMPS input.  Run by hand in the run directory it starts from
+``data.couette`` and runs ``nsteps`` steps (``lmp -in in.couette``); the runner drives the very same
+file chunk by chunk through index variables given on the command line::
+
+    lmp -in in.couette -var chunk K -var prev K-1 -var nsteps N -var dump_every D
+
+Every chunk writes ``restart/rst.K`` at its end and its own output files:
+
+``chunks/ts.K.txt``      fix ave/time, one row per sample interval (``sample_every`` steps): the force
+                         of the flow on each wall (glued spheres and flat plane separately), averaged
+                         over every step of the interval, and the flow-group temperature (LAMMPS
+                         units: m <v^2>/3, about the *global* mean; reference only).
+``chunks/slices.K.txt``  fix ave/chunk, instantaneous per-slice count, mean velocity and mean |v|^2 of
+                         the flowing spheres at the end of each sample interval.  The runner builds the
+                         local temperature field from it: ``T(y) = (<|v|^2> - |<v>|^2)/3`` per slice, and
+                         the space average ``T_mean = sum_s n_s T_s / N`` (mass-weighted mean of the local
+                         field = fluctuation energy about the *local* mean velocity, per sphere).
+``dump/atoms.*.gz``, ``dump/contacts.*.gz``  only when ``dump_every > 0`` (production), at the same
+                         timesteps (multiples of ``dump_every``, after the chunk's first step).
+
+Atom types: 1 flowing, 2 bottom glued, 3 top glued; all of diameter 1.  Glued spheres are moved
+kinematically (``fix move``, never integrated): the top ones at ``V = 1`` along x, the bottom ones at rest.
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+TYPE_FLOW, TYPE_BOTTOM, TYPE_TOP = 1, 2, 3
+ATOM_COLUMNS = "id type x y z vx vy vz radius fx fy fz".split()
+CONTACT_COLUMNS = "id1 id2 type1 type2 dx dy dz fx fy fz".split()
+# fix ave/time columns (after the step), in this order
+TS_COLUMNS = ["bot_glued_fx", "bot_glued_fy", "top_glued_fx", "top_glued_fy",
+              "bot_flat_fx", "bot_flat_fy", "top_flat_fx", "top_flat_fy", "T_flow_lmp"]
+SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2"]
+
+
+def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> dict:
+    """Write ``data.couette`` (atom_style sphere: id type diameter density x y z; plus Velocities).
+
+    Flowing spheres get density 1 (mass pi/6) and the geometry's initial velocities; glued spheres get
+    ``glued_density`` and the velocity of their wall.  Returns counts and the id ranges per type.
+    """
+    pf = np.asarray(geom.pos_flow, dtype=float).reshape(-1, 3)
+    vf = np.asarray(geom.vel_flow, dtype=float).reshape(-1, 3)
+    pb = np.asarray(geom.pos_bottom, dtype=float).reshape(-1, 3)
+    pt = np.asarray(geom.pos_top, dtype=float).reshape(-1, 3)
+    if vf.shape != pf.shape:
+        raise ValueError(f"geometry: vel_flow {vf.shape} does not match pos_flow {pf.shape}")
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = _box(geom)
+    pos = np.vstack([pf, pb, pt])
+    n = len(pos)
+    types = np.concatenate([np.full(len(pf), TYPE_FLOW), np.full(len(pb), TYPE_BOTTOM),
+                            np.full(len(pt), TYPE_TOP)])
+    dens = np.where(types == TYPE_FLOW, 1.0, float(glued_density))
+    vel = np.zeros((n, 3))
+    vel[: len(pf)] = vf
+    vel[types == TYPE_TOP, 0] = top_velocity
+    ids = np.arange(1, n + 1)
+    lines = [f"LAMMPS data file: granular Couette scene (lammps_inputs.deck), {len(pf)} flowing + "
+             f"{len(pb)} bottom glued + {len(pt)} top glued spheres", "",
+             f"{n} atoms", "3 atom types", "",
+             f"{xlo:.16g} {xhi:.16g} xlo xhi", f"{ylo:.16g} {yhi:.16g} ylo yhi",
+             f"{zlo:.16g} {zhi:.16g} zlo zhi", "", "Atoms # sphere", ""]
+    body = np.column_stack([ids, types, np.ones(n), dens, pos])
+    lines += [f"{int(r[0])} {int(r[1])} 1 {r[3]:.17g} {r[4]:.17g} {r[5]:.17g} {r[6]:.17g}" for r in body]
+    lines += ["", "Velocities", ""]
+    lines += [f"{i} {v[0]:.17g} {v[1]:.17g} {v[2]:.17g} 0 0 0" for i, v in zip(ids, vel)]
+    Path(path).write_text("\n".join(lines) + "\n")
+    return {"n_atoms": int(n), "n_flow": int(len(pf)), "n_bottom": int(len(pb)), "n_top": int(len(pt)),
+            "ids_flow": [1, int(len(pf))], "ids_bottom": [int(len(pf)) + 1, int(len(pf) + len(pb))],
+            "ids_top": [int(len(pf) + len(pb)) + 1, int(n)]}
+
+
+def _box(geom):
+    box = geom.box
+    if isinstance(box, dict):
+        return ((box["xlo"], box["xhi"]), (box["ylo"], box["yhi"]), (box["zlo"], box["zhi"]))
+    b = np.asarray(box, dtype=float)
+    if b.shape == (3, 2):
+        return tuple((float(lo), float(hi)) for lo, hi in b)
+    if b.shape == (6,):
+        return ((b[0], b[1]), (b[2], b[3]), (b[4], b[5]))
+    raise ValueError(f"geometry.box has an unknown layout: {box!r}")
+
+
+_WALLFIX = re.compile(r"^\s*fix\s+(\S+)\s+(\S+)\s+wall/gran\b(.*)$")
+
+
+def flat_wall_fixes(interaction_lines: list[str], H: float) -> tuple[list[str], dict]:
+    """Return the interaction lines with ``contacts`` added to each ``fix wall/gran`` and a map
+    {"bottom": fix_id, "top": fix_id} found from their ``yplane`` arguments (lo plane = bottom)."""
+    out, ids = [], {}
+    for line in interaction_lines:
+        m = _WALLFIX.match(line)
+        if m:
+            fid, rest = m.group(1), m.group(3)
+            yp = re.search(r"yplane\s+(\S+)\s+(\S+)", rest)
+            if yp is None:
+                raise ValueError(f"flat wall fix without yplane: {line!r}")
+            lo, hi = yp.group(1), yp.group(2)
+            if lo != "NULL" and hi != "NULL":
+                raise ValueError(f"one fix wall/gran per wall is required (shear moves both planes): {line!r}")
+            side = "bottom" if lo != "NULL" else "top"
+            if side in ids:
+                raise ValueError(f"two flat-wall fixes for the {side} wall")
+            ids[side] = fid
+            if not re.search(r"\bcontacts\b", rest):
+                line = line.rstrip() + " contacts"
+        out.append(line)
+    return out, ids
+
+
+def deck_text(*, interaction_lines: list[str], H: float, box, n_slices: int, sample_every: int,
+              default_nsteps: int, dt: float, wall_area: float, header: str = "") -> str:
+    """The text of ``in.couette`` (see the module docstring for the variables and outputs)."""
+    lines_int, wall_ids = flat_wall_fixes(interaction_lines, H)
+    ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
+    width = (yhi_s - ylo_s) / n_slices
+    if wall_ids.get("bottom"):
+        flat_b = f"compute fwb flow reduce sum f_{wall_ids['bottom']}[2] f_{wall_ids['bottom']}[3]"
+        fb = "c_fwb[1] c_fwb[2]"
+    else:
+        flat_b, fb = "variable zero equal 0.0", "v_zero v_zero"
+    if wall_ids.get("top"):
+        flat_t = f"compute fwt flow reduce sum f_{wall_ids['top']}[2] f_{wall_ids['top']}[3]"
+        ft = "c_fwt[1] c_fwt[2]"
+    else:
+        flat_t, ft = "variable zero equal 0.0", "v_zero v_zero"
+    flat_notes = ("# flat-wall forces: per-atom 'contacts' array of fix wall/gran (columns 2-4 = force on the"
+                  " sphere from the plane);\n# the force on the wall is minus it (the runner flips the sign).")
+    txt = f"""# in.couette -- granular Couette flow (lammps_inputs.deck); dimensionless: d = 1, rho_p = 1, V = 1.
+{header}
+# Run by hand in this folder:  lmp -in in.couette   (starts from data.couette, runs ${{nsteps}} steps).
+# The runner passes: -var chunk K -var prev K-1 -var nsteps N -var dump_every D  (prev < 0: from data.couette)
+variable chunk      index 0
+variable prev       index -1
+variable nsteps     index {int(default_nsteps)}
+variable dump_every index 0
+variable sample     equal {int(sample_every)}
+
+units           lj
+atom_style      sphere
+dimension       3
+boundary        p f p
+newton          off
+comm_modify     vel yes
+atom_modify     map array
+shell           mkdir restart chunks dump
+if "${{prev}} < 0" then "read_data data.couette" else "read_restart restart/rst.${{prev}}"
+
+# ---- interactions (lammps_inputs.contact): pair style, exclusions, time step, flat walls, groups
+"""
+    txt += "\n".join(lines_int) + "\n"
+    txt += f"""
+neighbor        0.15 bin
+neigh_modify    delay 0 every 1 check yes
+# time step dt = {dt:.17g} (set with the interactions above)
+
+# ---- motion: flowing spheres integrated, glued spheres moved kinematically (never integrated)
+fix             integrate flow nve/sphere
+fix             movebottom bottom move linear 0.0 0.0 0.0 units box
+fix             movetop top move linear 1.0 0.0 0.0 units box
+
+# ---- wall forces: force of the flow on the glued spheres (only flow-glued pairs interact)
+compute         fgb bottom reduce sum fx fy
+compute         fgt top reduce sum fx fy
+{flat_notes}
+{flat_b}
+{flat_t}
+compute         Tflow flow temp
+fix             wallforce all ave/time 1 ${{sample}} ${{sample}} c_fgb[1] c_fgb[2] c_fgt[1] c_fgt[2] {fb} {ft} c_Tflow file chunks/ts.${{chunk}}.txt format " %.12g"
+# wall area (Lx Lz) = {wall_area:.17g}
+
+# ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
+compute         slab flow chunk/atom bin/1d y {ylo_s:.17g} {width:.17g} bound y {ylo_s:.17g} {yhi_s:.17g} units box discard no
+variable        v2 atom vx*vx+vy*vy+vz*vz
+fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
+
+# ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
+variable        first equal step+1
+compute         cpl all property/local patom1 patom2 ptype1 ptype2 cutoff radius
+compute         cpf all pair/local dx dy dz fx fy fz cutoff radius
+if "${{dump_every}} > 0" then &
+  "dump atoms all custom/gz ${{dump_every}} dump/atoms.*.gz id type x y z vx vy vz radius fx fy fz" &
+  "dump_modify atoms sort id pbc yes delay ${{first}} format float %.10g" &
+  "dump contacts all local/gz ${{dump_every}} dump/contacts.*.gz c_cpl[1] c_cpl[2] c_cpl[3] c_cpl[4] c_cpf[1] c_cpf[2] c_cpf[3] c_cpf[4] c_cpf[5] c_cpf[6]" &
+  "dump_modify contacts delay ${{first}} colname 1 id1 colname 2 id2 colname 3 type1 colname 4 type2 colname 5 dx colname 6 dy colname 7 dz colname 8 fx colname 9 fy colname 10 fz"
+
+thermo_style    custom step time c_Tflow c_fgt[1] c_fgt[2] cpu spcpu
+thermo          {max(int(sample_every) * 10, 1)}
+thermo_modify   norm no lost error
+
+run             ${{nsteps}}
+write_restart   restart/rst.${{chunk}}
+"""
+    return txt
+
+
+def slice_centres(H: float, n_slices: int) -> np.ndarray:
+    ylo_s, yhi_s = -0.5, H + 0.5
+    w = (yhi_s - ylo_s) / n_slices
+    return ylo_s + w * (np.arange(n_slices) + 0.5)
+
+
+def default_n_slices(H: float) -> int:
+    """Slices of about one diameter over [-0.5, H + 0.5]."""
+    return max(4, int(round(H + 1.0)))
+
+
+def sample_steps(dt: float, sample_time: float) -> int:
+    return max(1, int(math.ceil(sample_time / dt - 1e-9)))

@@ -1,0 +1,292 @@
+"""A Couette run directory from a case's parameters: validation, geometry, stiffness, deck, data, scene.json.
+
+``make_scene(params, outdir)`` validates every parameter before anything is built (``ValueError`` naming
+the key and its allowed range), then
+
+1. builds the geometry (``lammps_inputs.geometry.build_geometry``): box fitted to the wall lattice,
+   glued spheres, flowing spheres and their initial velocities;
+2. chooses the stiffness (``lammps_inputs.contact.contact_model``): unless ``kn`` is given, the softest
+   ``k_n`` with ``1 - f_r <= fr_tol`` everywhere on the profile the Couette theory predicts for this case
+   (``theory.couette.solve``; ``f_r`` of Eq. 4.23-4.24 with the local ``nu`` and ``T``), and never below the
+   floor ``k_n/sigma >= kn_over_sigma_min``.  If the theory does not converge, the contact model's floor
+   is used and scene.json says so (``stiffness.note``);
+3. writes ``data.couette``, ``in.couette`` (plain LAMMPS, runnable by hand) and ``scene.json``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import os
+from pathlib import Path
+
+import numpy as np
+
+from . import deck as _deck
+
+PI = math.pi
+SPHERE_MASS = PI / 6.0
+
+# key: (default, description of the allowed range) -- "REQUIRED" marks keys without default
+SCENE_KEYS = {
+    "e": ("REQUIRED", "restitution coefficient, 0 < e < 1"),
+    "psi": ("REQUIRED", "wall bumpiness in rad, pi/6 <= psi <= pi/3 (hexagonal array: above pi/3 spheres fall through)"),
+    "H": (18.0, "gap in d, 2 <= H <= 200"),
+    "Lx": (20.0, "box length along x in d, >= 2"),
+    "Lz": (10.0, "box width along z in d, >= 2"),
+    "nu_bar": (None, "mean concentration, 0 < nu_bar <= 0.6 (exactly one of nu_bar and N)"),
+    "N": (None, "number of flowing spheres, integer >= 1 (exactly one of nu_bar and N)"),
+    "wall": ("hex", "'hex' or 'disordered'"),
+    "init": ("rest", "'rest', 'linear' or 'theory'"),
+    "seed": (1, "integer >= 1"),
+}
+DEM_KEYS = {
+    "kn": (None, "normal stiffness > 0, or null (chosen from fr_tol and kn_over_sigma_min)"),
+    "fr_tol": (0.01, "0 < fr_tol <= 0.5"),
+    "kn_over_sigma_min": (1e5, ">= 1"),
+    "nc": (50, "t_c/dt, 10 <= nc <= 1000"),
+    "t_max": (3000.0, "maximum simulated time in d/V, > 0 (including production)"),
+    "t_production": (500.0, "production window in d/V, 0 < t_production < t_max"),
+    "dump_every": (None, "steps between dumps, integer >= 1, or null (from the decorrelation time)"),
+    "steady_tol": (0.1, "relative tolerance of the steady criterion, 0 < steady_tol <= 1"),
+    "steady_window": (200.0, "window of the steady criterion in d/V, 0 < steady_window < t_max"),
+    "ranks": (1, "MPI ranks, 1..4096"),
+    "threads": (1, "OpenMP threads per rank, 1..256"),
+    # keys of this package (not in the workflow schema); all optional
+    "theory_wall": ("richman", "wall model of the theory used for the stiffness/initial profile: "
+                                "'richman', 'corrected' or 'neutral'"),
+    "chunk_time": (None, "simulated time per LAMMPS chunk (checkpoint interval) in d/V, > 0, or null (auto)"),
+    "sample_time": (0.2, "sampling interval of the time series in d/V, > 0"),
+    "n_slices": (None, "slices of the runner's local-temperature field, integer >= 4, or null (~1 d each)"),
+    "production_samples": (50, "target number of dumps in the production window if dump_every is null, >= 2"),
+}
+PASS_THROUGH = {"psi_label", "case", "slices"}   # workflow bookkeeping, recorded but not used
+
+
+def _num(p, k, lo=None, hi=None, lo_open=False, hi_open=False, integer=False, allow_none=False):
+    v = p.get(k)
+    rng = SCENE_KEYS.get(k, DEM_KEYS.get(k, (None, "")))[1]
+    if v is None:
+        if allow_none:
+            return None
+        raise ValueError(f"parameter {k!r} is required ({rng})")
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        raise ValueError(f"parameter {k!r} = {v!r} is not a number ({rng})")
+    v = float(v)
+    if not math.isfinite(v):
+        raise ValueError(f"parameter {k!r} = {v!r} is not finite ({rng})")
+    if integer:
+        if v != int(v):
+            raise ValueError(f"parameter {k!r} = {v!r} is not an integer ({rng})")
+        v = int(v)
+    bad = ((lo is not None and (v <= lo if lo_open else v < lo)) or
+           (hi is not None and (v >= hi if hi_open else v > hi)))
+    if bad:
+        raise ValueError(f"parameter {k!r} = {v!r} is out of range ({rng})")
+    return v
+
+
+def _choice(p, k, allowed):
+    v = p.get(k)
+    if v not in allowed:
+        raise ValueError(f"parameter {k!r} = {v!r} is not allowed ({SCENE_KEYS.get(k, DEM_KEYS.get(k))[1]})")
+    return v
+
+
+def validate_params(params: dict) -> dict:
+    """Defaults filled, every key checked; returns the clean parameter dict (raises ValueError)."""
+    if not isinstance(params, dict):
+        raise ValueError("params must be a mapping of the case keys (docs/CONTRACTS.md)")
+    unknown = set(params) - set(SCENE_KEYS) - set(DEM_KEYS) - PASS_THROUGH
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: "
+                         f"{sorted(set(SCENE_KEYS) | set(DEM_KEYS) | PASS_THROUGH)}")
+    p = {}
+    for k, (d, _) in {**SCENE_KEYS, **DEM_KEYS}.items():
+        p[k] = params.get(k, None if d == "REQUIRED" else d)
+    out = dict(p)
+    out["e"] = _num(p, "e", 0.0, 1.0, lo_open=True, hi_open=True)
+    out["psi"] = _num(p, "psi", PI / 6 - 1e-9, PI / 3 + 1e-9)
+    out["H"] = _num(p, "H", 2.0, 200.0)
+    out["Lx"] = _num(p, "Lx", 2.0)
+    out["Lz"] = _num(p, "Lz", 2.0)
+    if (p["nu_bar"] is None) == (p["N"] is None):
+        raise ValueError(f"parameters 'nu_bar' / 'N': give exactly one of them (got nu_bar={p['nu_bar']!r}, "
+                         f"N={p['N']!r}); {SCENE_KEYS['nu_bar'][1]}")
+    out["nu_bar"] = _num(p, "nu_bar", 0.0, 0.6, lo_open=True, allow_none=True)
+    out["N"] = _num(p, "N", 1, integer=True, allow_none=True)
+    out["wall"] = _choice(p, "wall", ("hex", "disordered"))
+    out["init"] = _choice(p, "init", ("rest", "linear", "theory"))
+    out["seed"] = _num(p, "seed", 1, 2**31 - 1, integer=True)
+    out["kn"] = _num(p, "kn", 0.0, lo_open=True, allow_none=True)
+    out["fr_tol"] = _num(p, "fr_tol", 0.0, 0.5, lo_open=True)
+    out["kn_over_sigma_min"] = _num(p, "kn_over_sigma_min", 1.0)
+    out["nc"] = _num(p, "nc", 10, 1000)
+    out["t_max"] = _num(p, "t_max", 0.0, lo_open=True)
+    out["t_production"] = _num(p, "t_production", 0.0, out["t_max"], lo_open=True, hi_open=True)
+    out["dump_every"] = _num(p, "dump_every", 1, integer=True, allow_none=True)
+    out["steady_tol"] = _num(p, "steady_tol", 0.0, 1.0, lo_open=True)
+    out["steady_window"] = _num(p, "steady_window", 0.0, out["t_max"], lo_open=True, hi_open=True)
+    out["ranks"] = _num(p, "ranks", 1, 4096, integer=True)
+    out["threads"] = _num(p, "threads", 1, 256, integer=True)
+    out["theory_wall"] = _choice(p, "theory_wall", ("richman", "corrected", "neutral"))
+    out["chunk_time"] = _num(p, "chunk_time", 0.0, lo_open=True, allow_none=True)
+    out["sample_time"] = _num(p, "sample_time", 0.0, lo_open=True)
+    out["n_slices"] = _num(p, "n_slices", 4, 10000, integer=True, allow_none=True)
+    out["production_samples"] = _num(p, "production_samples", 2, 10**6, integer=True)
+    for k in PASS_THROUGH:
+        if k in params:
+            out[k] = params[k]
+    return out
+
+
+def _theory(p, nu_bar):
+    """Couette theory of the case (dict with converged, message and, if converged, the profile)."""
+    try:
+        from theory import couette
+    except Exception as exc:  # theory package not importable: say so, never silently
+        return {"converged": False, "message": f"theory.couette not importable: {exc!r}"}
+    try:
+        sol = couette.solve(p["e"], p["psi"], nu_bar, p["H"], wall=p["theory_wall"])
+    except Exception as exc:
+        return {"converged": False, "message": f"theory.couette.solve raised {exc!r}"}
+    out = {"converged": bool(sol.converged), "message": str(getattr(sol, "message", ""))}
+    if sol.converged:
+        out.update(y=np.asarray(sol.y, float), nu=np.asarray(sol.nu, float), u=np.asarray(sol.u, float),
+                   T=np.asarray(sol.T, float), sigma=float(sol.sigma), tau=float(sol.tau))
+    return out
+
+
+def fr_on_profile(nu, T, kn):
+    """min over the profile of f_r (Eq. 4.23-4.24, theory.kinetic.f_r_temperature with d = rho_p = 1)."""
+    from theory import kinetic
+
+    return float(np.min(kinetic.f_r_temperature(np.asarray(nu), np.asarray(T), float(kn), 1.0, 1.0)))
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _write_json(path, obj):
+    tmp = Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(_jsonable(obj), indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def auto_chunk_time(n_atoms: int, dt: float) -> float:
+    """Checkpoint interval: about 2e7 atom-steps per chunk (~5-20 s of CPU), between 2 and 50 d/V."""
+    steps = 2.0e7 / max(n_atoms, 1)
+    return float(min(50.0, max(2.0, steps * dt)))
+
+
+def make_scene(params: dict, outdir) -> dict:
+    """Validate ``params``, build the scene in ``outdir`` and return the scene dict (also scene.json)."""
+    p = validate_params(params)
+    from .contact import contact_model, interaction_commands
+    from .geometry import build_geometry
+    from . import engine
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    notes = []
+
+    gkw = dict(psi=p["psi"], H=p["H"], Lx=p["Lx"], Lz=p["Lz"], nu_bar=p["nu_bar"], N=p["N"], wall=p["wall"],
+               seed=p["seed"])
+    geom = build_geometry(init="rest" if p["init"] == "theory" else p["init"], **gkw)
+    nu_bar = float(geom.nu_bar)
+
+    # ---- stiffness from the theory's profile (or the floor when the theory has no solution)
+    th = _theory(p, nu_bar) if (p["kn"] is None or p["init"] == "theory") else {"converged": False,
+                                                                               "message": "not needed (kn given)"}
+    ckw = dict(nc=p["nc"], fr_tol=p["fr_tol"], kn_over_sigma_min=p["kn_over_sigma_min"])
+    stiff = {"theory_wall": p["theory_wall"], "theory_converged": th["converged"], "theory_message": th["message"]}
+    if p["kn"] is not None:
+        contact = contact_model(p["e"], kn=p["kn"], **ckw)
+        stiff["source"] = "given"
+    elif th["converged"]:
+        nu_t, T_t = th["nu"], th["T"]
+        contact = contact_model(p["e"], kn=None, sigma=th["sigma"], profile={"nu": nu_t, "T": T_t}, **ckw)
+        stiff.update(source="theory f_r tolerance + k_n/sigma floor", sigma_theory=th["sigma"], tau_theory=th["tau"],
+                     min_fr=fr_on_profile(nu_t, T_t, contact.kn))
+    else:
+        contact = contact_model(p["e"], kn=None, **ckw)
+        note = (f"theory did not converge ({th['message']}); no profile and no sigma for the stiffness choice: "
+                f"k_n falls back to the contact model's default ({contact.kn:g}, the thesis value)")
+        notes.append(note)
+        stiff.update(source="floor (theory not converged)", note=note)
+    stiff.update(kn=float(contact.kn), why=str(getattr(contact, "why", "")))
+    if p["kn"] is None and th["converged"]:
+        stiff["kn_over_sigma"] = float(contact.kn) / th["sigma"] if th["sigma"] > 0 else None
+
+    if p["init"] == "theory":
+        if not th["converged"]:
+            raise ValueError(f"parameter 'init' = 'theory' needs a converged theory profile, but the theory "
+                             f"for this case did not converge: {th['message']}")
+        geom = build_geometry(init="theory", profile={"y": th["y"], "nu": th["nu"], "u": th["u"], "T": th["T"]},
+                              **gkw)
+
+    # ---- deck settings
+    dt = float(contact.dt)
+    n_slices = p["n_slices"] or _deck.default_n_slices(p["H"])
+    sample_every = _deck.sample_steps(dt, p["sample_time"])
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = _deck._box(geom)
+    area = (xhi - xlo) * (zhi - zlo)
+    n_atoms = len(np.atleast_2d(geom.pos_flow)) + len(np.atleast_2d(geom.pos_bottom)) + len(np.atleast_2d(geom.pos_top))
+    chunk_time = p["chunk_time"] or auto_chunk_time(n_atoms, dt)
+    chunk_steps = max(sample_every, int(round(chunk_time / dt / sample_every)) * sample_every)
+    glued_density = float(contact.rho_glued)
+    counts = _deck.write_data(outdir / "data.couette", geom, glued_density)
+    lines = interaction_commands(contact, p["H"], top_velocity=1.0)
+    if isinstance(lines, str):
+        lines = lines.splitlines()
+    header = (f"# e = {p['e']}, psi = {p['psi']:.10g}, H = {p['H']:g}, N = {counts['n_flow']}, nu_bar = {nu_bar:.6g}, "
+              f"k_n = {contact.kn:.6g}, dt = {dt:.6g} (t_c/{p['nc']:g})")
+    text = _deck.deck_text(interaction_lines=list(lines), H=p["H"], box=geom.box, n_slices=n_slices,
+                           sample_every=sample_every, default_nsteps=chunk_steps, dt=dt, wall_area=area,
+                           header=header)
+    (outdir / "in.couette").write_text(text)
+
+    gd = geom.as_dict() if hasattr(geom, "as_dict") else {}
+    cd = contact.as_dict() if hasattr(contact, "as_dict") else {k: getattr(contact, k) for k in
+                                                                 ("kn", "gamma", "t_c", "dt") if hasattr(contact, k)}
+    scene = {
+        "params": p,
+        "e": p["e"], "psi": float(geom.psi), "psi_requested": p["psi"], "H": p["H"], "wall": p["wall"],
+        "init": p["init"], "seed": p["seed"],
+        "N": counts["n_flow"], "n_glued_bottom": counts["n_bottom"], "n_glued_top": counts["n_top"],
+        "nu_bar": nu_bar,
+        "nu_bar_definition": gd.get("nu_bar_definition", ""),
+        "box": {"xlo": xlo, "xhi": xhi, "ylo": ylo, "yhi": yhi, "zlo": zlo, "zhi": zhi},
+        "Lx": xhi - xlo, "Lz": zhi - zlo, "wall_area": area,
+        "geometry": gd,
+        "contact": cd,
+        "kn": float(contact.kn), "gamma_n": float(contact.gamma_n),
+        "gamma_n_wall": float(contact.gamma_n_wall),
+        "t_c": float(contact.t_c), "dt": dt, "glued_density": glued_density,
+        "stiffness": stiff,
+        "atom_types": {"1": "flowing", "2": "bottom glued", "3": "top glued"},
+        "masses": {"flowing": SPHERE_MASS, "glued": SPHERE_MASS * glued_density},
+        "diameter": 1.0,
+        "atoms": counts,
+        "deck": {"n_slices": n_slices, "slice_lo": -0.5, "slice_hi": p["H"] + 0.5, "sample_every": sample_every,
+                 "sample_time": sample_every * dt, "chunk_steps": chunk_steps, "chunk_time": chunk_steps * dt,
+                 "T_mean_definition": "T_mean = sum_s n_s T_s / N: mass-weighted average over slices of the local "
+                                      "temperature T_s = (<|v|^2>_s - |<v>_s|^2)/3 (instantaneous, per sample)",
+                 "wall_force_definition": "force of the flowing spheres on each wall (glued spheres + flat plane), "
+                                          "averaged over each sample interval; per area = / wall_area"},
+        "lammps_version": engine.version(),
+        "notes": notes,
+    }
+    _write_json(outdir / "scene.json", scene)
+    return scene
