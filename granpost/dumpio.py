@@ -126,28 +126,36 @@ def iter_dump(path: str | Path, required: Sequence[str] | None = None) -> Iterat
     index = 0
     last_ts = None
 
+    pending_error = None
+
     def fill() -> bool:
-        nonlocal buf, eof
+        nonlocal buf, eof, pending_error
         if eof:
             return False
         try:
-            chunk = fh.read(_CHUNK)
+            # read1: returns what could be decompressed so far, so a truncated stream still yields its
+            # complete frames and the error can name the frame it cuts into
+            chunk = fh.read1(_CHUNK) if hasattr(fh, "read1") else fh.read(_CHUNK)
         except (EOFError, OSError, zlib.error) as exc:
-            raise DumpFormatError(
-                f"{path}: frame {index} (after timestep {last_ts}): compressed stream is truncated or corrupt "
-                f"({type(exc).__name__}: {exc})"
-            ) from None
+            pending_error = f"compressed stream is truncated or corrupt ({type(exc).__name__}: {exc})"
+            eof = True
+            return False
         if not chunk:
             eof = True
             return False
         buf += chunk
         return True
 
+    def fail_if_pending(where: str) -> None:
+        if pending_error is not None:
+            raise DumpFormatError(f"{where}: {pending_error}")
+
     try:
         while True:
             while len(buf) < 64 and fill():
                 pass
             if not buf.strip():
+                fail_if_pending(f"{path}: frame {index} (after timestep {last_ts})")
                 return
             start = buf.find(_MARK)
             if start != 0:
@@ -163,6 +171,7 @@ def iter_dump(path: str | Path, required: Sequence[str] | None = None) -> Iterat
                 search_from = max(len(_MARK), len(buf) - len(_MARK) - 1)
                 if not fill():
                     end = len(buf)
+                    fail_if_pending(f"{path}: frame {index} (after timestep {last_ts})")
                     break
             frame, buf = buf[:end], buf[end:]
             where = f"{path}: frame {index}"

@@ -294,7 +294,7 @@ class CouetteProfile(AnalysisBase):
         out["T"] = (Tij["xx"] + Tij["yy"] + Tij["zz"]) / 3.0
         P = {}
         for name, (i, j) in _PAIRS.items():
-            K = S0 * Tij[name] / Vs
+            K = np.where(S0 > 0, S0 * Tij[name], 0.0) / Vs  # an empty slice has no kinetic stress
             C = slab[:, _SI["C" + "xyz"[i] + "xyz"[j]]] / Vs
             P[name] = (K, C)
         for k in ("xx", "yy", "zz"):
