@@ -208,7 +208,7 @@ class _Problem:
 
     # -- variables
     def nu_of(self, z):
-        return self.nu_s * expit(z)
+        return self.nu_s * expit(np.clip(z, -ZCLIP, ZCLIP))
 
     def z_of(self, nu):
         return np.log(nu / (self.nu_s - nu))
@@ -275,6 +275,34 @@ class _Problem:
         QwH, _ = self.wall_terms(Yb[0], r, lam)
         return np.array([Ya[2], Ya[1] - Qw0, Ya[3] - Uw0, Yb[1] + QwH, Yb[2] - self.nu_bar * self.H])
 
+    def bc_jac(self, Ya, Yb, p, lam):
+        """Jacobian of :meth:`bc`: exact in the linear entries, forward differences for the wall terms."""
+        r = np.exp(p[0])
+        n = Ya.size
+        Ja, Jb, Jp = np.zeros((n + 1, n)), np.zeros((n + 1, n)), np.zeros((n + 1, 1))
+
+        def wall_derivs(z):
+            Qw, Uw = self.wall_terms(z, r, lam)
+            hz = 1e-7 * max(1.0, abs(float(z)))
+            Qz, Uz = self.wall_terms(z + hz, r, lam)
+            # r-dependence is explicit: Qw = th (r^2 S - lam Dw), Uw = S r th  ->  d/dlog r
+            _, Ur = Uw, Uw
+            th_S = Uw / r if r > 0 else 0.0  # = S th
+            return (Qz - Qw) / hz, (Uz - Uw) / hz, 2.0 * r * r * th_S, Ur
+
+        dQz, dUz, dQr, dUr = wall_derivs(Ya[0])
+        Ja[0, 2] = 1.0
+        Ja[1, 1], Ja[1, 0], Jp[1, 0] = 1.0, -dQz, -dQr
+        Ja[2, 3], Ja[2, 0], Jp[2, 0] = 1.0, -dUz, -dUr
+        if self.sym:
+            Jb[3, 1] = 1.0
+            Jb[4, 2] = 1.0
+        else:
+            dQzH, _, dQrH, _ = wall_derivs(Yb[0])
+            Jb[3, 1], Jb[3, 0], Jp[3, 0] = 1.0, dQzH, dQrH
+            Jb[4, 2] = 1.0
+        return Ja, Jb, Jp
+
     # -- homogeneous solution (exact for neutral walls)
     def homogeneous(self):
         k = self.kin(np.array([self.nu_bar]))
@@ -332,7 +360,8 @@ def _bvp(prob, ymesh, Y, p, lam, tol, max_nodes):
         with np.errstate(all="ignore"):
             try:
                 sol = solve_bvp(prob.fun, lambda a, b, pp: prob.bc(a, b, pp, lam), ymesh, Y, p=p, tol=tol,
-                                max_nodes=max_nodes, bc_tol=tol, fun_jac=prob.fun_jac)
+                                max_nodes=max_nodes, bc_tol=tol, fun_jac=prob.fun_jac,
+                                bc_jac=lambda a, b, pp: prob.bc_jac(a, b, pp, lam))
             except (ValueError, np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError) as exc:
                 return None, f"solve_bvp raised {type(exc).__name__}: {exc}"
     ok = sol.status == 0 and np.all(np.isfinite(sol.y)) and np.all(np.isfinite(sol.p))
@@ -352,73 +381,85 @@ def _remesh(prob, sol, n=80):
     return xn
 
 
-def _path_point(prob, sol, lam):
+def _path_point(prob, sol, lam, label):
     nu = prob.nu_of(sol.y[0])
-    return {"lam": float(lam), "u_w": float(prob.slip_fraction(sol, lam)), "nu_0": float(nu[0]),
-            "nu_max": float(nu.max()), "nu_min": float(nu.min()), "stress_ratio": float(np.exp(sol.p[0]))}
+    return {"path": label, "e": float(prob.wall.e), "lam": float(lam), "u_w": float(prob.slip_fraction(sol, lam)),
+            "nu_0": float(nu[0]), "nu_max": float(nu.max()), "nu_min": float(nu.min()),
+            "stress_ratio": float(np.exp(sol.p[0]))}
 
 
-def _continuation(prob, tol_path, max_nodes, max_steps=200):
-    """Walk lambda 0 -> 1.  Returns (sol at lambda=1 or None, path, reason, iterations)."""
-    ymesh = prob.initial_mesh()
-    Y, p = prob.guess(ymesh, 0.0)
-    sol0, msg = _bvp(prob, ymesh, Y, p, 0.0, tol_path, max_nodes)
-    if sol0 is None:
-        return None, [], f"even the neutral-wall (homogeneous) problem failed: {msg}", 1
-    path = [_path_point(prob, sol0, 0.0)]
-    prev = None  # (lam, sol) before the last accepted
-    cur = (0.0, sol0)
-    step, it, last_msg = 0.1, 1, ""
-    while cur[0] < 1.0 and it < max_steps:
-        lam_new = min(1.0, cur[0] + step)
+def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_steps=120, budget=None):
+    """Natural-parameter continuation t0 -> t1 with secant predictor and adaptive steps.
+
+    ``problem_at(t)`` -> (problem, lambda).  Returns (sol at t1 or None, path, last solver message, solves).
+    """
+    prob0, lam0 = problem_at(t0)
+    path = [_path_point(prob0, sol0, lam0, label)]
+    prev, cur = None, (t0, sol0)
+    span = t1 - t0
+    step, it, last_msg = step0 * abs(span), 0, ""
+    t_start = time.perf_counter()
+    while (cur[0] - t1) * np.sign(span) < 0 and it < max_steps:
+        if budget is not None and time.perf_counter() - t_start > budget:
+            last_msg = f"time budget of {budget:g} s exhausted"
+            break
+        t_new = cur[0] + np.sign(span) * min(step, abs(t1 - cur[0]))
+        prob, lam = problem_at(t_new)
         x = _remesh(prob, cur[1])
-        Yg, pg = cur[1].sol(x), cur[1].p.copy()
-        if prev is not None:  # secant predictor on the current mesh
-            w = (lam_new - cur[0]) / (cur[0] - prev[0])
-            Yp = prev[1].sol(x)
-            Yg = Yg + w * (Yg - Yp)
-            pg = pg + w * (pg - prev[1].p)
-        it += 1
-        sol, last_msg = _bvp(prob, x, Yg, pg, lam_new, tol_path, max_nodes)
-        if sol is None and prev is not None:  # retry without predictor
+        Yc, pc = cur[1].sol(x), cur[1].p.copy()
+        tries = []
+        if prev is not None:  # secant predictor
+            w = (t_new - cur[0]) / (cur[0] - prev[0])
+            tries.append((Yc + w * (Yc - prev[1].sol(x)), pc + w * (pc - prev[1].p)))
+        tries.append((Yc, pc))
+        sol = None
+        for Yg, pg in tries:
             it += 1
-            sol, last_msg = _bvp(prob, x, cur[1].sol(x), cur[1].p, lam_new, tol_path, max_nodes)
+            sol, last_msg = _bvp(prob, x, Yg, pg, lam, tol_path, max_nodes)
+            if sol is not None:
+                break
         if sol is not None:
-            prev, cur = cur, (lam_new, sol)
-            path.append(_path_point(prob, sol, lam_new))
-            step = min(2.0 * step, 0.5)
+            prev, cur = cur, (t_new, sol)
+            path.append(_path_point(prob, sol, lam, label))
+            step = min(2.0 * step, 0.5 * abs(span))
         else:
             step *= 0.5
-            if step < 1e-4:
+            if step < 1e-4 * abs(span):
                 break
-    if cur[0] >= 1.0:
-        return cur[1], path, "", it
-    return None, path, last_msg, it
+    done = abs(cur[0] - t1) <= 1e-14 * max(1.0, abs(t1))
+    return (cur[1] if done else None), path, last_msg, it
 
 
-def _diagnose(path, nu_s, last_msg, e):
-    """A physical reason for a failed continuation, from the recorded path."""
-    if not path:
-        return last_msg
-    last = path[-1]
-    lam = last["lam"]
-    uw = np.array([p["u_w"] for p in path])
-    parts = [f"continuation in the wall strength lambda (0 = neutral walls, 1 = requested walls) stalled at "
-             f"lambda = {lam:.4g} (slip velocity u_w = {last['u_w']:.4f}, wall concentration nu_0 = "
-             f"{last['nu_0']:.4g}, core concentration nu_max = {last['nu_max']:.4g}, stress ratio "
-             f"{last['stress_ratio']:.4g})"]
-    if last["u_w"] > 0.45 or (len(uw) > 2 and uw[-1] > 0.4 and np.all(np.diff(uw[-3:]) > 0)):
-        head = ("perfect slip: the slip velocity approaches 1/2 along the continuation path, the walls stop "
-                "shearing the flow; no steady shear flow exists, the homogeneous cooling state is the attractor")
-    elif nu_s - last["nu_max"] < 2e-3 * nu_s:
+def _diagnose(paths, nu_s, last_msg, e):
+    """A physical reason for a failed solve, from the recorded continuation paths."""
+    pts = [p for p in paths if p]
+    if not pts:
+        return last_msg or "no solution found"
+    allp = [q for p in pts for q in p]
+    uw_max = max(q["u_w"] for q in allp)
+    best = max(pts, key=lambda p: len(p))
+    last = best[-1]
+    descr = []
+    for p in pts:
+        q = p[-1]
+        what = ("restitution e (from nearly elastic down to the requested e)" if q["path"] == "e"
+                else "wall strength lambda (0 = neutral walls, 1 = requested walls)")
+        descr.append(f"continuation in the {what} stopped at e = {q['e']:.4g}, lambda = {q['lam']:.4g} "
+                     f"(slip velocity u_w = {q['u_w']:.4f}, wall concentration nu_0 = {q['nu_0']:.4g}, core "
+                     f"concentration nu_max = {q['nu_max']:.4g}, stress ratio {q['stress_ratio']:.4g})")
+    if uw_max > 0.45:
+        head = ("perfect slip: the slip velocity approaches 1/2 along the continuation path (max u_w = "
+                f"{uw_max:.4f}), the walls stop shearing the flow; no steady shear flow exists, the homogeneous "
+                "cooling state is the attractor")
+    elif nu_s - max(q["nu_max"] for q in allp) < 2e-3 * nu_s:
         head = (f"the dense core approaches the shear-rigidity concentration nu_s = {nu_s} where g0 diverges; "
                 f"no steady collisional shear flow exists beyond this point")
-    elif last["nu_0"] < 1e-3:
+    elif min(q["nu_0"] for q in allp) < 1e-3:
         head = ("the wall layer empties (nu_0 -> 0): the particles lose contact with the walls, no steady shear "
                 "flow exists")
     else:
-        head = "no solution found"
-    return head + "; " + "; ".join(parts) + (f"; last solver message: {last_msg}" if last_msg else "")
+        head = "no solution found (no physical cause identified)"
+    return head + "; " + "; ".join(descr) + (f"; last solver message: {last_msg}" if last_msg else "")
 
 
 def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
@@ -453,28 +494,71 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     w = Wall(wall, e, psi, slip_a=slip_a, slip_b=slip_b, dissipation_prefactor=dissipation_prefactor)
     prob = _Problem(kin, w, nu_bar, H, symmetric)
 
-    it, path = 0, []
+    def prob_e(ee):
+        kk = Kinetics(ee, nu_s=nu_s, nu_m=nu_m, g0=g0)
+        ww = Wall(wall, ee, psi, slip_a=slip_a, slip_b=slip_b, dissipation_prefactor=dissipation_prefactor)
+        return _Problem(kk, ww, nu_bar, H, symmetric)
+
+    def direct(pr, tol_d=max(tol, 1e-5), nodes=1000):
+        ym = pr.initial_mesh()
+        Yd, pd = pr.guess(ym, 1.0)
+        return _bvp(pr, ym, Yd, pd, 1.0, tol_d, nodes)
+
+    def lam_path(pr, budget):
+        ym = pr.initial_mesh()
+        Yd, pd = pr.guess(ym, 0.0)
+        s0, m0 = _bvp(pr, ym, Yd, pd, 0.0, 1e-5, 2000)
+        if s0 is None:
+            return None, [], f"neutral-wall (homogeneous) problem failed: {m0}", 1
+        return _march(lambda t: (pr, t), 0.0, 1.0, s0, 1e-5, 2000, "lambda", 0.1, budget=budget)
+
+    it, paths, msg = 1, [], ""
     # 1) direct attempt from the homogeneous guess
-    ymesh = prob.initial_mesh()
-    Y, p = prob.guess(ymesh, 1.0)
-    sol, msg = _bvp(prob, ymesh, Y, p, 1.0, max(tol, 1e-5), 5000)
-    it += 1
-    if sol is None and continuation:
-        sol, path, msg, k = _continuation(prob, 1e-5, max_nodes)
-        it += k
-        if sol is None:
-            return refuse(_diagnose(path, nu_s, msg, e), it, path)
-    elif sol is None:
+    sol, msg = direct(prob)
+    if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
-    # 2) polish at the requested tolerance
+    # 2) continuation in e from nearly elastic spheres, where the direct solve is easy
+    E_START = 0.99
+    if sol is None and e < E_START and not w.neutral:
+        pr0 = prob_e(E_START)
+        s0, m0 = direct(pr0)
+        it += 1
+        if s0 is None:
+            s0, pth, m0, k = lam_path(pr0, budget=5.0)
+            it += k
+            paths.append(pth)
+        if s0 is not None:
+            sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, 1e-5, 2000, "e", 0.05,
+                                      budget=20.0)
+            it += k
+            paths.append(pth)
+    # 3) continuation in the wall strength at the requested e
+    if sol is None:
+        sol, pth, m3, k = lam_path(prob, budget=20.0)
+        it += k
+        paths.append(pth)
+        msg = m3 or msg
+    if sol is None:
+        return refuse(_diagnose(paths, nu_s, msg, e), it, [q for p in paths for q in p])
+    path = [q for p in paths for q in p]
+    # 4) polish at the requested tolerance on a fresh mesh; tighten (x10, at most twice) if the residual
+    #    self-checks of the physical equations are not met (solve_bvp's tolerance is an RMS, the check a max)
     xp = _remesh(prob, sol, 100)
-    sol2, msg = _bvp(prob, xp, sol.sol(xp), sol.p, 1.0, tol, max_nodes)
-    it += 1
-    if sol2 is None:
-        return refuse(f"polishing at tol={tol} failed: {msg}", it, path)
-    sol = sol2
-    out = _assemble(prob, sol, params, it, path)
-    # 3) mesh-refinement error estimate: re-solve on the doubled mesh
+    tol_k = tol
+    for attempt in range(3):
+        sol2, msg = _bvp(prob, xp, sol.sol(xp), sol.p, 1.0, tol_k, max_nodes)
+        it += 1
+        if sol2 is None:
+            return refuse(f"polishing at tol={tol_k:g} failed: {msg}", it, path)
+        sol = sol2
+        out = _assemble(prob, sol, params, it, path)
+        c = out.checks
+        if c["ode_residual"] <= CHECK_LIMITS["ode_residual"] and c["bc_residual"] <= CHECK_LIMITS["bc_residual"] \
+                and c["mass_error"] <= CHECK_LIMITS["mass_error"]:
+            break
+        xp, tol_k = sol.x, tol_k / 10.0
+    out.checks["tol_used"] = tol_k
+    # 5) mesh-refinement error estimate: re-solve on the doubled mesh
     if error_estimate:
         xm = np.sort(np.concatenate([sol.x, 0.5 * (sol.x[1:] + sol.x[:-1])]))
         sol3, msg3 = _bvp(prob, xm, sol.sol(xm), sol.p, 1.0, tol, max_nodes)
@@ -496,14 +580,13 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if bad:
         return refuse("solution found but its self-checks failed: " + "; ".join(bad), out.iterations, path)
     out.converged = True
-    out.message = "converged" + (" (via continuation in the wall strength)" if path else "")
+    how = sorted({q["path"] for q in path})
+    out.message = "converged" + (f" (via continuation in {' and '.join(how)})" if how else " (direct solve)")
     return out
 
 
 def _failed_checks(c, nu_s, out):
-    bad = [f"{k} = {c[k]:.3g} > {lim:g}" for k, lim in CHECK_LIMITS.items() if not c.get(k, np.inf) <= lim]
-    if not (np.all(out.nu > 0) and np.all(out.nu < nu_s)):
-        bad.append("concentration left (0, nu_s)")
+    bad = checks_pass(c, nu_s)
     if not c.get("mesh_error", 0.0) <= 1e-4:
         bad.append(f"mesh_error = {c.get('mesh_error'):.3g} > 1e-4")
     return bad
@@ -524,7 +607,7 @@ def _assemble(prob: _Problem, sol, params, it, path, checks=True) -> CouetteSolu
         """physical fields and derivatives on the solved interval"""
         Yv = sol.sol(yh)
         dY = sol.sol(yh, 1)
-        sg = expit(Yv[0])
+        sg = expit(np.clip(Yv[0], -ZCLIP, ZCLIP))
         nu = nu_s * sg
         k = kin(nu)
         T = sigma / k["f1"]
@@ -565,57 +648,85 @@ def _assemble(prob: _Problem, sol, params, it, path, checks=True) -> CouetteSolu
     if not checks:
         return out
 
-    # --- ODE residual of the physical equations (6.7)-(6.10), at interior points of every interval
     xs = sol.x
     frac = np.array([0.25, 0.5, 0.75])
     yi = (xs[:-1, None] + frac[None, :] * np.diff(xs)[:, None]).ravel()
     if prob.sym:
         yi = np.concatenate([yi, H - yi])
-    yi = np.concatenate([yi, y])
+    out.checks = physical_checks(sampler, y, yi, sigma, tau, w, nu_bar, H)
+    out.checks["n_nodes"] = int(sol.x.size)
+    return out
+
+
+def physical_checks(sampler, y, y_interior, sigma, tau, wall: Wall, nu_bar, H) -> dict:
+    """Self-checks of a Couette solution given as a ``sampler(y)`` -> dict(nu, dnu, u, du, q, dq, M, dM, T, k).
+
+    * ``ode_residual``: max over the nodes ``y`` and the interior points ``y_interior`` of
+      |lhs - rhs| / max|rhs| for each physical equation (6.7)-(6.10), with (6.8) in its printed form
+      (relative to a floor scale: 1/H for u', nu_bar/H for nu', the local production scale for q', nu_bar
+      for M');
+    * ``bc_residual``: the six conditions (6.11)-(6.14), (6.17)-(6.18), each wall with its own nu and T;
+    * ``mass_error``: |int_0^H nu dy / (nu_bar H) - 1| by 5-point Gauss-Legendre on every interval;
+    * ``symmetry_error``: max deviation from nu(y) = nu(H-y), T(y) = T(H-y), u(y) + u(H-y) = 1,
+      q(y) = -q(H-y) on 201 points.
+    Used for :func:`solve` and for the plain-``solve_bvp`` baseline of the benchmarks alike.
+    """
+    d = sampler(y)
+    yi = np.concatenate([np.asarray(y_interior, float), y])
     dd = sampler(yi)
     k = dd["k"]
     T = dd["T"]
     f1, f2, f3, f4, f5, f1nu = k["f1"], k["f2"], k["f3"], k["f4"], k["f5"], k["f1nu"]
     L = np.maximum(1.0, k["Lstar"] * f1 * tau / (f2 * sigma))  # (6.6)
     rhs_u = (tau / sigma) * (f1 / f2) * np.sqrt(T)  # (6.7)
-    rhs_nu = dd["q"] / np.sqrt(T) * f1 ** 2 / f4 / (sigma * f1nu * (1.0 - f5 * f1 / (f4 * f1nu)))  # (6.8) as printed
+    rhs_nu = dd["q"] / np.sqrt(T) * f1 ** 2 / f4 / (sigma * f1nu * (1.0 - f5 * f1 / (f4 * f1nu)))  # (6.8) printed
     rhs_q = sigma * np.sqrt(T) * ((f1 / f2) * (tau / sigma) ** 2 - f3 / (L * f1))  # (6.9)
     rhs_M = dd["nu"]  # (6.10)
-    prod_scale = np.max(sigma * np.sqrt(T) * (f1 / f2) * (tau / sigma) ** 2)
+    prod_scale = float(np.max(sigma * np.sqrt(T) * (f1 / f2) * (tau / sigma) ** 2))
 
     def rel(lhs, rhs, floor):
         return float(np.max(np.abs(lhs - rhs)) / max(np.max(np.abs(rhs)), floor))
 
     res = {"u": rel(dd["du"], rhs_u, 1.0 / H), "nu": rel(dd["dnu"], rhs_nu, nu_bar / H),
            "q": rel(dd["dq"], rhs_q, prod_scale), "M": rel(dd["dM"], rhs_M, nu_bar)}
-    # --- condition residuals (6.11)-(6.14), (6.17)-(6.18), each wall with its own nu and T
-    qw0 = float(w.energy_flux(d["nu"][:1], d["T"][:1], tau, sigma, k0["f2"], k0["g0"])[0])
-    qwH = float(w.energy_flux(d["nu"][-1:], d["T"][-1:], tau, sigma, kH["f2"], kH["g0"])[0])
-    qscale = max(np.max(np.abs(d["q"])), abs(tau * uw0), w.dissipation_coefficient * sigma * np.sqrt(out.T_0),
-                 prod_scale * H * 1e-3)
+    k = d["k"]
+    T0, TH = d["T"][:1], d["T"][-1:]
+    uw0 = float(wall.slip_velocity(d["nu"][:1], T0, tau, sigma, k["f2"][:1], k["g0"][:1])[0])
+    uwH = float(wall.slip_velocity(d["nu"][-1:], TH, tau, sigma, k["f2"][-1:], k["g0"][-1:])[0])
+    qw0 = float(wall.energy_flux(d["nu"][:1], T0, tau, sigma, k["f2"][:1], k["g0"][:1])[0])
+    qwH = float(wall.energy_flux(d["nu"][-1:], TH, tau, sigma, k["f2"][-1:], k["g0"][-1:])[0])
+    qscale = max(float(np.max(np.abs(d["q"]))), abs(tau * uw0),
+                 wall.dissipation_coefficient * sigma * float(np.sqrt(T0[0])), prod_scale * H * 1e-3)
     bcres = {"M0": abs(d["M"][0]) / (nu_bar * H), "MH": abs(d["M"][-1] - nu_bar * H) / (nu_bar * H),
              "u0": abs(d["u"][0] - uw0), "uH": abs(d["u"][-1] - (1.0 - uwH)),
              "q0": abs(d["q"][0] - qw0) / qscale, "qH": abs(d["q"][-1] + qwH) / qscale}
-    # --- mass: Gauss-Legendre quadrature of nu over every interval of the full gap
     gx, gw = np.polynomial.legendre.leggauss(5)
-    yfull = y
-    a_, b_ = yfull[:-1], yfull[1:]
+    a_, b_ = y[:-1], y[1:]
     yg = (0.5 * (b_ - a_)[:, None] * gx[None, :] + 0.5 * (a_ + b_)[:, None]).ravel()
     wg = (0.5 * (b_ - a_)[:, None] * gw[None, :]).ravel()
     mass = float(np.sum(wg * sampler(yg)["nu"]))
-    # --- symmetry of the assembled profile about H/2 (imposed by construction if symmetric=True)
     ys = np.linspace(0.0, H, 201)
     A, B = sampler(ys), sampler(H - ys)
     symm = max(np.max(np.abs(A["nu"] - B["nu"])) / np.max(A["nu"]),
                np.max(np.abs(A["T"] - B["T"])) / np.max(A["T"]),
                np.max(np.abs(A["u"] + B["u"] - 1.0)),
                np.max(np.abs(A["q"] + B["q"])) / qscale)
-    out.checks = {"ode_residual": max(res.values()), "ode_residual_by_eq": res,
-                  "bc_residual": max(bcres.values()), "bc_residual_by_condition": bcres,
-                  "mass_error": abs(mass / (nu_bar * H) - 1.0), "symmetry_error": float(symm),
-                  "nu_min": float(np.min(dd["nu"])), "nu_max": float(np.max(dd["nu"])),
-                  "n_nodes": int(sol.x.size)}
-    return out
+    return {"ode_residual": max(res.values()), "ode_residual_by_eq": res,
+            "bc_residual": max(bcres.values()), "bc_residual_by_condition": bcres,
+            "mass_error": abs(mass / (nu_bar * H) - 1.0), "symmetry_error": float(symm),
+            "nu_min": float(min(np.min(dd["nu"]), np.min(A["nu"]))),
+            "nu_max": float(max(np.max(dd["nu"]), np.max(A["nu"]))),
+            "T_min": float(min(np.min(dd["T"]), np.min(A["T"])))}
+
+
+def checks_pass(c: dict, nu_s: float) -> list:
+    """Names (with values) of the self-checks in ``c`` that fail the acceptance limits (empty = pass)."""
+    bad = [f"{k} = {c[k]:.3g} > {lim:g}" for k, lim in CHECK_LIMITS.items() if not c.get(k, np.inf) <= lim]
+    if not (c.get("nu_min", -1) > 0 and c.get("nu_max", np.inf) < nu_s):
+        bad.append("concentration left (0, nu_s)")
+    if not c.get("T_min", -1) > 0:
+        bad.append("temperature not positive")
+    return bad
 
 
 def homogeneous(e, nu_bar, H=18.0, *, g0="thesis", nu_s=NU_S_DEFAULT, nu_m=0.4) -> dict:
