@@ -190,7 +190,7 @@ if "${{dump_every}} > 0" then &
   "dump atoms all custom/gz ${{dump_every}} dump/atoms.*.gz id type x y z vx vy vz radius fx fy fz" &
   "dump_modify atoms sort id pbc yes delay ${{first}} format float %.10g" &
   "dump contacts all local/gz ${{dump_every}} dump/contacts.*.gz c_cpl[1] c_cpl[2] c_cpl[3] c_cpl[4] c_cpf[1] c_cpf[2] c_cpf[3] c_cpf[4] c_cpf[5] c_cpf[6]" &
-  "dump_modify contacts delay ${{first}} colname 1 id1 colname 2 id2 colname 3 type1 colname 4 type2 colname 5 dx colname 6 dy colname 7 dz colname 8 fx colname 9 fy colname 10 fz"
+  "dump_modify contacts delay ${{first}} format float %.10g colname 1 id1 colname 2 id2 colname 3 type1 colname 4 type2 colname 5 dx colname 6 dy colname 7 dz colname 8 fx colname 9 fy colname 10 fz"
 
 thermo_style    custom step time c_Tflow c_fgt[1] c_fgt[2] cpu spcpu
 thermo          {max(int(sample_every) * 10, 1)}

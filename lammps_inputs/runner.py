@@ -268,7 +268,8 @@ class Runner:
             if st["phase"] == "transient":
                 nsteps = min(chunk, trans_max - st["step"])
                 if nsteps <= 0:
-                    self._end_transient(st, "not_steady", None, None)
+                    s = load_series(self.dir, len(st["chunks"]), sc) if st["chunks"] else None
+                    self._end_transient(st, "not_steady", st.get("last_criterion"), s)
                     continue
                 info = self._run_chunk(k, nsteps, 0)
             else:
@@ -284,6 +285,7 @@ class Runner:
             st["atom_steps"] += n_atoms * info["steps"]
             st["atom_steps_per_s"] = st["atom_steps"] / max(st["wall_seconds"], 1e-9)
             t_now = st["step"] * dt
+            phase_ran = st["phase"]
             s = load_series(self.dir, len(st["chunks"]), sc)
             msg = ""
             if st["phase"] == "transient":
@@ -293,6 +295,8 @@ class Runner:
                 hf = _steady.haff_check(s["t"], s["T_mean"])
                 st["last_criterion"] = {k2: ev[k2] for k2 in ("steady", "ready", "measure", "criteria", "window")
                                         if k2 in ev}
+                if ev["ready"]:
+                    st["last_criterion"]["values"] = {k2: v for k2, v in ev["values"].items() if not isinstance(v, list)}
                 st["haff"] = hf
                 msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
                        if ev["ready"] else "steady measure: window not full yet")
@@ -308,9 +312,9 @@ class Runner:
                 remaining = (prod_steps - (st["step"] - st["production"]["step0"])) * dt
                 eta_label = "ETA"
             rate_t = info["steps"] * dt / max(info["wall"], 1e-9)   # simulated time per wall second
-            self.log(f"[runner] chunk {k} {st['phase']}: t = {t_now:.4g} d/V, {info['steps'] / info['wall']:.0f} "
+            self.log(f"[runner] chunk {k} {phase_ran}: t = {t_now:.4g} d/V, {info['steps'] / info['wall']:.0f} "
                      f"steps/s, {n_atoms * info['steps'] / info['wall']:.3g} atom-steps/s, T_mean = "
-                     f"{s['T_mean'][-1]:.4g}; {msg}; {eta_label} {remaining / rate_t:.0f} s")
+                     f"{s['T_mean'][-1]:.4g}; {msg}{'; ' if msg else ''}{eta_label} {remaining / rate_t:.0f} s")
             write_timeseries(self.dir / "timeseries.csv", s,
                              st["production"]["t0"] if "production" in st else None)
             self._save(st)
@@ -320,10 +324,22 @@ class Runner:
         dt = sc["dt"]
         st["status_transient"] = status
         st["transient_end"] = st["step"] * dt
+        if status == "steady":
+            st["reason"] = "all steady criteria hold on the last steady_window"
+        elif status == "haff_cooling":
+            st["reason"] = (f"Haff cooling: log-log slope of T_mean {st['haff']['slope']:.3g} (Haff -2), T_mean fell to "
+                            f"{st['haff']['T_over_Tmax']:.3g} of its maximum")
+        else:
+            failing = [k for k, c in (ev or {}).get("criteria", {}).items() if not c["ok"]]
+            st["reason"] = f"t_max - t_production reached; failing criteria: {failing or 'window never filled'}"
+            if s is not None and len(s["t"]) and float(np.max(np.abs(s["T_mean"]))) == 0.0:
+                st["reason"] += ("; the flow never moved (T_mean = 0 throughout: no flowing sphere within reach of "
+                                 "the moving wall at the start)")
         if ev is not None and ev.get("ready"):
             st["steady_window"] = ev["window"]
             st["criteria"] = ev["criteria"]
-            st["criteria_values"] = {k: v for k, v in ev["values"].items() if not isinstance(v, list)}
+            if "values" in ev:
+                st["criteria_values"] = {k: v for k, v in ev["values"].items() if not isinstance(v, list)}
         sample = int(sc["deck"]["sample_every"])
         if p.get("dump_every"):
             dump_every, why = int(p["dump_every"]), "given"

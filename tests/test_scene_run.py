@@ -1,0 +1,231 @@
+"""Real-LAMMPS tests of the Couette scene generator and runner (tiny scene, whole file well under 90 s).
+
+Scene: psi = pi/3, e = 0.9, H = 8, box ~5.2 x 6, nu_bar = 0.35 (~190 flowing spheres), k_n = 1000 (k_n/sigma
+~ 4e4 here; the stiffness floor is relaxed for speed, the physics is the same collisional Couette flow).
+"""
+from __future__ import annotations
+
+import gzip
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lammps_inputs import deck, runner, scene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+BASE = dict(e=0.9, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
+            t_max=150.0, t_production=15.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
+
+
+def _case(**kw):
+    p = dict(BASE)
+    p.update(kw)
+    return p
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Both initial states, made and run to steady state + production (timed)."""
+    out = {}
+    for init in ("rest", "linear"):
+        d = tmp_path_factory.mktemp(f"run_{init}")
+        scene.make_scene(_case(init=init), d)
+        t0 = time.perf_counter()
+        st = runner.run(d, log=lambda m: None)
+        out[init] = {"dir": d, "state": st, "wall": time.perf_counter() - t0}
+    return out
+
+
+def test_bad_input_raises_before_any_lammps(tmp_path, monkeypatch):
+    from lammps_inputs import engine
+
+    def no_lammps(*a, **k):
+        raise AssertionError("LAMMPS was started for invalid input")
+
+    monkeypatch.setattr(engine, "lammps", no_lammps)
+    monkeypatch.setattr(engine, "version", no_lammps)
+    monkeypatch.setattr(engine, "lmp_command", no_lammps)
+    bad = [({"e": 1.5}, "'e'"), ({"e": 0.0}, "'e'"), ({"psi": 0.2}, "'psi'"), ({"psi": "pi/5"}, "'psi'"),
+           ({"H": 1.0}, "'H'"), ({"N": 100}, "nu_bar"), ({"nu_bar": 0.7}, "'nu_bar'"),
+           ({"wall": "smooth"}, "'wall'"), ({"init": "hot"}, "'init'"), ({"kn": -1.0}, "'kn'"),
+           ({"nc": 5}, "'nc'"), ({"t_production": 500.0}, "'t_production'"), ({"steady_window": 1e4}, "'steady_window'"),
+           ({"fr_tol": 0.9}, "'fr_tol'"), ({"seed": 1.5}, "'seed'"), ({"threads": 0}, "'threads'"),
+           ({"e": True}, "'e'"), ({"bogus": 1}, "bogus")]
+    for kw, name in bad:
+        out = tmp_path / f"bad{len(list(tmp_path.iterdir()))}"
+        with pytest.raises(ValueError) as ei:
+            scene.make_scene(_case(**kw), out)
+        assert name in str(ei.value), (kw, str(ei.value))
+        assert not out.exists(), f"{kw}: run directory created for invalid input"
+    # the CLI reports it with exit code 2, before anything is written
+    pj = tmp_path / "bad.json"
+    pj.write_text(json.dumps(_case(e=2.0)))
+    r = subprocess.run([sys.executable, "-m", "lammps_inputs", "scene", "--params", str(pj), "-o",
+                        str(tmp_path / "cli")], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "'e'" in r.stderr and not (tmp_path / "cli").exists()
+
+
+def test_scene_files(runs):
+    d = runs["linear"]["dir"]
+    sc = json.loads((d / "scene.json").read_text())
+    for k in ("box", "N", "n_glued_bottom", "n_glued_top", "psi", "nu_bar", "nu_bar_definition", "kn", "gamma_n",
+              "t_c", "dt", "seed", "lammps_version", "stiffness", "geometry", "masses"):
+        assert k in sc, k
+    assert sc["N"] > 100 and sc["n_glued_bottom"] == sc["n_glued_top"] > 0
+    assert abs(sc["dt"] - sc["t_c"] / 50) < 1e-12
+    assert "read_data data.couette" in (d / "in.couette").read_text()
+    n_atoms = int((d / "data.couette").read_text().split("\n")[2].split()[0])
+    assert n_atoms == sc["N"] + sc["n_glued_bottom"] + sc["n_glued_top"]
+
+
+def test_both_initial_states_reach_the_same_steady_state(runs):
+    T = {}
+    for init, r in runs.items():
+        st = r["state"]
+        assert st["status"] == "steady", (init, st.get("reason"), st.get("last_criterion"))
+        assert r["wall"] < 60.0, f"{init}: {r['wall']:.1f} s to steady state + production"
+        pv = st["production_values"]
+        T[init] = (pv["T_mean"], pv["T_mean_err"])
+        assert pv["T_mean"] > 0
+    (a, ea), (b, eb) = T["rest"], T["linear"]
+    assert abs(a - b) <= 3.0 * math.hypot(ea, eb) + 0.05 * max(a, b), T
+
+
+def test_wall_forces_balance(runs):
+    for init, r in runs.items():
+        pv = r["state"]["production_values"]
+        for q in ("tau", "sigma"):
+            top, bot = pv[f"{q}_top"], pv[f"{q}_bottom"]
+            err = math.hypot(pv[f"{q}_top_err"], pv[f"{q}_bottom_err"])
+            assert top > 0 and bot > 0, (init, q, top, bot)     # compression and shear from the moving wall
+            assert abs(top - bot) <= 3.0 * err, (init, q, top, bot, err)
+            assert err < 0.35 * abs(top + bot) / 2, (init, q, "forces not resolved", top, bot, err)
+        ts = np.genfromtxt(r["dir"] / "timeseries.csv", delimiter=",", names=True)
+        prod = ts["production"] == 1
+        # equal and opposite forces on the two walls (per area): bottom (fx, fy) ~ -top (fx, fy)
+        for c in ("fx", "fy"):
+            s = ts[f"bot_{c}"][prod] + ts[f"top_{c}"][prod]
+            m = np.abs(ts[f"top_{c}"][prod]).mean()
+            assert abs(s.mean()) < 0.35 * m, (init, c, s.mean(), m)
+
+
+def _read_frames(path, kind):
+    with gzip.open(path, "rt") as fh:
+        lines = fh.read().splitlines()
+    step = int(lines[1])
+    head = lines[8].split()
+    assert head[:2] == (["ITEM:", "ATOMS"] if kind == "atoms" else ["ITEM:", "ENTRIES"])
+    cols = head[2:]
+    box = np.array([[float(v) for v in lines[5 + i].split()[:2]] for i in range(3)])
+    data = np.array([ln.split() for ln in lines[9:]], dtype=float).reshape(-1, len(cols))
+    return step, cols, box, data
+
+
+def test_dumps_have_contract_columns_and_sign_convention(runs):
+    d = runs["linear"]["dir"]
+    st = runs["linear"]["state"]
+    sc = json.loads((d / "scene.json").read_text())
+    atoms = sorted(d.glob("dump/atoms.*.gz"), key=lambda p: int(p.name.split(".")[1]))
+    conts = sorted(d.glob("dump/contacts.*.gz"), key=lambda p: int(p.name.split(".")[1]))
+    steps_a = [int(p.name.split(".")[1]) for p in atoms]
+    steps_c = [int(p.name.split(".")[1]) for p in conts]
+    assert steps_a == steps_c and len(steps_a) >= 10
+    p0 = st["production"]["step0"]
+    assert min(steps_a) > p0 and max(steps_a) <= st["step"]       # production window only
+    assert len(set(np.diff(steps_a))) == 1 and steps_a[1] - steps_a[0] == st["production"]["dump_every"] > 1
+    H = sc["H"]
+    for pa, pc in zip(atoms[:3], conts[:3]):
+        sa, ca, box, A = _read_frames(pa, "atoms")
+        sc_, cc, _, C = _read_frames(pc, "contacts")
+        assert ca == deck.ATOM_COLUMNS and cc == deck.CONTACT_COLUMNS and sa == sc_
+        assert len(A) == sc["atoms"]["n_atoms"] and len(C) > 10
+        ids = A[:, 0].astype(int)
+        idx = np.empty(ids.max() + 1, dtype=int)
+        idx[ids] = np.arange(len(ids))
+        i1, i2 = idx[C[:, 0].astype(int)], idx[C[:, 1].astype(int)]
+        assert np.array_equal(A[i1, 1], C[:, 2]) and np.array_equal(A[i2, 1], C[:, 3])
+        assert not np.any((C[:, 2] > 1) & (C[:, 3] > 1)), "glued-glued pairs must be excluded"
+        # dx = x_id1 - x_id2 (minimum image in x and z)
+        L = box[:, 1] - box[:, 0]
+        dx = A[i1, 2:5] - A[i2, 2:5]
+        for k in (0, 2):
+            dx[:, k] -= L[k] * np.round(dx[:, k] / L[k])
+        assert np.allclose(dx, C[:, 4:7], atol=1e-6), "contact dx is not x_id1 - x_id2"
+        assert np.all(np.linalg.norm(C[:, 4:7], axis=1) < 1.0 + 1e-9)     # touching pairs only
+        # f = force on id1 from id2: the contact sums reproduce every atom's total force (atoms away from the
+        # flat walls, where no wall force acts).  Not to round-off: compute pair/local re-evaluates the dashpot
+        # with the end-of-step velocities, the dynamics used the half-step ones (measured: ~0.2 % apart);
+        # the opposite sign convention would be off by 200 %.
+        F = np.zeros((len(A), 3))
+        np.add.at(F, i1, C[:, 7:10])
+        np.add.at(F, i2, -C[:, 7:10])
+        y = A[:, 3]
+        away = (y > -0.5 + 1e-3) & (y < H + 0.5 - 1e-3)
+        scale = np.abs(A[:, 9:12]).max()
+        G = np.zeros(len(A))                   # sum of the contact-force magnitudes on each atom
+        fn = np.linalg.norm(C[:, 7:10], axis=1)
+        np.add.at(G, i1, fn)
+        np.add.at(G, i2, fn)
+        f_at = A[away, 9:12]
+        err = np.linalg.norm(F[away] - f_at, axis=1)
+        assert np.all(err <= 0.03 * G[away] + 1e-6 * scale), "contact force is not the force on id1"
+        loaded = np.linalg.norm(f_at, axis=1) > 0.1 * scale
+        assert loaded.sum() >= 3 and np.all(err[loaded] <= 0.05 * np.linalg.norm(f_at[loaded], axis=1))
+        # frictionless: contact force along the branch vector, repulsive (f . dx > 0)
+        assert np.all(np.einsum("ij,ij->i", C[:, 7:10], C[:, 4:7]) >= -1e-9 * scale)
+
+
+def test_kill_and_resume_gives_the_same_result(runs, tmp_path):
+    ref = runs["linear"]["dir"]
+    d = tmp_path / "killed"
+    scene.make_scene(_case(init="linear"), d)
+    assert (d / "data.couette").read_bytes() == (ref / "data.couette").read_bytes()
+    cmd = [sys.executable, "-m", "lammps_inputs", "run", str(d)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        t0 = time.time()
+        while time.time() - t0 < 60:          # kill it in the middle of a chunk after a few checkpoints
+            if (d / "restart" / "rst.3").exists() and (d / "chunks" / "log.5.lammps").exists():
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "run finished before it could be killed"
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    st_mid = json.loads((d / "run.json").read_text())
+    assert st_mid["status"] == "running" and not st_mid["finished"]
+    st = runner.run(d, log=lambda m: None)
+    ref_st = runs["linear"]["state"]
+    assert st["status"] == ref_st["status"] and st["step"] == ref_st["step"]
+    assert st["production"]["step0"] == ref_st["production"]["step0"]
+    assert (d / "timeseries.csv").read_bytes() == (ref / "timeseries.csv").read_bytes()
+    assert st["production_values"] == ref_st["production_values"]
+    # a rerun of a finished run does nothing
+    before = (d / "run.json").stat().st_mtime_ns
+    msgs = []
+    runner.run(d, log=msgs.append)
+    assert (d / "run.json").stat().st_mtime_ns == before and "nothing to do" in msgs[-1]
+
+
+def test_lammps_failure_raises_with_log_path(tmp_path):
+    d = tmp_path / "broken"
+    scene.make_scene(_case(init="linear", t_max=20.0, t_production=5.0, steady_window=5.0), d)
+    text = (d / "in.couette").read_text().replace("fix             integrate flow nve/sphere",
+                                                   "fix             integrate flow no_such_style")
+    (d / "in.couette").write_text(text)
+    with pytest.raises(runner.LammpsError) as ei:
+        runner.run(d, log=lambda m: None)
+    assert "log.0.lammps" in str(ei.value) and (d / "chunks" / "log.0.lammps").exists()
