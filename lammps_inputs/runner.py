@@ -269,7 +269,12 @@ class Runner:
                 nsteps = min(chunk, trans_max - st["step"])
                 if nsteps <= 0:
                     s = load_series(self.dir, len(st["chunks"]), sc) if st["chunks"] else None
-                    self._end_transient(st, "not_steady", st.get("last_criterion"), s)
+                    last = st.get("last_criterion") or {}
+                    status = "not_steady"
+                    if not p.get("steady_check", True):   # fixed-length protocol: report the criterion at its end
+                        status = ("steady" if last.get("steady") else
+                                  "haff_cooling" if st.get("haff", {}).get("haff") else "not_steady")
+                    self._end_transient(st, status, last, s)
                     continue
                 info = self._run_chunk(k, nsteps, 0)
             else:
@@ -301,7 +306,9 @@ class Runner:
                 msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
                        if ev["ready"] else "steady measure: window not full yet")
                 remaining = (trans_max - st["step"]) * dt + p["t_production"]
-                if ev["steady"]:
+                if not p.get("steady_check", True):
+                    pass
+                elif ev["steady"]:
                     self._end_transient(st, "steady", ev, s)
                     remaining = p["t_production"]
                 elif hf["haff"]:
@@ -340,6 +347,8 @@ class Runner:
             st["criteria"] = ev["criteria"]
             if "values" in ev:
                 st["criteria_values"] = {k: v for k, v in ev["values"].items() if not isinstance(v, list)}
+        if not p.get("steady_check", True):
+            st["reason"] = "fixed-length transient (steady_check false); criterion at its end: " + st["reason"]
         sample = int(sc["deck"]["sample_every"])
         if p.get("dump_every"):
             dump_every, why = int(p["dump_every"]), "given"

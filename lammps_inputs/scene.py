@@ -59,6 +59,8 @@ DEM_KEYS = {
     "sample_time": (0.2, "sampling interval of the time series in d/V, > 0"),
     "n_slices": (None, "slices of the runner's local-temperature field, integer >= 4, or null (~1 d each)"),
     "production_samples": (50, "target number of dumps in the production window if dump_every is null, >= 2"),
+    "steady_check": (True, "true: end the transient when the steady criterion holds; false: fixed-length transient "
+                           "(t_max - t_production), the criterion is only reported (the thesis protocol)"),
 }
 PASS_THROUGH = {"psi_label", "case", "slices"}   # workflow bookkeeping, recorded but not used
 
@@ -134,6 +136,9 @@ def validate_params(params: dict) -> dict:
     out["sample_time"] = _num(p, "sample_time", 0.0, lo_open=True)
     out["n_slices"] = _num(p, "n_slices", 4, 10000, integer=True, allow_none=True)
     out["production_samples"] = _num(p, "production_samples", 2, 10**6, integer=True)
+    if not isinstance(p["steady_check"], bool):
+        raise ValueError(f"parameter 'steady_check' = {p['steady_check']!r} is not a boolean "
+                         f"({DEM_KEYS['steady_check'][1]})")
     for k in PASS_THROUGH:
         if k in params:
             out[k] = params[k]

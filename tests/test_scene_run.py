@@ -93,7 +93,8 @@ def test_both_initial_states_reach_the_same_steady_state(runs):
     for init, r in runs.items():
         st = r["state"]
         assert st["status"] == "steady", (init, st.get("reason"), st.get("last_criterion"))
-        assert r["wall"] < 60.0, f"{init}: {r['wall']:.1f} s to steady state + production"
+        # CPU (not wall) time: the machine may be shared; LAMMPS child-process CPU from run.json
+        assert st["cpu_seconds"] < 60.0, f"{init}: {st['cpu_seconds']:.1f} s CPU to steady state + production"
         pv = st["production_values"]
         T[init] = (pv["T_mean"], pv["T_mean_err"])
         assert pv["T_mean"] > 0
