@@ -61,6 +61,39 @@ _CI = {k: i for i, k in enumerate(_SCAL)}
 _PAIRS = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
 
 
+def hooke_contact_forces(d, typ, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1,)):
+    """The frictionless ``gran/hooke`` contact forces exactly as LAMMPS applied them in the dumped step.
+
+    ``d``: atom array (dump columns), ``r1``, ``r2``: rows of each contact's id1, id2, ``l = x_id1 - x_id2``.
+    ``f_1 = l [k_n (R_1 + R_2 - r)/r - m_eff gamma_n (v_1 - v_2).l / r^2]`` with the velocities LAMMPS used:
+    the half-step ``v(t + dt/2) = v(t + dt) - (dt/2) F/m`` of integrated atoms (the dump holds ``v(t + dt)``
+    and the step's ``F``), the imposed velocity of kinematically moved (glued) spheres.
+
+    Why not the contact dump's own ``fx fy fz``: ``compute pair/local`` re-evaluates the pair force at dump
+    time with end-of-step velocities -- and with the *half-step* velocities of ghost atoms, which are not
+    re-communicated after the final update -- so its dashpot part is off by up to ``gamma_n dt/2 = -ln(e)/n_c``
+    relative (0.7 % at e = 0.7, n_c = 50), systematically, in a way that depends on the domain decomposition.
+    The tests check these forces against LAMMPS's per-atom forces to 1e-6.
+    """
+    mass_items = dict(mass).items()
+    mtab = np.zeros(int(typ.max()) + 1)
+    for t_, m_ in mass_items:
+        if int(t_) < mtab.size:
+            mtab[int(t_)] = float(m_)
+    m_at = mtab[typ]
+    if np.any(m_at <= 0):
+        raise ValueError("contact forces: an atom type without mass in the scene")
+    integ = np.isin(typ, np.asarray(integrated, dtype=np.int64))
+    vh = d[:, 5:8] - np.where(integ[:, None], 0.5 * dt * d[:, 9:12] / m_at[:, None], 0.0)
+    m1, m2 = m_at[r1], m_at[r2]
+    meff = m1 * m2 / (m1 + m2)
+    rsq = (l * l).sum(axis=1)
+    r = np.sqrt(rsq)
+    vnnr = ((vh[r1] - vh[r2]) * l).sum(axis=1)
+    ccel = kn * (d[r1, 8] + d[r2, 8] - r) / r - meff * gamma_n * vnnr / rsq
+    return ccel[:, None] * l
+
+
 class CouetteTrajectory:
     """Paired per-atom and per-contact frames (same timesteps), streamed from dump files."""
 
@@ -135,8 +168,12 @@ class CouetteProfile(AnalysisBase):
     def __init__(self, trajectory, H: float, n_slices: int | None = 20, slice_thickness: float | None = None,
                  kernel: str = "sphere", U_bottom: float = 0.0, U_top: float = 1.0, flow_type: int = 1,
                  bottom_type: int = 2, top_type: int = 3, nu_bar: float | None = None, rho_p: float = 1.0,
-                 n_frames: int | None = None, min_blocks: int = 8):
+                 n_frames: int | None = None, min_blocks: int = 8, hooke: dict | None = None):
         super().__init__(trajectory, n_frames)
+        # hooke: {"kn", "gamma_n", "dt", "mass": {type: mass}, "integrated": (types integrated by LAMMPS)}:
+        # recompute the frictionless gran/hooke contact forces as applied (see hooke_contact_forces);
+        # None: use the contact dump's fx fy fz as they are
+        self.hooke = hooke
         if slice_thickness is not None:
             n_slices = int(round(H / slice_thickness))
             if n_slices < 1 or abs(n_slices * slice_thickness - H) > 1e-9 * H:
@@ -222,17 +259,26 @@ class CouetteProfile(AnalysisBase):
             if (r1 < 0).any() or (r2 < 0).any():
                 raise DumpFormatError(f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact ids not "
                                       f"in the atom frame {where}")
-            l = c[:, 4:7]
+            # branch vectors from the atom positions (the local dump's dx, dy, dz carry LAMMPS's default
+            # 6 significant digits, too few for the overlap ~1e-4 of a stiff contact), minimum image in x, z;
+            # the dump's own dx, dy, dz must agree (sign convention check)
+            l_dump = c[:, 4:7]
+            l = d[r1, 2:5] - d[r2, 2:5]
+            for ax in (0, 2):
+                Lb = box[ax, 1] - box[ax, 0]
+                l[:, ax] -= Lb * np.round(l[:, ax] / Lb)
             f = c[:, 7:10]
+            if self.hooke is not None:
+                f = hooke_contact_forces(d, typ, r1, r2, l, **self.hooke)
             y1 = d[r1, 3]
-            y2 = y1 - l[:, 1]
-            bad = np.abs(y2 - d[r2, 3]) > 1e-3
+            y2 = d[r2, 3]
+            bad = np.abs(l - l_dump).max(axis=1) > 1e-3
             if bad.any():
                 k = int(np.argmax(bad))
                 raise DumpFormatError(
                     f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact {int(id1[k])}-{int(id2[k])} has "
-                    f"dy = {l[k, 1]:.6g} but y_id1 - y_id2 = {d[r1[k], 3] - d[r2[k], 3]:.6g}: the contact dump must "
-                    f"hold dx = x_id1 - x_id2 (docs/CONTRACTS.md)")
+                    f"(dx, dy, dz) = {tuple(np.round(l_dump[k], 6))} but x_id1 - x_id2 = {tuple(np.round(l[k], 6))} "
+                    f"(minimum image): the contact dump must hold dx = x_id1 - x_id2 (docs/CONTRACTS.md)")
             # both ends glued: not part of the flow (the contract excludes them; skip if present)
             keep = (typ[r1] == self.types[0]) | (typ[r2] == self.types[0])
             Rc = d[r1, 8]

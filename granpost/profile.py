@@ -22,6 +22,7 @@ import csv
 import json
 import math
 import platform
+import re
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +30,7 @@ import numpy as np
 
 from theory.profiles import Profile, write_profile
 
-from .blocking import reblock
+from .blocking import StreamingBlocker, reblock
 from .dumpio import numbered_files
 from .fields import CouetteProfile, CouetteTrajectory
 
@@ -110,7 +111,7 @@ def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
         return lnT0 - p * np.log1p(x / np.exp(ln_tH))
 
     try:
-        popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0), maxfev=20000)
+        popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0), maxfev=2000)
         out["haff_exponent"] = float(popt[2])
         out["haff_exponent_err"] = float(np.sqrt(pcov[2, 2])) if np.isfinite(pcov[2, 2]) else float("nan")
         out["haff_tH"] = float(np.exp(popt[1]))
@@ -144,10 +145,25 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     if not contacts:
         raise FileNotFoundError(f"{run_dir / 'dump'}: no contacts.* dump files (needed for the contact stress)")
     window = _window(run)
+    hooke, force_source = None, "contact dump fx fy fz (as written by compute pair/local)"
+    deck = (run_dir / "in.couette").read_text() if (run_dir / "in.couette").exists() else ""
+    con = scene.get("contact", {}) if isinstance(scene.get("contact"), dict) else {}
+    m_ps = re.search(r"^\s*pair_style\s+gran/hooke\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)", deck, re.M)
+    if m_ps and dt:
+        kn, kt, gn, gt, xmu = m_ps.groups()
+        frictionless = float(xmu) == 0.0
+        if frictionless:
+            mf = float(con.get("mass_flow", math.pi / 6))
+            mg = float(con.get("mass_glued", mf))
+            hooke = {"kn": float(kn), "gamma_n": float(gn), "dt": float(dt), "mass": {1: mf, 2: mg, 3: mg},
+                     "integrated": (1,)}
+            force_source = (f"recomputed frictionless gran/hooke forces at the half-step velocities LAMMPS applied "
+                            f"them with (kn = {float(kn):.6g}, gamma_n = {float(gn):.6g}, dt = {float(dt):.6g}); "
+                            f"contact dump used for pairs and branch vectors")
     traj = CouetteTrajectory(atoms, contacts, window=window, dt=dt)
     hint = len(atoms) if len(atoms) > 1 else None
     an = CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
-                        n_frames=hint, min_blocks=min_blocks).run(progress=progress)
+                        n_frames=hint, min_blocks=min_blocks, hooke=hooke).run(progress=progress)
     r = an.results
 
     fields = {"y": r["fields"]["y"]}
@@ -189,25 +205,29 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
         Tm = _find(cols, "T_mean", "T_bar", "Tmean")
         if t is not None:
             extra["timeseries"] = {k.replace("/", "_"): v for k, v in cols.items()}
-            A = an.area
             sel = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t <= window[1])
-            fb = {c: _find(cols, f"bottom_{c}", f"fx_bottom" if c == "fx" else "fy_bottom", f"bot_{c}",
-                           f"F_bottom_{c[1]}", f"f_bottom_{c[1]}") for c in ("fx", "fy")}
-            ft = {c: _find(cols, f"top_{c}", f"fx_top" if c == "fx" else "fy_top", f"F_top_{c[1]}",
-                           f"f_top_{c[1]}") for c in ("fx", "fy")}
-            ts_info["wall_force_columns"] = all(v is not None for v in list(fb.values()) + list(ft.values()))
-            if ts_info["wall_force_columns"] and sel.sum() >= 16:
-                series = {"sigma_wall_bottom_ts": -fb["fy"][sel] / A, "sigma_wall_top_ts": ft["fy"][sel] / A,
-                          "tau_wall_bottom_ts": fb["fx"][sel] / A, "tau_wall_top_ts": -ft["fx"][sel] / A}
+            # the runner's columns (lammps_inputs.runner.TS_CSV): wall stresses already per area, with this
+            # module's signs (compression positive; shear positive when transmitted from the moving wall)
+            series = {}
+            for mine, theirs in (("sigma_wall_bottom_ts", "sigma_bottom"), ("sigma_wall_top_ts", "sigma_top"),
+                                 ("tau_wall_bottom_ts", "tau_bottom"), ("tau_wall_top_ts", "tau_top")):
+                col = _find(cols, theirs)
+                if col is not None:
+                    series[mine] = col[sel]
+            ts_info["wall_stress_columns"] = sorted(series)
+            if len(series) == 4 and sel.sum() >= 16:
+                series["sigma_wall_ts"] = 0.5 * (series["sigma_wall_bottom_ts"] + series["sigma_wall_top_ts"])
+                series["tau_wall_ts"] = 0.5 * (series["tau_wall_bottom_ts"] + series["tau_wall_top_ts"])
                 for k, x in series.items():
                     br = reblock(x, min_blocks)
-                    scalars[k], scalars[k + "_err"], scalars[k + "_n_eff"] = float(br.value), float(br.err), float(br.n_eff)
-                sig = 0.5 * (series["sigma_wall_bottom_ts"] + series["sigma_wall_top_ts"])
-                tau = 0.5 * (series["tau_wall_bottom_ts"] + series["tau_wall_top_ts"])
-                for k, x in (("sigma_wall_ts", sig), ("tau_wall_ts", tau)):
-                    br = reblock(x, min_blocks)
                     scalars[k], scalars[k + "_err"] = float(br.value), float(br.err)
+                    scalars[k + "_n_eff"] = float(br.n_eff)
                 scalars["tau_over_sigma_wall_ts"] = scalars["tau_wall_ts"] / scalars["sigma_wall_ts"]
+                sb = StreamingBlocker(lambda m: np.array([m[0] / m[1]]))
+                for a_, b_ in zip(series["tau_wall_ts"], series["sigma_wall_ts"]):
+                    sb.push(np.array([a_, b_]))
+                br = sb.result(min_blocks)
+                scalars["tau_over_sigma_wall_ts_err"] = float(br.err[0])
             if Tm is not None:
                 scalars.update(haff_fit(t, Tm))
                 ts_info["haff_source"] = "timeseries.csv T_mean (whole run)"
@@ -222,6 +242,7 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
         "n_slices": an.n,
         "slice_thickness": an.ds,
         "kernel": kernel,
+        "contact_forces": force_source,
         "n_frames": r["n_frames"],
         "n_eff_min": n_eff_min,
         "blocking_converged": {k: bool(np.all(conv[k])) for k in STANDARD},
