@@ -10,6 +10,7 @@
 #            theory_<wall>.h5 (scene nu_bar), theory_<wall>_nudem.h5 (mean nu of the DEM profile)
 #            -> compare.json -> profiles.png;  across cases: summary.csv + Ch. 6 figures.
 import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -121,6 +122,7 @@ def _theory_cmd(wc, nu_bar, out):
            f"--H {p['H']!r} --wall {wc.wall}")
     if wc.wall == "corrected":
         cmd += f" --slip-a {TH['slip_a']!r} --slip-b {TH['slip_b']!r}"
+    cmd += f" --dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}"
     return cmd + f" -o {out}"
 
 
@@ -131,8 +133,9 @@ def _solve_theory(wc, nu_bar, source, out, log):
     cmd = _theory_cmd(wc, nu_bar, out)
     try:
         shell(cmd + f" > {log} 2>&1")
-    except Exception:
-        record_theory_failure(out, log, cmd, wall=wc.wall, nu_bar=nu_bar, nu_bar_source=source)
+    except subprocess.CalledProcessError as exc:
+        record_theory_failure(out, log, cmd, returncode=exc.returncode, wall=wc.wall, nu_bar=nu_bar,
+                              nu_bar_source=source)
 
 
 rule theory_scene:

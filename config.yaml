@@ -13,6 +13,7 @@ scene:
   Lz: 5
   nu_bar: 0.45
   N: null
+  init: linear
 dem:
   t_max: 1500
   t_production: 300

@@ -167,9 +167,12 @@ def theory_message(p: Profile) -> str:
     return str(p.attrs.get("message", p.scalars.get("message", "")))
 
 
-def record_theory_failure(out, log, cmd: str, **attrs) -> Path:
+def record_theory_failure(out, log, cmd: str, returncode: int | None = None, **attrs) -> Path:
     """Keep a failed theory solve as a record: converged=False and the reason (last lines of its log).
 
+    ``python -m theory couette`` exits with status 2 and prints "not converged: <message>" when the solver
+    finds no (self-consistent) steady solution; that message is recorded as it is. Any other failure is
+    recorded as "theory command failed (exit N): <last log line>", so a crash is not mistaken for physics.
     If the theory command already wrote a readable profile to ``out`` it is kept as it is.
     """
     out = Path(out)
@@ -181,10 +184,18 @@ def record_theory_failure(out, log, cmd: str, **attrs) -> Path:
             out.unlink()
     lines = [ln.strip() for ln in Path(log).read_text(errors="replace").splitlines() if ln.strip()] if Path(log).exists() else []
     reason = lines[-1] if lines else "no output"
-    msg = f"theory command failed: {reason}"
+    if reason.startswith("not converged:"):
+        msg = reason[len("not converged:"):].strip()
+        kind = "not_converged"
+    else:
+        code = "" if returncode is None else f" (exit {returncode})"
+        msg = f"theory command failed{code}: {reason}"
+        kind = "error"
     empty = np.zeros(0)
     prof = Profile(source="theory", fields={"y": empty, "nu": empty, "u": empty, "T": empty},
-                   attrs=dict(attrs, converged=False, message=msg, command=cmd, log_tail="\n".join(lines[-20:])),
+                   attrs=dict(attrs, converged=False, message=msg, failure=kind, command=cmd,
+                              returncode=-1 if returncode is None else int(returncode),
+                              log_tail="\n".join(lines[-20:])),
                    provenance={"generator": "granpost.compare.record_theory_failure", "command": cmd})
     write_profile(out, prof)
     return out

@@ -176,7 +176,19 @@ def plot_slip_correction(cmps, fits: dict, out, thesis_a=7.3, thesis_b=8.6):
 
 
 def local_f1_f2(dem, H=None):
-    """Per slice: nu, sigma_yy/T, sigma_xy/(T^(1/2) du/dy) and their standard errors (Eqs. 6.26-6.27)."""
+    """Per slice: nu, sigma_yy/T, sigma_xy/(T^(1/2) du/dy) and their standard errors (Eqs. 6.26-6.27).
+
+    If the coarse-graining stored these ratios itself (``/extra/fig65``, with errors from reblocking the
+    ratio time series, which accounts for the correlation of numerator and denominator) they are used;
+    otherwise they are formed from the profile fields with independent-error propagation.
+    """
+    f65 = dem.extra.get("fig65", {})
+    if {"nu", "sigma_over_T", "tau_over_sqrtT_du_dy"} <= set(f65):
+        g = lambda k: np.asarray(f65[k], float)  # noqa: E731
+        z = np.zeros_like(g("nu"))
+        return dict(nu=g("nu"), f1=g("sigma_over_T"), f1_err=g("sigma_over_T_err") if "sigma_over_T_err" in f65 else z,
+                    f2=g("tau_over_sqrtT_du_dy"),
+                    f2_err=g("tau_over_sqrtT_du_dy_err") if "tau_over_sqrtT_du_dy_err" in f65 else z)
     m = C.gap_mask(dem, H)
     nu = np.asarray(dem["nu"], float)[m]
     T = np.asarray(dem["T"], float)[m]

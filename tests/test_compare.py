@@ -228,3 +228,25 @@ def test_local_f1_f2_recover_kinetic_functions():
     d = P.local_f1_f2(p, H)
     assert np.allclose(d["f1"], k["f1"], rtol=1e-12)
     assert np.allclose(d["f2"], k["f2"], rtol=1e-12)
+
+
+def test_not_converged_message_is_recorded_verbatim(tmp_path):
+    log = tmp_path / "t.log"
+    log.write_text("not converged: no steady state: the slip approaches perfect slip u_w -> 1/2\n")
+    out = C.record_theory_failure(tmp_path / "theory_richman.h5", log, "cmd", returncode=2, wall="richman")
+    p = read_profile(out)
+    assert not C.theory_converged(p)
+    assert C.theory_message(p) == "no steady state: the slip approaches perfect slip u_w -> 1/2"
+    assert p.attrs["failure"] == "not_converged"
+    log.write_text("Traceback\nImportError: boom\n")
+    out2 = C.record_theory_failure(tmp_path / "theory_neutral.h5", log, "cmd", returncode=1)
+    assert C.theory_message(read_profile(out2)) == "theory command failed (exit 1): ImportError: boom"
+
+
+def test_collapse_prefers_coarse_grained_ratios():
+    p = dem_profile(NU, U, TT)
+    f65 = {"nu": np.array([0.1, 0.2]), "sigma_over_T": np.array([1.0, 2.0]), "sigma_over_T_err": np.array([0.1, 0.1]),
+           "tau_over_sqrtT_du_dy": np.array([3.0, 4.0]), "tau_over_sqrtT_du_dy_err": np.array([0.2, 0.3])}
+    p.extra["fig65"] = f65
+    d = P.local_f1_f2(p, H)
+    assert np.array_equal(d["f1"], [1.0, 2.0]) and np.array_equal(d["f2_err"], [0.2, 0.3])

@@ -15,7 +15,7 @@ from pathlib import Path
 SCHEMA = Path(__file__).resolve().parent / "schemas" / "config.schema.yaml"
 
 _PSI_RE = re.compile(r"^\s*(?:([0-9]+(?:\.[0-9]*)?)\s*\*?\s*)?pi\s*(?:/\s*([0-9]+(?:\.[0-9]*)?))?\s*$")
-PSI_MIN, PSI_MAX = math.pi / 6, math.pi / 2
+PSI_MIN, PSI_MAX = math.pi / 6, math.pi / 3
 
 
 class ConfigError(ValueError):
@@ -42,7 +42,7 @@ def parse_psi(value, key: str = "psi") -> float:
     if not (PSI_MIN - 1e-12 <= psi <= PSI_MAX + 1e-12):
         raise ConfigError(
             f"config key {key}: {value!r} = {psi:.6g} rad is outside the allowed range "
-            f"[pi/6, pi/2] = [{PSI_MIN:.6g}, {PSI_MAX:.6g}] rad"
+            f"[pi/6, pi/3] = [{PSI_MIN:.6g}, {PSI_MAX:.6g}] rad"
         )
     return psi
 

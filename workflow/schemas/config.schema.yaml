@@ -17,18 +17,18 @@ properties:
     default: true
     description: "also draw the chapter-5 theory-only figures (rule theory_figures) as part of 'all'"
   e:
-    description: "list of restitution coefficients, each 0 < e <= 1; cases are the product e x psi x seeds"
+    description: "list of restitution coefficients, each 0 < e < 1 (e = 1 has no steady Couette state); cases are the product e x psi x seeds"
     type: array
     minItems: 1
     uniqueItems: true
     items:
       type: number
       exclusiveMinimum: 0
-      maximum: 1
+      exclusiveMaximum: 1
     default: [0.7, 0.8, 0.92]
   psi:
     description: >-
-      list of wall bumpiness angles psi (sin psi = (1 + l)/2), each in [pi/6, pi/2], given either as a
+      list of wall bumpiness angles psi (sin psi = (1 + l)/2), each in [pi/6, pi/3] (below pi/6 glued spheres overlap, above pi/3 flowing spheres fall through the hexagonal array), given either as a
       number in radians or as a string "pi", "pi/N", "M*pi/N" or "M pi/N" (e.g. "pi/5", "2*pi/7")
     type: array
     minItems: 1
@@ -36,7 +36,7 @@ properties:
       anyOf:
         - type: number
           minimum: 0.5235987755982988   # pi/6: s = 2 sin psi >= 1, glued spheres may not overlap
-          maximum: 1.5707963267948966   # pi/2
+          maximum: 1.0471975511965979   # pi/3
         - type: string
           pattern: "^\\s*([0-9]+(\\.[0-9]*)?\\s*\\*?\\s*)?pi\\s*(/\\s*[0-9]+(\\.[0-9]*)?)?\\s*$"
     default: ["pi/5"]

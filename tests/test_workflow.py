@@ -1,0 +1,330 @@
+"""The Snakemake workflow: config validation, DAGs, SLURM dry run, smoke run end to end, resume, failures."""
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflow"))
+import cases  # noqa: E402
+
+SMOKE = ROOT / "tests" / "smoke.yaml"
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
+
+
+def env():
+    e = dict(os.environ)
+    e["MPLBACKEND"] = "Agg"
+    vlib = str(Path(sys.executable).resolve().parent.parent / "lib")
+    e["LD_LIBRARY_PATH"] = vlib + (":" + e["LD_LIBRARY_PATH"] if e.get("LD_LIBRARY_PATH") else "")
+    e["PATH"] = str(Path(sys.executable).parent) + ":" + e.get("PATH", "")
+    return e
+
+
+def smk(*args, cwd=None, timeout=600, check=False):
+    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), *map(str, args)]
+    r = subprocess.run(cmd, cwd=cwd or ROOT, env=env(), capture_output=True, text=True, timeout=timeout)
+    if check and r.returncode != 0:
+        raise AssertionError(f"snakemake failed ({r.returncode}):\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
+    return r
+
+
+def job_counts(text: str) -> dict[str, int]:
+    """The 'Job stats' table of a snakemake run or dry run."""
+    counts = {}
+    m = re.search(r"Job stats:\n(.*?)\n\s*\n", text + "\n\n", re.S)
+    assert m, f"no job stats in output:\n{text[-3000:]}"
+    for line in m.group(1).splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def load_schema():
+    return yaml.safe_load(cases.SCHEMA.read_text())
+
+
+# ------------------------------------------------------------------------------------------------
+# configuration
+# ------------------------------------------------------------------------------------------------
+def test_schema_fills_every_default():
+    cfg = cases.validate_config({"scene": {"nu_bar": None}})
+    schema = load_schema()
+    for key, sub in schema["properties"].items():
+        assert key in cfg, key
+        if sub.get("type") == "object":
+            for k, s in sub["properties"].items():
+                assert cfg[key][k] == s["default"], (key, k)
+        else:
+            assert cfg[key] == sub["default"]
+    # the schema's defaults are the thesis's values
+    assert cfg["scene"]["H"] == 18 and cfg["scene"]["N"] == 3132 and cfg["scene"]["Lx"] == 20
+    assert cfg["theory"]["slip_a"] == 7.3 and cfg["theory"]["slip_b"] == 8.6
+    assert cfg["cg"]["slices"] == 20 and cfg["dem"]["nc"] == 50
+
+
+def _merged(*overrides):
+    cfg = yaml.safe_load((ROOT / "config.yaml").read_text())
+    for o in overrides:
+        _deep_update(cfg, copy.deepcopy(o))
+    return cfg
+
+
+def _deep_update(a, b):
+    for k, v in b.items():
+        if isinstance(v, dict) and isinstance(a.get(k), dict):
+            _deep_update(a[k], v)
+        else:
+            a[k] = v
+
+
+def test_default_thesis_and_smoke_configs_are_valid():
+    c = cases.validate_config(_merged())
+    cs = cases.cases(c)
+    assert len(cs) >= 3 and all(p["psi"] == pytest.approx(3.141592653589793 / 5) for p in cs.values())
+    es = sorted(p["e"] for p in cs.values())
+    assert es[0] <= 0.7 and es[-1] >= 0.92 and all(p["H"] == 18 for p in cs.values())
+    t = cases.validate_config(_merged(yaml.safe_load((ROOT / "configs/thesis.yaml").read_text())))
+    ts = cases.cases(t)
+    assert len(ts) == 14
+    assert sorted({p["e"] for p in ts.values()}) == [0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98]
+    assert all(p["N"] == 3132 and p["nu_bar"] is None and p["Lx"] == 20 and p["Lz"] == 10 for p in ts.values())
+    s = cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))
+    assert len(cases.cases(s)) == 2
+
+
+def test_psi_strings_and_numbers():
+    import math
+
+    assert cases.parse_psi("pi/5") == pytest.approx(math.pi / 5)
+    assert cases.parse_psi("2*pi/7") == pytest.approx(2 * math.pi / 7)
+    assert cases.parse_psi(" 3 pi / 10 ") == pytest.approx(0.3 * math.pi)
+    assert cases.parse_psi(0.6) == 0.6
+    assert cases.psi_label("pi/5") == "pi5" and cases.psi_label("2*pi/7") == "2pi7"
+    with pytest.raises(cases.ConfigError, match=r"psi.*\[pi/6, pi/3\]"):
+        cases.parse_psi("pi/2")
+    with pytest.raises(cases.ConfigError, match="not a number"):
+        cases.parse_psi("tau/5")
+
+
+BAD = [
+    ({"e": [0.7, 1.5]}, ["e[1]", "0 < e < 1"]),
+    ({"e": [0.0]}, ["e[0]", "0 < e < 1"]),
+    ({"e": []}, ["'e'", "non-empty"]),
+    ({"psi": ["pi/7"]}, ["psi[0]", "[pi/6, pi/3]"]),
+    ({"psi": [2.0]}, ["psi[0]", "[pi/6, pi/3]"]),
+    ({"psi": ["pie/5"]}, ["psi[0]", "pi/N"]),
+    ({"psi": ["pi/5", 0.6283185307179586]}, ["psi", "duplicate"]),
+    ({"scene": {"H": 1}}, ["scene.H", "2 <= H <= 200"]),
+    ({"scene": {"nu_bar": 0.7}}, ["scene.nu_bar", "0 < nu_bar <= 0.6"]),
+    ({"scene": {"N": 3132}}, ["scene.nu_bar / scene.N", "exactly one"]),
+    ({"scene": {"wall": "flat"}}, ["scene.wall", "'hex'"]),
+    ({"dem": {"nc": 5}}, ["dem.nc", "10 <= nc <= 1000"]),
+    ({"dem": {"ranks": 0}}, ["dem.ranks", "1..4096"]),
+    ({"dem": {"t_production": 5000}}, ["dem.t_production", "smaller than dem.t_max"]),
+    ({"cg": {"slices": 1}}, ["cg.slices", "2..1000"]),
+    ({"theory": {"walls": ["richman", "slippery"]}}, ["theory.walls[1]", "'neutral'"]),
+    ({"theory": {"slip_b": 99}}, ["theory.slip_b", "-50..50"]),
+    ({"theory": {"dissipation_prefactor": "pi"}}, ["theory.dissipation_prefactor", "sqrt(2/pi)"]),
+    ({"scene": {"Hh": 18}}, ["scene", "'Hh' was unexpected"]),
+]
+
+
+@pytest.mark.parametrize("override,expect", BAD, ids=[str(b[0]) for b in BAD])
+def test_invalid_values_name_key_and_range(override, expect):
+    with pytest.raises(cases.ConfigError) as ei:
+        cases.validate_config(_merged(override))
+    msg = str(ei.value)
+    for s in expect:
+        assert s in msg, (s, msg)
+
+
+def test_invalid_config_stops_snakemake_before_any_job(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("e: [0.7, 1.5]\n")
+    wd = tmp_path / "wd"
+    wd.mkdir()
+    r = smk("--cores", 1, "--directory", wd, "--configfile", bad)
+    assert r.returncode != 0
+    out = r.stdout + r.stderr
+    assert "invalid config value at 'e[1]'" in out and "0 < e < 1" in out
+    assert not (wd / "results").exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# DAGs
+# ------------------------------------------------------------------------------------------------
+def test_default_dag(tmp_path):
+    r = smk("-n", "--cores", 2, "--directory", tmp_path, check=True)
+    c = job_counts(r.stdout + r.stderr)
+    n = 3
+    assert c["case_params"] == c["scene"] == c["lammps"] == c["profiles"] == n
+    assert c["theory_scene"] == c["theory_dem"] == 3 * n  # three wall models, two nu_bar sources
+    assert c["compare"] == c["plot_case"] == n
+    assert c["summary"] == c["figures"] == c["theory_figures"] == 1
+
+
+def test_thesis_dag(tmp_path):
+    r = smk("-n", "--cores", 2, "--directory", tmp_path, "--configfile", ROOT / "configs/thesis.yaml", check=True)
+    c = job_counts(r.stdout + r.stderr)
+    assert c["lammps"] == 14 and c["theory_scene"] == 42 and c["theory_dem"] == 42
+    assert "e0.200_psipi3_s1" in r.stdout and "e0.980_psipi5_s1" in r.stdout
+
+
+def test_slurm_profile_dry_run(tmp_path):
+    r = smk("-n", "--profile", ROOT / "profiles/slurm", "--configfile", SMOKE, "--directory", tmp_path, check=True)
+    out = r.stdout + r.stderr
+    c = job_counts(out)
+    assert c["lammps"] == 2
+    # per-rule resources of the profile reach the jobs; LAMMPS gets tasks = ranks, cpus_per_task = threads
+    blocks = re.findall(r"rule lammps:.*?resources: ([^\n]*)", out, re.S)
+    assert len(blocks) == 2
+    for b in blocks:
+        assert "runtime=1440" in b and "mem_mb=4000" in b and "tasks=1" in b and "cpus_per_task=1" in b
+    mpi = tmp_path / "mpi.yaml"
+    mpi.write_text("dem:\n  ranks: 4\n  threads: 2\n")
+    r = smk("-n", "--profile", ROOT / "profiles/slurm", "--configfile", SMOKE, mpi, "--directory", tmp_path,
+            check=True)
+    blocks = re.findall(r"rule lammps:.*?resources: ([^\n]*)", r.stdout + r.stderr, re.S)
+    assert blocks and all("tasks=4" in b and "cpus_per_task=2" in b for b in blocks)
+    assert "--ranks 4 --threads 2" in r.stdout
+
+
+# ------------------------------------------------------------------------------------------------
+# end to end (needs the other packages' command lines)
+# ------------------------------------------------------------------------------------------------
+def _have_clis():
+    import importlib.util
+
+    missing = [m for m in ("lammps_inputs.__main__", "granpost.__main__", "theory.__main__")
+               if importlib.util.find_spec(m) is None]
+    return missing
+
+
+needs_clis = pytest.mark.skipif(bool(_have_clis()), reason=f"command lines not landed yet: {_have_clis()}")
+SMOKE_CASES = list(cases.cases(cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))))
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    wd = tmp_path_factory.mktemp("smoke")
+    t0 = time.perf_counter()
+    r = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, timeout=900)
+    wall = time.perf_counter() - t0
+    return wd, r, wall
+
+
+@needs_clis
+def test_smoke_run_produces_every_output(smoke_run):
+    wd, r, wall = smoke_run
+    assert r.returncode == 0, r.stderr[-5000:]
+    assert wall < 180, f"smoke run took {wall:.0f} s (> 3 min)"
+    res = wd / "results_smoke"
+    walls = ("richman", "corrected", "neutral")
+    for case in SMOKE_CASES:
+        d = res / case
+        for f in ("case.json", "run/scene.json", "run/run.json", "run/timeseries.csv", "run.done", "profiles.h5",
+                  "compare.json", "profiles.png", "logs/lammps.log"):
+            assert (d / f).exists(), f"{case}/{f}"
+        for w in walls:
+            assert (d / f"theory_{w}.h5").exists() and (d / f"theory_{w}_nudem.h5").exists()
+        cmp = json.loads((d / "compare.json").read_text())
+        assert set(cmp["theory"]) == {w + s for w in walls for s in ("", "_nudem")}
+        # the neutral wall collapses to the homogeneous solution: it must always converge
+        assert cmp["theory"]["neutral"]["converged"], cmp["theory"]["neutral"]["message"]
+        # nu_bar of the two theory sources: the scene's and the DEM profile's mean concentration
+        scene = json.loads((d / "run/scene.json").read_text())
+        assert cmp["theory"]["neutral"]["nu_bar"] == pytest.approx(scene["nu_bar"], rel=1e-9)
+        assert cmp["theory"]["neutral_nudem"]["nu_bar"] == pytest.approx(cmp["dem"]["nu_mean"], rel=1e-9)
+    rows = list(csv.DictReader(open(res / "summary.csv")))
+    assert len(rows) == len(SMOKE_CASES) * 6
+    assert all(r_["cpu_seconds"] and float(r_["cpu_seconds"]) > 0 for r_ in rows)
+    for f in ("stress_ratio", "slip_velocity", "slip_correction", "collapse_f1_f2", "temperature_time"):
+        assert (res / "figures" / f"{f}.png").stat().st_size > 10_000
+    fit = json.loads((res / "fit_slip_correction.json").read_text())
+    assert fit["thesis"] == {"a": 7.3, "b": 8.6}
+    # nothing left to do; and the report holds every plot
+    r2 = smk("-n", "--cores", 2, "--directory", wd, "--configfile", SMOKE)
+    assert "Nothing to be done" in r2.stdout + r2.stderr
+    r3 = smk("--report", wd / "report.html", "--directory", wd, "--configfile", SMOKE, timeout=300)
+    assert r3.returncode == 0, r3.stderr[-3000:]
+    html = (wd / "report.html").read_text(errors="replace")
+    assert (wd / "report.html").stat().st_size > 100_000
+    for name in ("profiles.png", "stress_ratio.png", "slip_correction.png", "collapse_f1_f2.png",
+                 "temperature_time.png", "summary.csv"):
+        assert name in html, name
+
+
+@needs_clis
+def test_failed_case_is_reported_and_others_finish(tmp_path):
+    wd = tmp_path
+    smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--until", "scene", check=True)
+    bad, good = SMOKE_CASES[1], SMOKE_CASES[0]
+    (wd / "results_smoke" / bad / "run" / "data.couette").write_text("this is not a LAMMPS data file\n")
+    r = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--keep-going", timeout=600)
+    out = r.stdout + r.stderr
+    assert r.returncode != 0
+    assert re.search(r"Error in rule lammps:.*?" + re.escape(f"{bad}/logs/lammps.log"), out, re.S)
+    log = (wd / "results_smoke" / bad / "logs" / "lammps.log").read_text()
+    assert "ERROR" in log.upper()
+    g = wd / "results_smoke" / good
+    assert (g / "compare.json").exists() and (g / "profiles.png").exists()
+    assert not (wd / "results_smoke" / bad / "run.done").exists()
+    assert not (wd / "results_smoke" / "summary.csv").exists()
+
+
+@needs_clis
+def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
+    wd = tmp_path
+    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--cores", "1", "--directory", str(wd), "--configfile",
+           str(SMOKE)]
+    p = subprocess.Popen(cmd, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    res = wd / "results_smoke"
+    done = None
+    t0 = time.time()
+    try:
+        # wait until one case has finished its LAMMPS run and the other has checkpointed a chunk
+        while time.time() - t0 < 400 and p.poll() is None:
+            fin = [c for c in SMOKE_CASES if (res / c / "run.done").exists()]
+            other = [c for c in SMOKE_CASES if c not in fin]
+            if fin and other:
+                rj = res / other[0] / "run" / "run.json"
+                if rj.exists():
+                    try:
+                        if len(json.loads(rj.read_text()).get("chunks", [])) >= 1:
+                            done = fin[0]
+                            break
+                    except ValueError:
+                        pass
+            time.sleep(0.2)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+    assert done is not None, "could not catch the workflow between the two LAMMPS runs"
+    killed = [c for c in SMOKE_CASES if c != done][0]
+    run_before = (res / done / "run" / "run.json").read_text()
+    # a hard kill leaves Snakemake's lock behind; --unlock is the documented way to clear it
+    smk("--unlock", "--directory", wd, "--configfile", SMOKE, check=True)
+    r = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--rerun-incomplete", timeout=600)
+    assert r.returncode == 0, r.stderr[-4000:]
+    out = r.stdout + r.stderr
+    c = job_counts(out)
+    assert c.get("lammps", 0) == 1 and c.get("scene", 0) == 0
+    assert (res / done / "run" / "run.json").read_text() == run_before  # finished case untouched
+    log = (res / killed / "logs" / "lammps.log").read_text()
+    assert re.search(r"resuming at chunk [1-9]", log), log[-2000:]
+    assert (res / "summary.csv").exists()
