@@ -1,0 +1,614 @@
+r"""Geometry of the Couette scene: bumpy walls of glued spheres, box, initial state of the flowing spheres.
+
+Coordinates (docs/CONTRACTS.md): x in [0, Lx), z in [0, Lz) periodic; flat walls at y = -1 and y = H + 1;
+all spheres have diameter 1; glued centres at y = -0.5 (bottom) and y = H + 0.5 (top), so y = 0 is the top of
+the bottom glued spheres and y = H the bottom of the top ones.
+
+Hexagonal walls (``wall="hex"``): rows along x with centre spacing ``s = 2 sin(psi)``, row pitch
+``s sqrt(3)/2`` along z, odd rows shifted by ``s/2``. The array is periodic only with an even number of rows,
+so the box is fitted to the lattice: ``Lx = n_x s``, ``Lz = n_z s sqrt(3)/2`` with ``n_z`` even, choosing
+``(n_x, n_z)`` nearest to the requested box (least sum of squared log-ratios). ``psi`` is then realized
+exactly; the realized box is reported (``notes`` say by how much it differs from the request).
+The top wall is the same lattice (same x, z).
+
+Valid bumpiness (hexagonal array): ``pi/6 <= psi <= pi/3``.
+  * ``psi >= pi/6`` <=> ``s >= 1``: glued spheres do not overlap.
+  * The largest hole of a triangular array is the triangle's circumcentre, at horizontal distance
+    ``s/sqrt(3)`` from three glued centres; in the plane of the glued centres it admits a sphere of diameter
+    ``2 s/sqrt(3) - 1``. A flowing sphere (diameter 1) settling into a hole sits with its centre at
+    ``y = -1/2 + sqrt(1 - s^2/3)``; it reaches the flat wall (centre at ``y = -1/2``) when
+    ``2 s/sqrt(3) - 1 = 1``, i.e. ``s = sqrt(3)``, ``psi = pi/3``. For ``psi > pi/3`` flowing spheres drop
+    through the holes onto the flat wall and are trapped between glued spheres, so the glued layer no
+    longer is the bumpy boundary of the wall models. At ``psi = pi/3`` exactly (thesis case) a flowing sphere
+    can just touch the flat wall at the hole centres: the flat walls (``fix wall/gran``) matter there.
+
+Accessible volume and ``nu_bar`` (definition used in theory and DEM alike):
+  Let C be the set of admissible centres of a flowing sphere (distance >= 1 from every glued centre,
+  between the flat walls) and M the union of the flowing-sphere bodies over all of C (the space that
+  flowing-sphere material can reach). M contains the whole slab 0 <= y <= H (for y >= 0 the centre
+  (x, y + 1/2, z) is admissible), plus pockets between the glued spheres below y = 0 and above y = H.
+  The pocket depth ``delta`` is the pocket volume per unit wall area (same for both walls), and
+  ``V_acc = Lx Lz (H + 2 delta)``, ``nu_bar = N (pi/6) / V_acc``.
+  Computation (exact up to quadrature): the part of M in a vertical column is one interval (raising an
+  admissible centre keeps it admissible), so ``delta = <max(0, -y_min(x, z))>`` over the wall, with
+  ``y_min`` the lowest point of M in the column. By the KKT conditions the lowest point belongs to a body
+  whose centre is (i) on one glued sphere's exclusion sphere (the body touches the glued sphere: the point
+  is on the glued surface), (ii) on the intersection circle of two exclusion spheres, or (iii) at a
+  triple point (a Delaunay triangle's circumcentre raised by ``sqrt(1 - R^2)``). (i) and (iii) are exact,
+  circles (ii) are sampled (``n_circle`` points); columns on a midpoint grid (``n_grid``). The tests check
+  convergence.
+
+Disordered walls (``wall="disordered"``): random non-overlapping glued spheres touching the flat wall
+(centres at y = -0.5 / H + 0.5), as many as the hexagonal lattice of that ``psi`` puts in the box (same
+count density), placed by random sequential addition in the box fitted for the hex lattice; seeded.
+Their holes are random: some may be larger than the ``psi = pi/3`` hole, ``notes`` report the deepest pocket.
+
+Initial state: flowing centres in ``0.5 <= y <= H - 0.5`` (pockets start empty and fill dynamically); sites
+of an FCC lattice fitted to the periodic box, occupied at random, each displaced uniformly within a ball of
+radius ``(a_nn - 1)/2`` (never overlapping), followed by vectorized hard-sphere Monte Carlo sweeps
+(``mc_sweeps``) that randomize the structure without creating overlaps. ``init="rest"``: zero velocity;
+``"linear"``: ``u_x = y/H``; ``"theory"``: sites drawn with probability proportional to ``nu(y)`` of a profile
+dict ``{y, nu, u, T}`` and velocities ``u(y) e_x`` + Maxwellian of temperature ``T(y)``.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import Delaunay, cKDTree
+
+__all__ = ["Geometry", "build_geometry", "hex_lattice", "hex_cell", "fit_box", "pocket_depth", "hex_pocket_depth",
+           "centre_pocket_depth", "hex_centre_pocket_depth", "nu_bar_of",
+           "PSI_MIN", "PSI_MAX", "NU_MAX"]
+
+PSI_MIN = math.pi / 6.0
+PSI_MAX = math.pi / 3.0
+NU_MAX = 0.636            # random close packing: nu_bar must be below
+SPHERE_VOL = math.pi / 6.0
+_TOL = 1e-9
+
+
+# ----------------------------------------------------------------------------------------------
+# lattice and box
+# ----------------------------------------------------------------------------------------------
+def hex_lattice(s: float, n_x: int, n_z: int) -> np.ndarray:
+    """(n_x*n_z, 2) horizontal (x, z) centres of a hexagonal array, rows along x, n_z rows (even)."""
+    i, j = np.meshgrid(np.arange(n_x), np.arange(n_z), indexing="xy")
+    x = (i + 0.5 * (j % 2)) * s + 0.25 * s
+    z = j * s * math.sqrt(3.0) / 2.0 + 0.25 * s * math.sqrt(3.0) / 2.0
+    return np.column_stack([x.ravel(), z.ravel()])
+
+
+def fit_box(s: float, Lx: float, Lz: float) -> tuple[int, int]:
+    """(n_x, n_z), n_z even, with n_x s and n_z s sqrt(3)/2 nearest to (Lx, Lz) in squared log-ratio."""
+    pz = s * math.sqrt(3.0) / 2.0
+    nx0 = Lx / s
+    nz0 = Lz / pz
+    cx = {max(1, math.floor(nx0)), max(1, math.ceil(nx0))}
+    cz = {max(2, 2 * math.floor(nz0 / 2)), max(2, 2 * math.ceil(nz0 / 2))}
+    best = min(((math.log(nx * s / Lx) ** 2 + math.log(nz * pz / Lz) ** 2, nx, nz) for nx in cx for nz in cz))
+    return best[1], best[2]
+
+
+# ----------------------------------------------------------------------------------------------
+# pocket depth (accessible volume below y = 0 per unit area)
+# ----------------------------------------------------------------------------------------------
+def _images(xz: np.ndarray, Lx: float, Lz: float, margin: float) -> np.ndarray:
+    rx = int(math.ceil(margin / Lx)) + 1
+    rz = int(math.ceil(margin / Lz)) + 1
+    sh = np.array([(a * Lx, b * Lz) for a in range(-rx, rx + 1) for b in range(-rz, rz + 1)])
+    allp = (xz[None, :, :] + sh[:, None, :]).reshape(-1, 2)
+    keep = ((allp[:, 0] > -margin) & (allp[:, 0] < Lx + margin) & (allp[:, 1] > -margin) & (allp[:, 1] < Lz + margin))
+    return allp[keep]
+
+
+def pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01, n_circle: int = 720,
+                 return_map: bool = False):
+    """Accessible pocket volume per unit area below y = 0 for glued centres ``xz`` at y = -1/2 (box periodic).
+
+    ``n_grid``: column grid spacing (midpoint rule). Returns ``delta`` (and ``(y_min map, deepest)`` if
+    ``return_map``). See the module docstring for the definition and the method.
+    """
+    xz = np.asarray(xz, dtype=float) % np.array([Lx, Lz])
+    img = _images(xz, Lx, Lz, 3.0)
+    img3 = np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]])
+    tree3 = cKDTree(img3)
+
+    def admissible(c: np.ndarray) -> np.ndarray:
+        """Centre admissible (and within 1 of the base cell, where all its neighbours are among the images)."""
+        if len(c) == 0:
+            return np.zeros(0, bool)
+        d, _ = tree3.query(c, k=1)
+        near_cell = (c[:, 0] > -1.0) & (c[:, 0] < Lx + 1.0) & (c[:, 2] > -1.0) & (c[:, 2] < Lz + 1.0)
+        return near_cell & (d >= 1.0 - _TOL) & (c[:, 1] >= -0.5 - _TOL)
+
+    # candidate body centres on edges (ii) and vertices (iii), restricted to the base cell +- 0.5
+    tree2 = cKDTree(img)
+    pairs = tree2.query_pairs(2.0 - 1e-12, output_type="ndarray")
+    pts = []
+    if len(pairs):
+        gi, gj = img[pairs[:, 0]], img[pairs[:, 1]]
+        mid = 0.5 * (gi + gj)
+        inside = ((mid[:, 0] > -1.5) & (mid[:, 0] < Lx + 1.5) & (mid[:, 1] > -1.5) & (mid[:, 1] < Lz + 1.5))
+        gi, gj, mid = gi[inside], gj[inside], mid[inside]
+        dd = np.linalg.norm(gj - gi, axis=1)
+        r = np.sqrt(np.maximum(1.0 - 0.25 * dd ** 2, 0.0))
+        u = (gj - gi) / dd[:, None]
+        perp = np.column_stack([-u[:, 1], u[:, 0]])                 # horizontal, normal to the pair axis
+        th = np.linspace(0.0, math.pi, n_circle // 2 + 1)          # upper half circle (y >= -0.5)
+        cx = mid[:, None, 0] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 0]
+        cz = mid[:, None, 1] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 1]
+        cy = -0.5 + r[:, None] * np.sin(th)[None, :]
+        c = np.column_stack([cx.ravel(), cy.ravel(), cz.ravel()])
+        c = c[c[:, 1] < 0.5]
+        pts.append(c[admissible(c)])
+    tri = Delaunay(img)
+    P = img[tri.simplices]                                          # (nt, 3, 2)
+    ax, az = P[:, 0, 0], P[:, 0, 1]
+    bx, bz = P[:, 1, 0] - ax, P[:, 1, 1] - az
+    qx, qz = P[:, 2, 0] - ax, P[:, 2, 1] - az
+    D = 2.0 * (bx * qz - bz * qx)
+    ok = np.abs(D) > 1e-12
+    ux = np.where(ok, (qz * (bx ** 2 + bz ** 2) - bz * (qx ** 2 + qz ** 2)) / np.where(ok, D, 1), 0)
+    uz = np.where(ok, (bx * (qx ** 2 + qz ** 2) - qx * (bx ** 2 + bz ** 2)) / np.where(ok, D, 1), 0)
+    R2 = ux ** 2 + uz ** 2
+    ok &= R2 <= 1.0 + _TOL
+    v = np.column_stack([ax + ux, -0.5 + np.sqrt(np.maximum(1.0 - R2, 0.0)), az + uz])[ok]
+    pts.append(v[admissible(v)])
+    E = np.concatenate(pts) if pts else np.zeros((0, 3))
+    deepest_centre = float(E[:, 1].min()) if len(E) else math.nan
+    # fold candidates into the base cell (columns wrap with minimum image)
+    E[:, 0] %= Lx
+    E[:, 2] %= Lz
+    E = E[E[:, 1] < 0.5]
+
+    nx = max(4, int(round(Lx / n_grid)))
+    nz = max(4, int(round(Lz / n_grid)))
+    gx = (np.arange(nx) + 0.5) * Lx / nx
+    gz = (np.arange(nz) + 0.5) * Lz / nz
+    X, Z = np.meshgrid(gx, gz, indexing="ij")
+    cols = np.column_stack([X.ravel(), Z.ravel()])
+    ymin = np.zeros(len(cols))                                       # columns are all covered from y = 0 up
+    # (i) points on a glued sphere's upper surface whose touching centre is admissible
+    d, k = tree2.query(cols, k=1)
+    near = d < 0.5
+    g = img[k[near]]
+    py = -0.5 + np.sqrt(0.25 - d[near] ** 2)
+    cc = np.column_stack([2 * cols[near, 0] - g[:, 0], -0.5 + 2 * (py + 0.5), 2 * cols[near, 1] - g[:, 1]])
+    okc = admissible(cc)
+    idx = np.flatnonzero(near)[okc]
+    ymin[idx] = np.minimum(ymin[idx], py[okc])
+    # (ii)+(iii) bodies centred on edge samples and vertices
+    if len(E):
+        tc = cKDTree(cols, boxsize=[Lx, Lz])
+        te = cKDTree(E[:, [0, 2]] % np.array([Lx, Lz]) * (1 - 1e-15), boxsize=[Lx, Lz])
+        sdm = te.sparse_distance_matrix(tc, 0.5, output_type="ndarray")
+        if len(sdm):
+            ie, ic, rho = sdm["i"], sdm["j"], sdm["v"]
+            cand = E[ie, 1] - np.sqrt(np.maximum(0.25 - rho ** 2, 0.0))
+            np.minimum.at(ymin, ic, cand)
+    ymin = np.maximum(ymin, -1.0)                                    # flat wall
+    delta = float(np.mean(-ymin))
+    if return_map:
+        return delta, ymin.reshape(nx, nz), deepest_centre
+    return delta
+
+
+def centre_pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01) -> float:
+    """Volume per unit area of admissible flowing-sphere *centres* below y = 1/2 (glued centres at y = -1/2).
+
+    Per column the admissible centres are those above the floor ``f = max_g(-1/2 + sqrt(1 - rho_g^2))``
+    (``rho_g`` horizontal distance to glued centre g, terms with rho_g >= 1 absent; ``f >= -1/2``, the flat
+    wall), so ``delta_c = <1/2 - f>`` over the wall (midpoint rule on a column grid, continuous integrand).
+    """
+    xz = np.asarray(xz, dtype=float) % np.array([Lx, Lz])
+    nx = max(4, int(round(Lx / n_grid)))
+    nz = max(4, int(round(Lz / n_grid)))
+    X, Z = np.meshgrid((np.arange(nx) + 0.5) * Lx / nx, (np.arange(nz) + 0.5) * Lz / nz, indexing="ij")
+    cols = np.column_stack([X.ravel(), Z.ravel()])
+    tree = cKDTree(xz, boxsize=[Lx, Lz])
+    k = min(len(xz), 12)
+    d, _ = tree.query(cols, k=k, distance_upper_bound=1.0)
+    d = np.atleast_2d(d.T).T if k == 1 else d
+    h = np.where(np.isfinite(d), np.sqrt(np.clip(1.0 - np.where(np.isfinite(d), d, 1.0) ** 2, 0.0, None)), 0.0)
+    floor = -0.5 + h.max(axis=1)
+    return float(np.mean(0.5 - floor))
+
+
+def hex_cell(s: float) -> tuple[np.ndarray, float, float]:
+    """Rectangular unit cell of the hexagonal array: 2 centres, size s x s sqrt(3)."""
+    pz = s * math.sqrt(3.0) / 2.0
+    return np.array([[0.25 * s, 0.25 * pz], [0.75 * s, 1.25 * pz]]), s, 2.0 * pz
+
+
+@functools.lru_cache(maxsize=64)
+def hex_centre_pocket_depth(psi: float, n_grid: float = 0.002) -> float:
+    """``delta_c(psi)`` of the hexagonal array (unit cell). Check: pi/3 -> ~0.256, pi/5 -> ~0.103."""
+    cell, a, b = hex_cell(2.0 * math.sin(psi))
+    return centre_pocket_depth(cell, a, b, n_grid)
+
+
+@functools.lru_cache(maxsize=64)
+def hex_pocket_depth(psi: float, n_grid: float = 0.01, n_circle: int = 720) -> float:
+    """Pocket depth ``delta(psi)`` of the hexagonal array (computed on its rectangular unit cell)."""
+    cell, a, b = hex_cell(2.0 * math.sin(psi))
+    return pocket_depth(cell, a, b, n_grid=n_grid, n_circle=n_circle)
+
+
+# ----------------------------------------------------------------------------------------------
+# disordered wall
+# ----------------------------------------------------------------------------------------------
+def _rsa_disks(n: int, Lx: float, Lz: float, rng: np.random.Generator, max_rounds: int = 20000) -> np.ndarray:
+    """n non-overlapping unit-diameter disks (centre distance >= 1) in a periodic box, random sequential
+    addition in vectorized batches (a candidate is accepted if it clears all accepted disks and all earlier
+    candidates of its batch that were accepted)."""
+    acc = np.zeros((0, 2))
+    box = np.array([Lx, Lz])
+    for _ in range(max_rounds):
+        if len(acc) >= n:
+            break
+        m = max(16, 4 * (n - len(acc)))
+        cand = rng.random((m, 2)) * box
+        if len(acc):
+            d, _ = cKDTree(acc, boxsize=box).query(cand, k=1)
+            cand = cand[d >= 1.0]
+        if len(cand) == 0:
+            continue
+        # resolve conflicts inside the batch greedily in candidate order
+        tb = cKDTree(cand, boxsize=box)
+        pairs = tb.query_pairs(1.0, output_type="ndarray")
+        keep = np.ones(len(cand), bool)
+        if len(pairs):
+            pairs = np.sort(pairs, axis=1)
+            order = np.argsort(pairs[:, 1], kind="stable")
+            pairs = pairs[order]
+            # a candidate is rejected if any lower-index candidate it touches is kept
+            for a, b in pairs:          # conflicts are few per batch
+                if keep[a] and keep[b]:
+                    keep[b] = False
+        acc = np.concatenate([acc, cand[keep][: n - len(acc)]])
+    if len(acc) < n:
+        raise ValueError(f"could not place {n} glued spheres in a {Lx:.3f} x {Lz:.3f} wall by random sequential "
+                         f"addition (density too high for a disordered layer)")
+    return acc
+
+
+# ----------------------------------------------------------------------------------------------
+# initial state of the flow
+# ----------------------------------------------------------------------------------------------
+def _fcc_sites(Lx: float, Lz: float, ylo: float, yhi: float, a: float) -> tuple[np.ndarray, float]:
+    """FCC sites (half-cell grid, i+j+k even) periodic in x, z, in ylo <= y <= yhi; conventional cell >= a."""
+    nx = max(1, int(math.floor(Lx / a)))
+    nz = max(1, int(math.floor(Lz / a)))
+    hx, hz = Lx / (2 * nx), Lz / (2 * nz)
+    ny = max(0, int(math.floor((yhi - ylo) / (a / 2))))
+    hy = (yhi - ylo) / ny if ny > 0 else 0.0
+    i, k, j = np.meshgrid(np.arange(2 * nx), np.arange(ny + 1), np.arange(2 * nz), indexing="ij")
+    m = ((i + j + k) % 2) == 0
+    pos = np.column_stack([(i[m] + 0.25) * hx, ylo + k[m] * hy, (j[m] + 0.25) * hz])
+    steps = [hx, hz] + ([hy] if ny > 0 else [])
+    if ny > 0:
+        nn = min(math.hypot(hx, hz), math.hypot(hx, hy), math.hypot(hz, hy), 2 * hx, 2 * hz, 2 * hy)
+    else:
+        nn = min(math.hypot(hx, hz), 2 * hx, 2 * hz)
+    return pos, nn
+
+
+def _ball_jitter(n: int, r: float, rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    v /= np.linalg.norm(v, axis=1)[:, None]
+    return v * (r * rng.random(n) ** (1.0 / 3.0))[:, None]
+
+
+def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sweeps: int, step: float,
+               rng: np.random.Generator) -> np.ndarray:
+    """Hard-sphere Monte Carlo (diameter 1) without overlaps, vectorized: each pass moves an independent set
+    of particles (one parity class of a cell grid with cells >= 1 + 2 step, so moved particles cannot meet),
+    a move is accepted if the new centre clears all other particles' current centres and stays in range."""
+    if sweeps <= 0 or len(pos) < 2:
+        return pos
+    pos = pos.copy()
+    box = np.array([Lx, yhi - ylo + 10.0, Lz])
+    cell = 1.0 + 2.0 * step
+    ncx, ncz = int(Lx // cell), int(Lz // cell)
+    ncy = max(1, int((yhi - ylo + 1.0) // cell))
+    if ncx < 2 or ncz < 2:
+        return pos
+    for _ in range(sweeps):
+        for par in range(8):
+            px, py, pz = par & 1, (par >> 1) & 1, (par >> 2) & 1
+            ix = np.minimum((pos[:, 0] / (Lx / ncx)).astype(int), ncx - 1)
+            iz = np.minimum((pos[:, 2] / (Lz / ncz)).astype(int), ncz - 1)
+            iy = np.clip(((pos[:, 1] - ylo + 0.5) / cell).astype(int), 0, ncy - 1)
+            # odd cell counts: the last cell would neighbour cell 0 across the period -> skip it
+            sel = ((ix % 2) == px) & ((iz % 2) == pz) & ((iy % 2) == py)
+            if ncx % 2:
+                sel &= ix < ncx - 1
+            if ncz % 2:
+                sel &= iz < ncz - 1
+            # one particle per cell
+            key = (ix * ncy + iy) * ncz + iz
+            idx = np.flatnonzero(sel)
+            if len(idx) == 0:
+                continue
+            idx = idx[rng.permutation(len(idx))]
+            _, first = np.unique(key[idx], return_index=True)
+            mv = idx[first]
+            new = pos[mv] + _ball_jitter(len(mv), step, rng)
+            new[:, 0] %= Lx
+            new[:, 2] %= Lz
+            ok = (new[:, 1] >= ylo) & (new[:, 1] <= yhi)
+            sh = pos.copy()
+            sh[:, 1] -= ylo - 5.0
+            newsh = new.copy()
+            newsh[:, 1] -= ylo - 5.0
+            tree = cKDTree(sh, boxsize=box)
+            dd, kk = tree.query(newsh, k=2)
+            other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
+            ok &= other >= 1.0
+            pos[mv[ok]] = new[ok]
+    return pos
+
+
+# ----------------------------------------------------------------------------------------------
+# the scene
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Geometry:
+    """Realized Couette scene geometry (see module docstring for all definitions)."""
+
+    psi_requested: float
+    psi: float                     # realized bumpiness (hex: exact; = requested)
+    s: float                       # glued centre spacing 2 sin(psi)
+    wall: str
+    n_x: int                       # glued spheres per row (hex) / 0 (disordered)
+    n_z: int                       # rows (even) / 0
+    H: float
+    Lx_requested: float
+    Lz_requested: float
+    Lx: float
+    Lz: float
+    xlo: float
+    xhi: float
+    ylo: float
+    yhi: float
+    zlo: float
+    zhi: float
+    N: int
+    n_glued: int                   # per wall
+    pocket_depth: float            # delta used in nu_bar (per wall; see nu_definition)
+    pocket_depth_centre: float     # admissible-centre volume per unit area below y = 1/2
+    pocket_depth_material: float   # flowing-material volume per unit area below y = 0 (nan if not computed)
+    nu_definition: str
+    accessible_volume: float       # Lx Lz (H + 2 delta)
+    nu_bar: float                  # N (pi/6) / accessible_volume
+    nu_slab: float                 # N (pi/6) / (Lx Lz H)  (without the pockets)
+    init: str
+    seed: int
+    pos_flow: np.ndarray = field(repr=False)
+    vel_flow: np.ndarray = field(repr=False)
+    pos_bottom: np.ndarray = field(repr=False)
+    pos_top: np.ndarray = field(repr=False)
+    notes: tuple = ()
+
+    @property
+    def box(self) -> tuple[float, float, float, float, float, float]:
+        return (self.xlo, self.xhi, self.ylo, self.yhi, self.zlo, self.zhi)
+
+    @property
+    def n_glued_total(self) -> int:
+        return 2 * self.n_glued
+
+    def as_dict(self) -> dict:
+        """Scalars for scene.json (arrays left out)."""
+        keys = ["psi_requested", "psi", "s", "wall", "n_x", "n_z", "H", "Lx_requested", "Lz_requested", "Lx", "Lz",
+                "xlo", "xhi", "ylo", "yhi", "zlo", "zhi", "N", "n_glued", "pocket_depth", "pocket_depth_centre",
+                "pocket_depth_material", "nu_definition", "accessible_volume",
+                "nu_bar", "nu_slab", "init", "seed"]
+        d = {k: getattr(self, k) for k in keys}
+        d["n_glued_total"] = self.n_glued_total
+        d["nu_bar_definition"] = ("N (pi/6) / (Lx Lz (H + 2 delta)); delta = " + (
+            "volume per unit wall area of admissible flowing-sphere centres below y = 1/2 (above y = H - 1/2)"
+            if self.nu_definition == "centre" else
+            "volume per unit wall area below y = 0 (above y = H) reachable by flowing-sphere material")
+            + " (lammps_inputs.geometry)")
+        for k in ("pocket_depth_material",):
+            if isinstance(d[k], float) and math.isnan(d[k]):
+                d[k] = None
+        d["notes"] = list(self.notes)
+        return d
+
+
+def _num(name, v, lo=None, hi=None, lo_open=True, hi_open=True):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number (got {v!r})") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite (got {v!r})")
+    bad = (lo is not None and (x <= lo if lo_open else x < lo)) or (hi is not None and (x >= hi if hi_open else x > hi))
+    if bad:
+        lb = "(" if lo_open else "["
+        rb = ")" if hi_open else "]"
+        raise ValueError(f"{name} must be in {lb}{lo if lo is not None else '-inf'}, "
+                         f"{hi if hi is not None else 'inf'}{rb} (got {v!r})")
+    return x
+
+
+def nu_bar_of(N: int, psi: float, H: float, area: float, definition: str = "centre") -> float:
+    """``nu_bar`` of N flowing spheres between hexagonal walls of bumpiness psi, wall area ``area``."""
+    delta = hex_centre_pocket_depth(psi) if definition == "centre" else hex_pocket_depth(psi)
+    return N * SPHERE_VOL / (area * (H + 2.0 * delta))
+
+
+def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex", init="rest", seed=0,
+                   profile=None, mc_sweeps=20, pocket_grid=0.01, nu_definition="centre") -> Geometry:
+    """Build the scene. Give exactly one of ``nu_bar`` (then ``N = round(nu_bar V_acc/(pi/6))``) or ``N``.
+
+    Raises ValueError naming the parameter and its allowed range for: psi outside [pi/6, pi/3], H, Lx, Lz not
+    positive (or too small for the scene), nu_bar outside (0, 0.636), N < 1 or more spheres than fit, wall or
+    init unknown, init="theory" without a valid profile.
+    """
+    notes: list[str] = []
+    psi = _num("psi", psi)
+    if not (PSI_MIN - _TOL <= psi <= PSI_MAX + _TOL):
+        raise ValueError(f"psi must be in [pi/6, pi/3] = [{PSI_MIN:.6f}, {PSI_MAX:.6f}] (got {psi!r}): below pi/6 "
+                         f"glued spheres overlap, above pi/3 flowing spheres fall through the holes to the flat wall")
+    H = _num("H", H, 0.0)
+    if H < 2.0:
+        raise ValueError(f"H must be >= 2 (got {H!r}): the gap must hold flowing spheres")
+    Lx_req = _num("Lx", Lx, 0.0)
+    Lz_req = _num("Lz", Lz, 0.0)
+    if wall not in ("hex", "disordered"):
+        raise ValueError(f"wall must be 'hex' or 'disordered' (got {wall!r})")
+    if nu_definition not in ("centre", "material"):
+        raise ValueError(f"nu_definition must be 'centre' or 'material' (got {nu_definition!r})")
+    if init not in ("rest", "linear", "theory"):
+        raise ValueError(f"init must be 'rest', 'linear' or 'theory' (got {init!r})")
+    if (nu_bar is None) == (N is None):
+        raise ValueError("give exactly one of nu_bar or N")
+    if nu_bar is not None:
+        nu_bar = _num("nu_bar", nu_bar, 0.0, NU_MAX)
+    if N is not None:
+        if isinstance(N, bool) or int(N) != N or N < 1:
+            raise ValueError(f"N must be an integer >= 1 (got {N!r})")
+        N = int(N)
+    seed = int(seed)
+    rng = np.random.default_rng(seed)
+
+    s = 2.0 * math.sin(psi)
+    n_x, n_z = fit_box(s, Lx_req, Lz_req)
+    Lx_r = n_x * s
+    Lz_r = n_z * s * math.sqrt(3.0) / 2.0
+    if Lx_r < 2.0 or Lz_r < 2.0:
+        raise ValueError(f"Lx and Lz must give a box of at least 2 x 2 (got Lx={Lx_req!r}, Lz={Lz_req!r})")
+    for name, a, b in (("Lx", Lx_req, Lx_r), ("Lz", Lz_req, Lz_r)):
+        if abs(b / a - 1.0) > 1e-12:
+            notes.append(f"{name} realized {b:.6f} instead of {a:g} ({100 * (b / a - 1):+.2f} %): box fitted to the "
+                         f"hexagonal lattice (n_x = {n_x}, n_z = {n_z} rows, even), psi kept exact")
+    xz = hex_lattice(s, n_x, n_z)
+    if wall == "hex":
+        delta_c = hex_centre_pocket_depth(round(psi, 15))
+        delta_m = hex_pocket_depth(round(psi, 15), pocket_grid) if nu_definition == "material" else math.nan
+        xz_b = xz
+        xz_t = xz
+        notes.append(f"hex walls: {n_x} x {n_z} = {n_x * n_z} glued spheres per wall, s = {s:.6f}, "
+                     f"psi = {psi:.6f} realized exactly")
+        thesis = {round(math.pi / 5, 6): 170, round(math.pi / 3, 6): 77}.get(round(psi, 6))
+        if thesis is not None and n_x * n_z != thesis and abs(Lx_req - 20) < 1e-9 and abs(Lz_req - 10) < 1e-9:
+            notes.append(f"the thesis used {thesis} per wall in 20 x 10 at this psi; {thesis} = 7 x 11 needs an odd "
+                         f"number of rows, which is not periodic; same count density here "
+                         f"({n_x * n_z / (Lx_r * Lz_r):.4f} vs {thesis / 200:.4f} per unit area)")
+    else:
+        n = n_x * n_z
+        xz_b = _rsa_disks(n, Lx_r, Lz_r, rng)
+        xz_t = _rsa_disks(n, Lx_r, Lz_r, rng)
+        cb = centre_pocket_depth(xz_b, Lx_r, Lz_r, n_grid=0.005)
+        ct = centre_pocket_depth(xz_t, Lx_r, Lz_r, n_grid=0.005)
+        delta_c = 0.5 * (cb + ct)
+        delta_m = math.nan
+        if nu_definition == "material":
+            db = pocket_depth(xz_b, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
+            dtp = pocket_depth(xz_t, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
+            delta_m = 0.5 * (db + dtp)
+        # deepest admissible centre: the hole with the largest empty circle (Delaunay circumradius)
+        deep = []
+        for q in (xz_b, xz_t):
+            im = _images(q, Lx_r, Lz_r, 3.0)
+            P = im[Delaunay(im).simplices]
+            a_ = np.linalg.norm(P[:, 1] - P[:, 2], axis=1)
+            b_ = np.linalg.norm(P[:, 0] - P[:, 2], axis=1)
+            c_ = np.linalg.norm(P[:, 0] - P[:, 1], axis=1)
+            area2 = np.abs((P[:, 1, 0] - P[:, 0, 0]) * (P[:, 2, 1] - P[:, 0, 1])
+                           - (P[:, 1, 1] - P[:, 0, 1]) * (P[:, 2, 0] - P[:, 0, 0]))
+            inside = (P.mean(axis=1)[:, 0] > 0) & (P.mean(axis=1)[:, 0] < Lx_r) & (P.mean(axis=1)[:, 1] > 0) \
+                & (P.mean(axis=1)[:, 1] < Lz_r)
+            R = (a_ * b_ * c_ / np.maximum(2 * area2, 1e-300))[inside]
+            deep.append(float(-0.5 + math.sqrt(max(0.0, 1.0 - min(1.0, R.max() ** 2)))))
+        notes.append(f"disordered walls: {n} glued spheres per wall by random sequential addition (hex count "
+                     f"density of psi); centre pocket depths bottom {cb:.4f}, top {ct:.4f} (mean used); lowest "
+                     f"flowing centre over the largest hole y = {deep[0]:.3f} (bottom; top mirrored {deep[1]:.3f})")
+        if min(deep) <= -0.5 + 1e-9:
+            notes.append("some holes of the disordered walls are large enough for flowing spheres to reach the flat "
+                         "walls (centre at y = -0.5); they may be trapped there")
+    delta = delta_c if nu_definition == "centre" else delta_m
+    A = Lx_r * Lz_r
+    V_acc = A * (H + 2.0 * delta)
+    ylo_c, yhi_c = 0.5, H - 0.5
+    if N is None:
+        N = int(round(nu_bar * V_acc / SPHERE_VOL))
+        if N < 1:
+            raise ValueError(f"nu_bar = {nu_bar} gives N = 0 in this box")
+    nu_real = N * SPHERE_VOL / V_acc
+    if not nu_real < NU_MAX:
+        raise ValueError(f"N = {N} gives nu_bar = {nu_real:.4f}; N must give nu_bar in (0, {NU_MAX}) "
+                         f"(N < {int(NU_MAX * V_acc / SPHERE_VOL)})")
+
+    # --- flowing spheres: lattice sites --------------------------------------------------------------
+    a_min = math.sqrt(2.0) * (1.0 + 1e-6)
+    sites, nn = _fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, a_min)
+    if len(sites) < N or nn < 1.0:
+        raise ValueError(f"N = {N} spheres do not fit in the gap 0.5 <= y <= H - 0.5 of this box "
+                         f"(at most {len(sites)} on the densest lattice used; lower N or nu_bar)")
+    if init == "theory":
+        if profile is None or not all(k in profile for k in ("y", "nu", "u", "T")):
+            raise ValueError("profile must be a dict with keys y, nu, u, T for init='theory'")
+        py = np.asarray(profile["y"], float)
+        pn = np.asarray(profile["nu"], float)
+        if np.any(pn < 0) or not np.any(pn > 0) or np.any(np.asarray(profile["T"], float) < 0):
+            raise ValueError("profile nu must be >= 0 (not all zero) and profile T >= 0")
+        order = np.argsort(py)
+        w = np.interp(sites[:, 1], py[order], pn[order])
+        if np.count_nonzero(w > 0) < N:
+            raise ValueError(f"profile nu is positive at fewer lattice sites than N = {N}")
+        pick = rng.choice(len(sites), size=N, replace=False, p=w / w.sum())
+        pos = sites[pick]
+        jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
+    else:
+        # the largest lattice spacing that still has N sites (more room for jitter)
+        lo_a, hi_a = a_min, a_min * 3.0
+        for _ in range(50):
+            mid = 0.5 * (lo_a + hi_a)
+            if len(_fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, mid)[0]) >= N:
+                lo_a = mid
+            else:
+                hi_a = mid
+        sites, nn = _fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, lo_a)
+        pick = rng.choice(len(sites), size=N, replace=False)
+        pos = sites[pick]
+        jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
+    if jit > 0:
+        dj = _ball_jitter(N, jit, rng)
+        pos = pos + dj
+        pos[:, 1] = np.clip(pos[:, 1], ylo_c, yhi_c)
+        pos[:, 0] %= Lx_r
+        pos[:, 2] %= Lz_r
+    if mc_sweeps and init != "theory":
+        pos = _mc_sweeps(pos, Lx_r, Lz_r, ylo_c, yhi_c, int(mc_sweeps), 0.25, rng)
+    elif mc_sweeps and init == "theory":
+        notes.append("init='theory': no Monte Carlo relaxation (it would flatten the nu(y) profile)")
+    if init == "rest":
+        vel = np.zeros_like(pos)
+    elif init == "linear":
+        vel = np.zeros_like(pos)
+        vel[:, 0] = pos[:, 1] / H
+    else:
+        order = np.argsort(profile["y"])
+        pyy = np.asarray(profile["y"], float)[order]
+        u = np.interp(pos[:, 1], pyy, np.asarray(profile["u"], float)[order])
+        T = np.interp(pos[:, 1], pyy, np.asarray(profile["T"], float)[order])
+        vel = rng.normal(size=pos.shape) * np.sqrt(T)[:, None]
+        vel[:, 0] += u
+    pos_b = np.column_stack([xz_b[:, 0], np.full(len(xz_b), -0.5), xz_b[:, 1]])
+    pos_t = np.column_stack([xz_t[:, 0], np.full(len(xz_t), H + 0.5), xz_t[:, 1]])
+    notes.append(f"nu_bar = {nu_real:.4f} with pocket depth delta = {delta:.4f} per wall "
+                 f"(slab-only concentration {N * SPHERE_VOL / (A * H):.4f})")
+    return Geometry(psi_requested=psi, psi=psi, s=s, wall=wall, n_x=n_x if wall == "hex" else 0,
+                    n_z=n_z if wall == "hex" else 0, H=H, Lx_requested=Lx_req, Lz_requested=Lz_req, Lx=Lx_r,
+                    Lz=Lz_r, xlo=0.0, xhi=Lx_r, ylo=-1.0, yhi=H + 1.0, zlo=0.0, zhi=Lz_r, N=N, n_glued=len(xz_b),
+                    pocket_depth=delta, pocket_depth_centre=delta_c, pocket_depth_material=delta_m,
+                    nu_definition=nu_definition, accessible_volume=V_acc, nu_bar=nu_real, nu_slab=N * SPHERE_VOL / (A * H),
+                    init=init, seed=seed, pos_flow=pos, vel_flow=vel, pos_bottom=pos_b, pos_top=pos_t,
+                    notes=tuple(notes))
