@@ -164,13 +164,16 @@ class CouetteSolution:
 # input validation
 # ----------------------------------------------------------------------------------------------------
 def _validate(e, psi, nu_bar, H, wall, nu_s, tol):
+    ranges = {"e": "(0, 1]", "psi": "(0, pi/2)", "nu_bar": f"(0, nu_s) = (0, {nu_s})", "H": "(0, inf)",
+              "nu_s": "(0, 1)"}
+
     def num(name, v):
         try:
             v = float(v)
         except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a real number, got {v!r}") from None
+            raise ValueError(f"{name} must be a real number in {ranges[name]}, got {v!r}") from None
         if not np.isfinite(v):
-            raise ValueError(f"{name} must be finite, got {v!r}")
+            raise ValueError(f"{name} must be a finite number in {ranges[name]}, got {v!r}")
         return v
 
     e, psi, nu_bar, H, nu_s = (num(n, v) for n, v in
@@ -184,7 +187,7 @@ def _validate(e, psi, nu_bar, H, wall, nu_s, tol):
     if not 0.0 < nu_bar < nu_s:
         raise ValueError(f"nu_bar (mean concentration) must lie in (0, nu_s) = (0, {nu_s}), got {nu_bar}")
     if not H > 0.0:
-        raise ValueError(f"H (gap) must be > 0, got {H}")
+        raise ValueError(f"H (gap) must be > 0, i.e. in (0, inf), got {H}")
     if wall not in WALL_MODELS:
         raise ValueError(f"wall must be one of {WALL_MODELS}, got {wall!r}")
     if not 0.0 < float(tol) < 1e-2:
@@ -388,7 +391,8 @@ def _path_point(prob, sol, lam, label):
             "stress_ratio": float(np.exp(sol.p[0]))}
 
 
-def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_steps=120, budget=None):
+def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_steps=120, budget=None,
+           stop=None):
     """Natural-parameter continuation t0 -> t1 with secant predictor and adaptive steps.
 
     ``problem_at(t)`` -> (problem, lambda).  Returns (sol at t1 or None, path, last solver message, solves).
@@ -421,6 +425,9 @@ def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_step
         if sol is not None:
             prev, cur = cur, (t_new, sol)
             path.append(_path_point(prob, sol, lam, label))
+            if stop is not None and stop(path[-1]):
+                last_msg = "stopped: " + stop(path[-1])
+                break
             step = min(2.0 * step, 0.5 * abs(span))
         else:
             step *= 0.5
@@ -464,7 +471,8 @@ def _diagnose(paths, nu_s, last_msg, e):
 
 def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
           dissipation_prefactor=SQRT_PI_2, g0="thesis", nu_s=NU_S_DEFAULT, nu_m=0.4, tol=1e-7,
-          max_nodes=20000, symmetric=True, continuation=True, error_estimate=True) -> CouetteSolution:
+          max_nodes=20000, symmetric=True, continuation=True, error_estimate=True,
+          min_bulk_shear=1e-2) -> CouetteSolution:
     """Solve the Couette BVP (6.7)-(6.14), (6.17)-(6.18) for one case.
 
     Parameters: ``e`` in (0, 1]; ``psi`` in (0, pi/2) [rad]; ``nu_bar`` in (0, nu_s); ``H`` > 0 (gap in d);
@@ -473,7 +481,10 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     ``g0``: radial distribution function passed to :func:`theory.kinetic.functions`; ``tol``: collocation
     tolerance (relative residual); ``symmetric``: solve on the half gap and mirror (default) or on the full
     gap; ``continuation``: allow the lambda-continuation fallback; ``error_estimate``: re-solve on a
-    doubled mesh to estimate the discretisation error.
+    doubled mesh to estimate the discretisation error; ``min_bulk_shear``: perfect-slip threshold -- a
+    solution (or a continuation path towards it) whose bulk velocity difference u(H) - u(0) = 1 - 2 u_w is
+    below this fraction of the wall speed is refused as perfect slip (the walls no longer shear the flow;
+    the thesis's DEM shows the homogeneous cooling state there, Fig. 6.3a); set 0 to accept such solutions.
 
     Returns a :class:`CouetteSolution`; invalid input raises ``ValueError`` naming the parameter and range.
     """
@@ -481,7 +492,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     e, psi, nu_bar, H, nu_s = _validate(e, psi, nu_bar, H, wall, nu_s, tol)
     params = dict(e=e, psi=psi, nu_bar=nu_bar, H=H, wall=wall, slip_a=float(slip_a), slip_b=float(slip_b),
                   dissipation_prefactor=float(dissipation_prefactor), g0=g0, nu_s=nu_s, nu_m=float(nu_m),
-                  tol=float(tol), symmetric=bool(symmetric))
+                  tol=float(tol), symmetric=bool(symmetric),
+                  min_bulk_shear=float(min_bulk_shear))
 
     def refuse(msg, it=0, path=()):
         return CouetteSolution(False, msg, params, iterations=it, wall_time=time.perf_counter() - t0,
@@ -512,6 +524,12 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             return None, [], f"neutral-wall (homogeneous) problem failed: {m0}", 1
         return _march(lambda t: (pr, t), 0.0, 1.0, s0, 1e-5, 2000, "lambda", 0.1, budget=budget)
 
+    def slip_stop(pt):
+        """perfect slip reached along the path: the bulk takes less than min_bulk_shear of the wall speed"""
+        if 1.0 - 2.0 * pt["u_w"] < min_bulk_shear:
+            return f"perfect slip reached at e = {pt['e']:.4g} (u_w = {pt['u_w']:.5f})"
+        return ""
+
     it, paths, msg = 1, [], ""
     # 1) direct attempt from the homogeneous guess
     sol, msg = direct(prob)
@@ -529,11 +547,11 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             paths.append(pth)
         if s0 is not None:
             sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, 1e-5, 2000, "e", 0.05,
-                                      budget=20.0)
+                                      budget=20.0, stop=slip_stop)
             it += k
             paths.append(pth)
     # 3) continuation in the wall strength at the requested e
-    if sol is None:
+    if sol is None and not any(p and slip_stop(p[-1]) for p in paths):
         sol, pth, m3, k = lam_path(prob, budget=20.0)
         it += k
         paths.append(pth)
@@ -541,6 +559,12 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if sol is None:
         return refuse(_diagnose(paths, nu_s, msg, e), it, [q for p in paths for q in p])
     path = [q for p in paths for q in p]
+    uw_pre = float(prob.slip_fraction(sol, 1.0))
+    if 1.0 - 2.0 * uw_pre < 0.5 * min_bulk_shear:  # clear case, decided before polishing
+        return refuse(f"perfect slip: the slip velocity u_w = {uw_pre:.5f} leaves only 1 - 2 u_w = "
+                      f"{1 - 2 * uw_pre:.2e} (< min_bulk_shear = {min_bulk_shear:g}) of the wall speed to shear "
+                      "the flow; the walls stop shearing the flow, no steady shear flow exists, the homogeneous "
+                      "cooling state is the attractor", it, path)
     # 4) polish at the requested tolerance on a fresh mesh; tighten (x10, at most twice) if the residual
     #    self-checks of the physical equations are not met (solve_bvp's tolerance is an RMS, the check a max)
     xp = _remesh(prob, sol, 100)
@@ -577,6 +601,12 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     out.checks["nfev"] = prob.nfev
     out.checks["njev"] = prob.njev
     bad = _failed_checks(out.checks, nu_s, out)
+    if not bad and 1.0 - 2.0 * out.u_w < min_bulk_shear:
+        return refuse(f"perfect slip: the slip velocity u_w = {out.u_w:.5f} leaves only 1 - 2 u_w = "
+                      f"{1 - 2 * out.u_w:.2e} (< min_bulk_shear = {min_bulk_shear:g}) of the wall speed to shear "
+                      f"the flow (wall concentration nu_0 = {out.nu_0:.3g}, core nu_max = {np.max(out.nu):.4g}); "
+                      "the walls stop shearing the flow, no steady shear flow exists, the homogeneous cooling state "
+                      "is the attractor", out.iterations, path)
     if bad:
         return refuse("solution found but its self-checks failed: " + "; ".join(bad), out.iterations, path)
     out.converged = True

@@ -1,0 +1,199 @@
+"""Tests of the Couette boundary-value problem (theory.couette, theory.walls, python -m theory couette)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from theory import couette, kinetic
+from theory.walls import SQRT_PI_2, Wall, richman_h
+
+PI5 = math.pi / 5
+
+
+@pytest.fixture(scope="module")
+def thesis_richman():
+    return couette.solve(0.92, PI5, 0.45, 18.0, "richman")
+
+
+@pytest.fixture(scope="module")
+def thesis_corrected():
+    return couette.solve(0.7, PI5, 0.45, 18.0, "corrected")
+
+
+# ------------------------------------------------------------------------------------------- limits
+@pytest.mark.parametrize("e,nu_bar,H", [(0.7, 0.45, 18.0), (0.9, 0.3, 10.0), (0.5, 0.58, 40.0)])
+def test_neutral_walls_give_the_homogeneous_solution(e, nu_bar, H):
+    s = couette.solve(e, PI5, nu_bar, H, "neutral")
+    assert s.converged, s.message
+    # uniform concentration and temperature, linear velocity without slip, no energy flux
+    assert np.allclose(s.nu, nu_bar, rtol=0, atol=1e-10)
+    assert np.allclose(s.u, s.y / H, rtol=0, atol=1e-10)
+    assert np.allclose(s.T, s.T[0], rtol=1e-9)
+    assert np.max(np.abs(s.q)) < 1e-12 * s.sigma * math.sqrt(s.T[0])
+    assert s.u_w == 0.0
+    # homogeneous simple shear, checked with theory.kinetic directly: sigma = f1 T and the local energy
+    # balance tau u' = Gamma with L from kinetic.correlation_length (4.52), an independent code path
+    k = kinetic.functions(np.array([nu_bar]), e)
+    T = s.T[0]
+    assert s.sigma == pytest.approx(k["f1"][0] * T, rel=1e-10)
+    assert s.tau == pytest.approx(k["f2"][0] * math.sqrt(T) / H, rel=1e-8)
+    L = kinetic.correlation_length(np.array([nu_bar]), np.array([T]), np.array([1.0 / H]), e)[0]
+    assert s.tau / H == pytest.approx(k["f3"][0] * T ** 1.5 / L, rel=1e-8)
+    h = couette.homogeneous(e, nu_bar, H)
+    assert s.sigma == pytest.approx(h["sigma"], rel=1e-10) and s.tau == pytest.approx(h["tau"], rel=1e-10)
+
+
+def test_nearly_elastic_limit_scaling():
+    """e -> 1: dissipation ~ (1 - e), so (tau/sigma)^2 ~ (1 - e) and the profiles tend to a limit shape."""
+    out = {}
+    for e in (0.999, 0.9999):
+        s = couette.solve(e, PI5, 0.45, 18.0, "richman")
+        assert s.converged, s.message
+        out[e] = s
+    r = {e: (s.tau / s.sigma) / math.sqrt(1.0 - e) for e, s in out.items()}
+    assert r[0.999] == pytest.approx(r[0.9999], rel=0.02)
+    a, b = out[0.999], out[0.9999]
+    y = np.linspace(0, 18, 50)
+    assert np.max(np.abs(a.sample(y)["nu"] - b.sample(y)["nu"])) < 5e-3
+    assert (a.T_0 * (1 - 0.999)) == pytest.approx(b.T_0 * (1 - 0.9999), rel=0.05)
+    # elastic spheres: no steady state at all
+    s = couette.solve(1.0, PI5, 0.45, 18.0, "richman")
+    assert not s.converged and "no steady state" in s.message and s.nu is None
+
+
+# ------------------------------------------------------------------------------------------- solution checks
+@pytest.mark.parametrize("fixture", ["thesis_richman", "thesis_corrected"])
+def test_solution_satisfies_odes_conditions_mass_symmetry(fixture, request):
+    s = request.getfixturevalue(fixture)
+    assert s.converged, s.message
+    c = s.checks
+    assert c["ode_residual"] <= 1e-6 and c["bc_residual"] <= 1e-6
+    assert c["mass_error"] <= 1e-8 and c["symmetry_error"] <= 1e-6
+    assert c["mesh_error"] <= 1e-6
+    assert 0 < s.nu.min() and s.nu.max() < 0.636 and np.all(s.T > 0)
+    H, nu_bar = 18.0, 0.45
+    # mass, independently: trapezoid on a fine resampling of the delivered solution
+    yf = np.linspace(0, H, 20001)
+    f = s.sample(yf)
+    assert np.trapezoid(f["nu"], yf) / (nu_bar * H) == pytest.approx(1.0, abs=1e-7)
+    # symmetry of the delivered arrays
+    assert np.allclose(f["nu"], f["nu"][::-1], atol=1e-9) and np.allclose(f["u"] + f["u"][::-1], 1.0, atol=1e-9)
+    # global energy balance (independent of the ODE form): the work of the moving wall, tau * 1, is
+    # dissipated in the bulk (int Gamma dy, L from kinetic.correlation_length) and at the two walls
+    e = s.parameters["e"]
+    k = kinetic.functions(f["nu"], e)
+    L = kinetic.correlation_length(f["nu"], f["T"], f["du_dy"], e)
+    bulk = np.trapezoid(k["f3"] * f["T"] ** 1.5 / L, yf)
+    w = Wall(s.parameters["wall"], e, PI5)
+    walls = 2 * w.dissipation_coefficient * s.sigma * math.sqrt(s.T_0)
+    assert bulk + walls == pytest.approx(s.tau, rel=1e-6)
+    # the slip conditions, from the delivered numbers with each wall's own nu and T
+    k0 = kinetic.functions(np.array([s.nu[0], s.nu[-1]]), e)
+    uw = w.slip_velocity(np.array([s.nu[0], s.nu[-1]]), np.array([s.T[0], s.T[-1]]), s.tau, s.sigma,
+                         k0["f2"], k0["g0"])
+    assert s.u[0] == pytest.approx(uw[0], abs=1e-9) and s.u[-1] == pytest.approx(1 - uw[1], abs=1e-9)
+
+
+def test_full_gap_solution_is_symmetric_and_equals_the_half_gap_one(thesis_corrected):
+    s = couette.solve(0.7, PI5, 0.45, 18.0, "corrected", symmetric=False)
+    assert s.converged, s.message
+    assert s.checks["symmetry_error"] <= 1e-6
+    assert s.sigma == pytest.approx(thesis_corrected.sigma, rel=1e-6)
+    y = np.linspace(0, 18, 101)
+    a, b = s.sample(y), thesis_corrected.sample(y)
+    for key in ("nu", "u", "T"):
+        assert np.max(np.abs(a[key] - b[key])) <= 1e-5 * np.max(np.abs(b[key]))
+
+
+def test_thesis_physics_small_bumpiness(thesis_corrected, thesis_richman):
+    """psi = pi/5: energetic walls (q_w > 0, walls hotter than the core), dense core, slip grows as e drops."""
+    for s in (thesis_corrected, thesis_richman):
+        assert s.q[0] > 0 > s.q[-1]
+        assert s.T[0] > s.T[len(s.T) // 2] and s.nu[0] < s.nu[len(s.nu) // 2]
+    assert thesis_corrected.u_w > thesis_richman.u_w
+
+
+# ------------------------------------------------------------------------------------------- refusals
+def test_perfect_slip_is_refused_with_a_physical_reason():
+    # thesis: at psi = pi/5 and e = 0.2 the DEM never reaches a steady state (Haff cooling); with the corrected
+    # slip (6.29) the slip velocity reaches 1/2 (the bulk keeps < 1% of the wall speed)
+    s = couette.solve(0.2, PI5, 0.45, 18.0, "corrected")
+    assert not s.converged
+    assert "perfect slip" in s.message and "homogeneous cooling" in s.message
+    assert s.nu is None and s.y is None
+    with pytest.raises(ValueError):
+        s.to_profile()
+
+
+@pytest.mark.parametrize("kw,name", [
+    (dict(e=0.0), "e"), (dict(e=1.5), "e"), (dict(e=float("nan")), "e"),
+    (dict(nu_bar=0.0), "nu_bar"), (dict(nu_bar=0.7), "nu_bar"),
+    (dict(psi=0.0), "psi"), (dict(psi=math.pi / 2), "psi"), (dict(psi=-1.0), "psi"),
+    (dict(H=0.0), "H"), (dict(H=-3.0), "H"), (dict(wall="flat"), "wall"),
+])
+def test_bad_input_raises_value_error_naming_parameter_and_range(kw, name):
+    args = dict(e=0.7, psi=PI5, nu_bar=0.45, H=18.0, wall="richman")
+    args.update(kw)
+    with pytest.raises(ValueError) as ei:
+        couette.solve(**args)
+    msg = str(ei.value)
+    assert msg.startswith(name + " ")
+    if name != "wall":
+        assert "(0, " in msg  # the allowed range
+    else:
+        assert "richman" in msg and "corrected" in msg and "neutral" in msg
+
+
+# ------------------------------------------------------------------------------------------- walls
+def test_richman_h_layout_grows_without_bound_for_flat_walls():
+    k = kinetic.functions(np.array([0.3]), 0.9)
+    hs = [richman_h(0.3, 0.9, psi, k["f2"], k["g0"])[0] for psi in (0.4, 0.1, 0.01)]
+    assert hs[0] < hs[1] < hs[2] and hs[2] > 1e3
+    assert hs[2] * 0.01 ** 2 == pytest.approx(2 / 3, rel=1e-3)  # h ~ (2/3)/psi^2
+    kd = kinetic.functions(np.array([1e-7]), 1.0)  # dilute elastic: F/J -> 0, B F/J -> 2/(5 sqrt 2)
+    assert richman_h(1e-7, 1.0, PI5, kd["f2"], kd["g0"])[0] == pytest.approx(
+        (2 / 3) * (1 + 0.5 * math.sin(PI5) ** 2) / (2 * (1 - math.cos(PI5))), rel=1e-5)
+
+
+def test_wall_models_and_parameters():
+    k = kinetic.functions(np.array([0.3]), 0.7)
+    r = Wall("richman", 0.7, PI5)
+    c = Wall("corrected", 0.7, PI5, slip_a=7.3, slip_b=8.6)
+    n = Wall("neutral", 0.7, PI5)
+    Sr = r.slip_coefficient(np.array([0.3]), k["f2"], k["g0"])[0]
+    Sc = c.slip_coefficient(np.array([0.3]), k["f2"], k["g0"])[0]
+    assert Sc / Sr == pytest.approx(math.exp(7.3 - 8.6 * 0.7) / SQRT_PI_2)
+    assert n.slip_coefficient(np.array([0.3]), k["f2"], k["g0"])[0] == 0 and n.dissipation_coefficient == 0
+    assert r.dissipation_coefficient == pytest.approx(
+        SQRT_PI_2 * 0.3 * 2 * (1 - math.cos(PI5)) / math.sin(PI5) ** 2)
+    alt = Wall("richman", 0.7, PI5, dissipation_prefactor=math.sqrt(2 / math.pi))
+    assert alt.dissipation_coefficient / r.dissipation_coefficient == pytest.approx(2 / math.pi)
+    # a weaker wall sink gives a hotter flow
+    s1 = couette.solve(0.9, PI5, 0.45, 18.0, "richman")
+    s2 = couette.solve(0.9, PI5, 0.45, 18.0, "richman", dissipation_prefactor=math.sqrt(2 / math.pi))
+    assert s1.converged and s2.converged and s2.T_0 > s1.T_0
+
+
+# ------------------------------------------------------------------------------------------- output
+def test_profile_roundtrip_and_cli(tmp_path, thesis_corrected):
+    from theory.__main__ import main
+    from theory.profiles import read_profile
+
+    p = read_profile(thesis_corrected.write(tmp_path / "a.h5"))
+    assert p.source == "theory" and p.attrs["converged"] is True or p.attrs["converged"] == 1
+    for f in ("y", "nu", "u", "T", "q", "du_dy"):
+        assert np.allclose(p.fields[f], getattr(thesis_corrected, f))
+    for k in ("sigma", "tau", "u_slip", "nu_0", "T_0"):
+        assert k in p.scalars
+    assert p.attrs["wall"] == "corrected" and p.attrs["parameters"]["slip_a"] == 7.3
+    out = tmp_path / "cli.h5"
+    rc = main(["couette", "--e", "0.92", "--psi", "0.6283", "--nu-bar", "0.45", "--H", "18", "--wall", "richman",
+               "--quiet", "-o", str(out)])
+    assert rc == 0 and read_profile(out).scalars["sigma"] > 0
+    bad = tmp_path / "bad.h5"
+    assert main(["couette", "--e", "1.0", "--psi", "0.6283", "--nu-bar", "0.45", "-o", str(bad)]) == 2
+    assert not bad.exists()
+    assert main(["couette", "--e", "0", "--psi", "0.6283", "--nu-bar", "0.45", "-o", str(bad)]) == 1
+    assert not bad.exists()
