@@ -209,7 +209,7 @@ def centre_pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.
     X, Z = np.meshgrid((np.arange(nx) + 0.5) * Lx / nx, (np.arange(nz) + 0.5) * Lz / nz, indexing="ij")
     cols = np.column_stack([X.ravel(), Z.ravel()])
     tree = cKDTree(xz, boxsize=[Lx, Lz])
-    k = min(len(xz), 12)
+    k = min(len(xz), 8)
     d, _ = tree.query(cols, k=k, distance_upper_bound=1.0)
     d = np.atleast_2d(d.T).T if k == 1 else d
     h = np.where(np.isfinite(d), np.sqrt(np.clip(1.0 - np.where(np.isfinite(d), d, 1.0) ** 2, 0.0, None)), 0.0)
@@ -273,6 +273,55 @@ def _rsa_disks(n: int, Lx: float, Lz: float, rng: np.random.Generator, max_round
         raise ValueError(f"could not place {n} glued spheres in a {Lx:.3f} x {Lz:.3f} wall by random sequential "
                          f"addition (density too high for a disordered layer)")
     return acc
+
+
+def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rng: np.random.Generator) -> np.ndarray:
+    """Hard-disk Monte Carlo (diameter 1) in a periodic box, vectorized like :func:`_mc_sweeps` (independent
+    sets from the 4 parity classes of a cell grid with cells >= 1 + 2 step); never creates an overlap."""
+    pos = xz.copy()
+    box = np.array([Lx, Lz])
+    cell = 1.0 + 2.0 * step
+    ncx, ncz = int(Lx // cell), int(Lz // cell)
+    if ncx < 2 or ncz < 2:
+        raise ValueError(f"box {Lx:.3f} x {Lz:.3f} too small for a disordered wall")
+    for _ in range(sweeps):
+        for par in range(4):
+            ix = np.minimum((pos[:, 0] / (Lx / ncx)).astype(int), ncx - 1)
+            iz = np.minimum((pos[:, 1] / (Lz / ncz)).astype(int), ncz - 1)
+            sel = ((ix % 2) == (par & 1)) & ((iz % 2) == (par >> 1))
+            if ncx % 2:
+                sel &= ix < ncx - 1
+            if ncz % 2:
+                sel &= iz < ncz - 1
+            idx = np.flatnonzero(sel)
+            if len(idx) == 0:
+                continue
+            idx = idx[rng.permutation(len(idx))]
+            _, first = np.unique((ix * ncz + iz)[idx], return_index=True)
+            mv = idx[first]
+            ang = rng.random(len(mv)) * 2 * math.pi
+            r = step * np.sqrt(rng.random(len(mv)))
+            new = (pos[mv] + np.column_stack([r * np.cos(ang), r * np.sin(ang)])) % box
+            dd, kk = cKDTree(pos, boxsize=box).query(new, k=2)
+            other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
+            ok = other >= 1.0
+            pos[mv[ok]] = new[ok]
+    return pos
+
+
+def _disordered_layer(xz_hex: np.ndarray, Lx: float, Lz: float, rng: np.random.Generator,
+                      sweeps: int = 300) -> np.ndarray:
+    """Random layer with the count of the hexagonal one: RSA below area fraction 0.45, else the lattice
+    melted by hard-disk Monte Carlo (2-D disks freeze near area fraction 0.70: above that -> ValueError)."""
+    n = len(xz_hex)
+    phi = n * math.pi / 4.0 / (Lx * Lz)
+    if phi > 0.68:
+        raise ValueError(f"psi too small for a disordered wall: glued area fraction {phi:.3f} > 0.68 (a random "
+                         f"layer of hard disks crystallizes above ~0.70); use psi >= ~0.60 or wall='hex'")
+    if phi < 0.45:
+        return _rsa_disks(n, Lx, Lz, rng)
+    free = 1.0 / math.sqrt(n / (Lx * Lz)) - 1.0          # mean gap of the lattice
+    return _mc_disks(xz_hex % np.array([Lx, Lz]), Lx, Lz, sweeps, max(0.05, min(0.5, 0.9 * free)), rng)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -503,10 +552,10 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
                          f"({n_x * n_z / (Lx_r * Lz_r):.4f} vs {thesis / 200:.4f} per unit area)")
     else:
         n = n_x * n_z
-        xz_b = _rsa_disks(n, Lx_r, Lz_r, rng)
-        xz_t = _rsa_disks(n, Lx_r, Lz_r, rng)
-        cb = centre_pocket_depth(xz_b, Lx_r, Lz_r, n_grid=0.005)
-        ct = centre_pocket_depth(xz_t, Lx_r, Lz_r, n_grid=0.005)
+        xz_b = _disordered_layer(xz, Lx_r, Lz_r, rng)
+        xz_t = _disordered_layer(xz, Lx_r, Lz_r, rng)
+        cb = centre_pocket_depth(xz_b, Lx_r, Lz_r, n_grid=0.02)
+        ct = centre_pocket_depth(xz_t, Lx_r, Lz_r, n_grid=0.02)
         delta_c = 0.5 * (cb + ct)
         delta_m = math.nan
         if nu_definition == "material":
@@ -527,7 +576,7 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
                 & (P.mean(axis=1)[:, 1] < Lz_r)
             R = (a_ * b_ * c_ / np.maximum(2 * area2, 1e-300))[inside]
             deep.append(float(-0.5 + math.sqrt(max(0.0, 1.0 - min(1.0, R.max() ** 2)))))
-        notes.append(f"disordered walls: {n} glued spheres per wall by random sequential addition (hex count "
+        notes.append(f"disordered walls: {n} glued spheres per wall (random sequential addition, or the lattice melted by hard-disk MC; hex count "
                      f"density of psi); centre pocket depths bottom {cb:.4f}, top {ct:.4f} (mean used); lowest "
                      f"flowing centre over the largest hole y = {deep[0]:.3f} (bottom; top mirrored {deep[1]:.3f})")
         if min(deep) <= -0.5 + 1e-9:
