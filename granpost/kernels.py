@@ -30,7 +30,13 @@ _LY_EPS = 1e-7
 
 def f_sphere(t: np.ndarray) -> np.ndarray:
     t = np.clip(t, -1.0, 1.0)
-    return 0.5 + 0.75 * t - 0.25 * t ** 3
+    # 1/2 + 3t/4 - t^3/4, in place (this is the per-frame hot spot)
+    u = np.multiply(t, t)
+    u *= -0.25
+    u += 0.75
+    u *= t
+    u += 0.5
+    return u
 
 
 def F_sphere(t: np.ndarray) -> np.ndarray:
