@@ -242,15 +242,16 @@ class _Problem:
         """Jacobian: analytic in Q, r and the logit; d/dnu of the kinetic factors by a forward difference."""
         self.njev += 1
         z, s, nu, r = self._split(Y, p)
-        A, B1, B2, X = self._heavy(nu, r)
         dn = 1e-7 * np.minimum(nu, self.nu_s - nu)
-        A2, B12, B22, X2 = self._heavy(nu + dn, r)
+        m = y.size
+        HH = self._heavy(np.concatenate([nu, nu + dn]), r)  # one kinetic call for value and difference
+        A, B1, B2, X = (h[:m] for h in HH)
+        A2, B12, B22, X2 = (h[m:] for h in HH)
         An, B1n, B2n, Xn = (A2 - A) / dn, (B12 - B1) / dn, (B22 - B2) / dn, (X2 - X) / dn
         on = X * r > 1.0
         L = np.where(on, X * r, 1.0)
         nz = self.nu_s * s * (1.0 - s)
         Q = Y[1]
-        m = y.size
         J = np.zeros((4, 4, m))
         J[0, 0] = Q * (An - A * (1.0 - 2.0 * s) / nz)
         J[0, 1] = A / nz
@@ -263,12 +264,15 @@ class _Problem:
         return J, Jp
 
     def wall_terms(self, z, r, lam):
-        """(Q_w, U_w) at a wall of concentration nu(z): scaled q_w / sigma^1.5 and u_w / sigma^0.5."""
+        """(Q_w, U_w) at walls of concentration nu(z): scaled q_w / sigma^1.5 and u_w / sigma^0.5 (arrays)."""
         nu = np.atleast_1d(self.nu_of(z))
         k = self.kin(nu)
-        S = lam * self.wall.slip_coefficient(nu, k["f2"], k["g0"])[0]
-        th = 1.0 / np.sqrt(k["f1"][0])  # theta_0^(1/2) = T_0^(1/2) / sigma^(1/2)
-        return th * (r * r * S - lam * self.Dw), S * r * th
+        S = lam * self.wall.slip_coefficient(nu, k["f2"], k["g0"])
+        th = 1.0 / np.sqrt(k["f1"])  # theta_0^(1/2) = T_0^(1/2) / sigma^(1/2)
+        Qw, Uw = th * (r * r * S - lam * self.Dw), S * r * th
+        if np.ndim(z) == 0 or np.size(z) == 1:
+            return Qw[0], Uw[0]
+        return Qw, Uw
 
     def bc(self, Ya, Yb, p, lam):
         r = np.exp(p[0])
@@ -285,9 +289,9 @@ class _Problem:
         Ja, Jb, Jp = np.zeros((n + 1, n)), np.zeros((n + 1, n)), np.zeros((n + 1, 1))
 
         def wall_derivs(z):
-            Qw, Uw = self.wall_terms(z, r, lam)
             hz = 1e-7 * max(1.0, abs(float(z)))
-            Qz, Uz = self.wall_terms(z + hz, r, lam)
+            QQ, UU = self.wall_terms(np.array([z, z + hz]), r, lam)
+            Qw, Uw, Qz, Uz = QQ[0], UU[0], QQ[1], UU[1]
             # r-dependence is explicit: Qw = th (r^2 S - lam Dw), Uw = S r th  ->  d/dlog r
             _, Ur = Uw, Uw
             th_S = Uw / r if r > 0 else 0.0  # = S th
@@ -532,7 +536,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
 
     it, paths, msg = 1, [], ""
     # 1) direct attempt from the homogeneous guess
-    sol, msg = direct(prob)
+    sol, msg = direct(prob, tol_d=tol)
+    polished = sol is not None
     if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
     # 2) continuation in e from nearly elastic spheres, where the direct solve is easy
@@ -570,11 +575,12 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     xp = _remesh(prob, sol, 100)
     tol_k = tol
     for attempt in range(3):
-        sol2, msg = _bvp(prob, xp, sol.sol(xp), sol.p, 1.0, tol_k, max_nodes)
-        it += 1
-        if sol2 is None:
-            return refuse(f"polishing at tol={tol_k:g} failed: {msg}", it, path)
-        sol = sol2
+        if not (attempt == 0 and polished):  # a direct solve is already at the requested tolerance
+            sol2, msg = _bvp(prob, xp, sol.sol(xp), sol.p, 1.0, tol_k, max_nodes)
+            it += 1
+            if sol2 is None:
+                return refuse(f"polishing at tol={tol_k:g} failed: {msg}", it, path)
+            sol = sol2
         out = _assemble(prob, sol, params, it, path)
         c = out.checks
         if c["ode_residual"] <= CHECK_LIMITS["ode_residual"] and c["bc_residual"] <= CHECK_LIMITS["bc_residual"] \
