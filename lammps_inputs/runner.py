@@ -53,6 +53,28 @@ def _pdeathsig():  # LAMMPS dies with the runner (a killed runner leaves no orph
         pass
 
 
+def _real_lmp(cmd: list[str]) -> list[str]:
+    """Replace the wheel's Python ``lmp`` wrapper (which spawns the binary as a child) with the binary itself,
+    so that killing the runner's child really stops LAMMPS (no orphan writing into the run directory)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("lammps")
+    if spec is None or not spec.submodule_search_locations:
+        return cmd
+    real = Path(list(spec.submodule_search_locations)[0]) / "lmp"
+    out = list(cmd)
+    for i, c in enumerate(out):
+        pc = Path(c)
+        if pc.name == "lmp" and pc.is_file() and real.is_file() and pc.resolve() != real.resolve():
+            with open(pc, "rb") as fh:
+                if fh.read(2) == b"#!":
+                    out[i] = str(real)
+        if c == "-c" and i > 0 and "lammps.executable" in " ".join(out[i + 1:i + 2]) and real.is_file():
+            out = out[:i - 1] + [str(real)] + out[i + 2:]
+            break
+    return out
+
+
 def _write_json(path, obj):
     tmp = Path(str(path) + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=_default) + "\n")
@@ -219,7 +241,7 @@ class Runner:
         if k > 0 and not (rd / restart_in).exists():
             raise LammpsError(f"checkpoint {rd / restart_in} missing: cannot resume chunk {k}")
         logf = rd / "chunks" / f"log.{k}.lammps"
-        cmd = engine.lmp_command(self.ranks, self.threads) + [
+        cmd = _real_lmp(engine.lmp_command(self.ranks, self.threads)) + [
             "-in", "in.couette", "-log", str(logf.relative_to(rd)), "-screen", "none", "-nocite",
             "-var", "chunk", str(k), "-var", "prev", str(k - 1), "-var", "nsteps", str(int(nsteps)),
             "-var", "dump_every", str(int(dump_every))]

@@ -145,11 +145,15 @@ def test_dumps_have_contract_columns_and_sign_convention(runs):
     assert min(steps_a) > p0 and max(steps_a) <= st["step"]       # production window only
     assert len(set(np.diff(steps_a))) == 1 and steps_a[1] - steps_a[0] == st["production"]["dump_every"] > 1
     H = sc["H"]
-    for pa, pc in zip(atoms[:3], conts[:3]):
+    n_contacts = n_loaded = 0
+    for pa, pc in zip(atoms[:20], conts[:20]):
         sa, ca, box, A = _read_frames(pa, "atoms")
         sc_, cc, _, C = _read_frames(pc, "contacts")
         assert ca == deck.ATOM_COLUMNS and cc == deck.CONTACT_COLUMNS and sa == sc_
-        assert len(A) == sc["atoms"]["n_atoms"] and len(C) > 10
+        assert len(A) == sc["atoms"]["n_atoms"]
+        n_contacts += len(C)
+        if len(C) == 0:
+            continue
         ids = A[:, 0].astype(int)
         idx = np.empty(ids.max() + 1, dtype=int)
         idx[ids] = np.arange(len(ids))
@@ -181,9 +185,13 @@ def test_dumps_have_contract_columns_and_sign_convention(runs):
         err = np.linalg.norm(F[away] - f_at, axis=1)
         assert np.all(err <= 0.03 * G[away] + 1e-6 * scale), "contact force is not the force on id1"
         loaded = np.linalg.norm(f_at, axis=1) > 0.1 * scale
-        assert loaded.sum() >= 3 and np.all(err[loaded] <= 0.05 * np.linalg.norm(f_at[loaded], axis=1))
-        # frictionless: contact force along the branch vector, repulsive (f . dx > 0)
-        assert np.all(np.einsum("ij,ij->i", C[:, 7:10], C[:, 4:7]) >= -1e-9 * scale)
+        n_loaded += int(loaded.sum())
+        assert np.all(err[loaded] <= 0.05 * np.linalg.norm(f_at[loaded], axis=1))
+        # frictionless: the contact force is along the branch vector (it may be slightly attractive at the end
+        # of a contact: linear dashpot without limit_damping, which would change the restitution)
+        cross = np.linalg.norm(np.cross(C[:, 7:10], C[:, 4:7]), axis=1)
+        assert np.all(cross <= 1e-6 * np.linalg.norm(C[:, 7:10], axis=1) + 1e-9)
+    assert n_contacts >= 50 and n_loaded >= 20, (n_contacts, n_loaded)
 
 
 def test_kill_and_resume_gives_the_same_result(runs, tmp_path):
