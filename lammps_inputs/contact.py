@@ -209,7 +209,7 @@ def contact_model(e: float, kn: float | None = None, nc: float = 50, fr_tol: flo
     if sigma is not None and not sigma > 0:
         raise ValueError(f"sigma must be > 0 (got {sigma!r})")
     if kn is not None and not kn > 0:
-        raise ValueError(f"kn must be > 0 (got {kn!r})")
+        raise ValueError(f"kn must be > 0 (got {kn})")
     if not kn_over_sigma_min > 0:
         raise ValueError(f"kn_over_sigma_min must be > 0 (got {kn_over_sigma_min!r})")
     if fr_of_kn is None and profile is not None:
@@ -281,7 +281,7 @@ def group_commands() -> list[str]:
 def property_commands(contact: Contact) -> list[str]:
     """Per-type diameter and density (atom_style sphere): flowing density 1, glued ``rho_glued``."""
     return ["set type 1 diameter 1.0", "set type 1 density 1.0",
-            "set type 2*3 diameter 1.0", f"set type 2*3 density {contact.rho_glued!r}"]
+            "set type 2*3 diameter 1.0", f"set type 2*3 density {float(contact.rho_glued)!r}"]
 
 
 def motion_commands(top_velocity: float = 1.0, integrator: str = "nve/sphere") -> list[str]:
@@ -300,16 +300,16 @@ def interaction_commands(contact: Contact, H: float, top_velocity: float = 1.0,
     """
     if not H > 0:
         raise ValueError(f"H must be > 0 (got {H!r})")
-    kn, gam, gw = contact.kn, contact.gamma_n, contact.gamma_n_wall
+    kn, gam, gw = repr(float(contact.kn)), repr(float(contact.gamma_n)), repr(float(contact.gamma_n_wall))
     lines = group_commands() if include_groups else []
     lines += [
         "comm_modify vel yes",
-        f"pair_style gran/hooke {kn!r} 0.0 {gam!r} 0.0 0.0 0",
+        f"pair_style gran/hooke {kn} 0.0 {gam} 0.0 0.0 0",
         "pair_coeff * *",
         "neigh_modify exclude group glued glued",
-        f"timestep {contact.dt!r}",
-        f"fix wall_bottom flow wall/gran hooke {kn!r} 0.0 {gw!r} 0.0 0.0 0 yplane -1.0 NULL",
-        f"fix wall_top flow wall/gran hooke {kn!r} 0.0 {gw!r} 0.0 0.0 0 yplane NULL {float(H) + 1.0!r} "
+        f"timestep {float(contact.dt)!r}",
+        f"fix wall_bottom flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane -1.0 NULL",
+        f"fix wall_top flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane NULL {float(H) + 1.0!r} "
         f"shear x {float(top_velocity)!r}",
     ]
     return lines

@@ -1,0 +1,159 @@
+"""Restitution measured in real LAMMPS two-body collisions, with exactly the commands of
+lammps_inputs.contact.interaction_commands (plus property_commands and motion_commands).
+
+Per requested e, one tiny LAMMPS run holds, far apart from each other:
+  * flow-flow pairs approaching head-on along an oblique direction (with a common drift velocity),
+  * flowing spheres hitting a still bottom glued sphere along an oblique normal,
+  * flowing spheres hitting a top glued sphere moved at V = 1 (fix move linear 1 0 0 units box),
+  * flowing spheres hitting the bottom flat wall and the top (shearing) flat wall.
+Each kind is repeated with K initial gaps that put the contact onset at K uniformly spread phases within a
+time step. The restitution is the ratio of normal relative velocities after/before in the contact frame.
+Checks: (1) every LAMMPS collision equals the exact velocity-Verlet replica (contact.replica_restitution)
+at its phase, to 1e-6 — this verifies the replica used to calibrate the dashpots; (2) the phase-averaged
+restitution of every kind is within 2e-3 of the requested e; (3) without calibration flow-glued, flow-wall
+and flow-flow restitutions differ by what the replica predicts (the calibration is needed and does something).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lammps_inputs import engine
+from lammps_inputs.contact import (collision_restitution, contact_model, interaction_commands, motion_commands,
+                                   property_commands)
+
+K = 12                       # onset phases per collision kind
+H = 6.0                      # small gap: walls at y = -1 and y = 7
+SPACING = 3.5                # lateral distance between experiments
+KN = 2000.0
+E_VALUES = [0.2, 0.5, 0.7, 0.92, 0.98]
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def _run_collisions(contact, top_velocity=1.0):
+    """Build and run the collision box; return {kind: (measured e[K], phases[K])}."""
+    phases = (np.arange(K) + 0.5) / K
+    dt = contact.dt
+    w0 = 1.0                                   # normal approach speed
+    gap0 = 3.0                                 # whole steps of free flight before the onset step
+    experiments = []                           # (kind, atoms [(type, pos, vel)], measure info)
+    n_ff = _unit([1.0, 0.4, 0.7])              # flow-flow line of centres
+    n_gb = _unit([0.3, 1.0, -0.2])             # from bottom glued centre to flowing centre
+    n_gt = _unit([-0.25, -1.0, 0.35])          # from top glued centre to flowing centre
+    drift = np.array([0.3, -0.1, 0.2])
+    for k, ph in enumerate(phases):
+        g = (gap0 + ph) * dt * w0              # gap at t = 0 (relative approach speed w0)
+        # flow-flow
+        c = np.array([0.0, 0.5 * H, 0.0])
+        r = 0.5 * (1.0 + g)
+        experiments.append(("flow", [(1, c - r * n_ff, drift + 0.5 * w0 * n_ff), (1, c + r * n_ff, drift - 0.5 * w0 * n_ff)],
+                            {"n": n_ff, "V": np.zeros(3)}))
+        # flow - still bottom glued sphere
+        gb = np.array([0.0, -0.5, 0.0])
+        experiments.append(("glued", [(2, gb, np.zeros(3)), (1, gb + (1.0 + g) * n_gb, -w0 * n_gb)],
+                            {"n": n_gb, "V": np.zeros(3)}))
+        # flow - moving top glued sphere (V e_x); flowing sphere moves with the wall plus -w0 n
+        gt = np.array([0.0, H + 0.5, 0.0])
+        Vt = np.array([top_velocity, 0.0, 0.0])
+        experiments.append(("glued_moving", [(3, gt, Vt), (1, gt + (1.0 + g) * n_gt, Vt - w0 * n_gt)],
+                            {"n": n_gt, "V": Vt}))
+        # flow - bottom flat wall (y = -1), with a tangential velocity
+        experiments.append(("wall", [(1, np.array([0.0, -0.5 + g, 0.0]), np.array([0.2, -w0, -0.1]))],
+                            {"n": np.array([0.0, 1.0, 0.0]), "V": np.zeros(3)}))
+        # flow - top flat wall (y = H + 1, shearing at V)
+        experiments.append(("wall_top", [(1, np.array([0.0, H + 0.5 - g, 0.0]), np.array([0.7, w0, 0.1]))],
+                            {"n": np.array([0.0, -1.0, 0.0]), "V": np.zeros(3)}))
+    n_exp = len(experiments)
+    ncol = int(math.ceil(math.sqrt(n_exp)))
+    L = ncol * SPACING
+    lmp = engine.lammps()
+    try:
+        cmd = lmp.command
+        for line in ["units lj", "atom_style sphere", "dimension 3", "boundary p f p", "newton off",
+                     f"region box block 0 {L} -1.0 {H + 1.0} 0 {L} units box", "create_box 3 box",
+                     "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes"]:
+            cmd(line)
+        ids = []
+        aid = 0
+        for i, (kind, atoms, info) in enumerate(experiments):
+            off = np.array([(i % ncol + 0.5) * SPACING, 0.0, (i // ncol + 0.5) * SPACING])
+            mine = []
+            for typ, pos, vel in atoms:
+                p = pos + off
+                cmd(f"create_atoms {typ} single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} units box")
+                aid += 1
+                mine.append(aid)
+            ids.append(mine)
+        for line in property_commands(contact):
+            cmd(line)
+        for i, (kind, atoms, info) in enumerate(experiments):
+            for (typ, pos, vel), a in zip(atoms, ids[i]):
+                cmd(f"set atom {a} vx {float(vel[0])!r} vy {float(vel[1])!r} vz {float(vel[2])!r}")
+        for line in interaction_commands(contact, H, top_velocity=top_velocity):
+            cmd(line)
+        for line in motion_commands(top_velocity):
+            cmd(line)
+        # long enough for the slowest (flow-glued, sqrt(2) t_c) collision to finish
+        nsteps = int(gap0 + 2) + int(math.ceil(2.0 * math.sqrt(2.0) * contact.t_c / dt)) + 20
+        cmd(f"run {nsteps}")
+        natoms = lmp.get_natoms()
+        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(natoms, 3)   # ordered by id
+    finally:
+        lmp.close()
+    out: dict[str, list] = {}
+    for i, (kind, atoms, info) in enumerate(experiments):
+        n, V = info["n"], info["V"]
+        if kind == "flow":
+            a, b = ids[i]
+            before = np.dot(atoms[1][2] - atoms[0][2], n)               # < 0 (approaching)
+            after = np.dot(v[b - 1] - v[a - 1], n)
+        else:
+            b = ids[i][-1]
+            before = np.dot(atoms[-1][2] - V, n)
+            after = np.dot(v[b - 1] - V, n)
+        out.setdefault(kind, []).append(-after / before)
+    return {k: np.array(x) for k, x in out.items()}, phases
+
+
+_REPLICA_KIND = {"flow": "flow", "glued": "glued", "glued_moving": "glued", "wall": "wall", "wall_top": "wall"}
+
+
+@pytest.mark.parametrize("e", E_VALUES)
+def test_restitution_all_collision_kinds(e):
+    c = contact_model(e, kn=KN, nc=50)
+    measured, phases = _run_collisions(c)
+    for kind, em in measured.items():
+        rep = collision_restitution(c, _REPLICA_KIND[kind], phases)
+        # (1) LAMMPS = replica collision by collision (verifies the calibration model)
+        assert np.max(np.abs(em - rep)) < 1e-6, (kind, em, rep)
+        # (2) the phase-averaged restitution is the requested one
+        assert abs(em.mean() - e) < 2e-3, (kind, em.mean(), e)
+
+
+def test_uncalibrated_dashpot_is_off_and_replica_predicts_it():
+    """Continuous-time dashpots at t_c/50 and e = 0.2: the phase-averaged flow-flow restitution misses e by
+    more than the tolerance (measured ~ -7e-3), and the replica reproduces LAMMPS for these dashpots too:
+    the calibration is needed and is made on a verified model."""
+    e = 0.2
+    c = contact_model(e, kn=KN, nc=50, calibrate=False)
+    measured, phases = _run_collisions(c)
+    for kind, em in measured.items():
+        rep = collision_restitution(c, _REPLICA_KIND[kind], phases)
+        assert np.max(np.abs(em - rep)) < 1e-6, (kind, em, rep)
+    assert abs(measured["flow"].mean() - e) > 3e-3
+    assert abs(measured["wall"].mean() - e) > 2e-3
+
+
+def test_calibrated_contact_reports_spread_and_glued_density():
+    c = contact_model(0.7, kn=KN, nc=50)
+    assert abs(c.rho_glued - (1 + math.sqrt(2))) < 0.05          # close to the continuous-time ideal
+    lo, hi = c.e_spread["flow"]
+    assert lo < 0.7 < hi and hi - lo < 0.02
+    for kind in ("flow", "glued", "wall"):
+        assert abs(c.e_mean[kind] - 0.7) < 1e-6
