@@ -9,7 +9,7 @@ A (thesis protocol): k_n = 2e5, dt = t_c/50, a fixed-length transient (``--t-fix
 B (project): k_n = the softest with 1 - f_r <= 0.01 on the theory's profile (floor k_n/sigma >= 1e5),
    dt = t_c/50, transient ended by the steady criterion (at most ``--t-max`` - ``--t-production``), the same
    production length with dumps every decorrelation time (lammps_inputs.runner).
-Both: the thesis scene (N = 3132, 20 x 10, H = 18) scaled by ``--scale`` in Lx, Lz (N by scale^2), linear
+Both: the thesis scene (N = 3132, 20 x 10, H = 18) scaled by ``--scale`` in Lx, Lz (same realized nu_bar as the full scene), linear
 initial state, same seed.  Profiles: ``python -m granpost profile RUN --slices S`` (Babic sphere kernel,
 block-averaged errors); the difference of nu, u, T in units of the combined error, z = (A - B)/sqrt(eA^2+eB^2).
 CPU = LAMMPS child-process CPU seconds (run.json) + granpost CPU.  Also printed: A's CPU projected to a
@@ -32,6 +32,16 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from lammps_inputs import runner, scene  # noqa: E402
+
+
+def density(psi: float, scale: float) -> dict:
+    """N = 3132 in the full thesis box; a reduced box keeps the full scene's realized nu_bar (the lattice fit
+    changes the reduced box's area by up to ~20 %, so scaling N would change the concentration)."""
+    if scale == 1.0:
+        return {"N": 3132}
+    from lammps_inputs.geometry import build_geometry
+
+    return {"nu_bar": float(build_geometry(psi, 18.0, 20.0, 10.0, N=3132).nu_bar)}
 
 
 def parse_psi(s: str) -> float:
@@ -80,7 +90,7 @@ def main(argv=None):
     psi = parse_psi(a.psi)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
-    base = dict(e=a.e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale, N=int(round(3132 * a.scale ** 2)),
+    base = dict(e=a.e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale, **density(psi, a.scale),
                 init="linear", seed=a.seed, t_production=a.t_production, steady_window=a.window, steady_tol=a.tol,
                 threads=a.threads)
     setups = {

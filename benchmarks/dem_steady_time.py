@@ -4,7 +4,7 @@
         [--scale 1.0] [--t-max 1500] [--window 100] [--threads 1] [-o results/bench_steady]
 
 Scene: thesis (Section 6.2.2) N = 3132 flowing spheres, box 20 x 10 (fitted to the hexagonal lattice), H = 18;
-``--scale s`` multiplies Lx and Lz by s and N by s^2 (same nu_bar, same H) for a cheaper, reduced run.
+``--scale s`` multiplies Lx and Lz by s, keeping the full scene's realized nu_bar and H, for a cheaper, reduced run.
 k_n from the f_r tolerance of the theory's profile (floor k_n/sigma >= 1e5), dt = t_c/50, steady criterion of
 ``lammps_inputs.steady`` on a window of ``--window`` d/V; a short production (``--t-production``) follows.
 Prints, per case and initial state: status, steady window [t0, t1] (t1 = detection time), the wall-clock
@@ -22,6 +22,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lammps_inputs import runner, scene  # noqa: E402
+
+
+def density(psi: float, scale: float) -> dict:
+    """N = 3132 in the full thesis box; a reduced box keeps the full scene's realized nu_bar (the lattice fit
+    changes the reduced box's area by up to ~20 %, so scaling N would change the concentration)."""
+    if scale == 1.0:
+        return {"N": 3132}
+    from lammps_inputs.geometry import build_geometry
+
+    return {"nu_bar": float(build_geometry(psi, 18.0, 20.0, 10.0, N=3132).nu_bar)}
 
 
 def parse_psi(s: str) -> float:
@@ -56,8 +66,7 @@ def main(argv=None):
         for init in a.inits.split(","):
             name = f"e{e:g}_psi{psi_s.replace('/', '_')}_{init}_s{a.scale:g}"
             d = out / name
-            params = dict(e=e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale,
-                          N=int(round(3132 * a.scale ** 2)), init=init, seed=a.seed, kn=a.kn, t_max=a.t_max,
+            params = dict(e=e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale, **density(psi, a.scale), init=init, seed=a.seed, kn=a.kn, t_max=a.t_max,
                           t_production=a.t_production, steady_window=a.window, steady_tol=a.tol, threads=a.threads)
             if not (d / "scene.json").exists():
                 scene.make_scene(params, d)

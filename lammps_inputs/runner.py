@@ -328,7 +328,15 @@ class Runner:
                 msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
                        if ev["ready"] else "steady measure: window not full yet")
                 remaining = (trans_max - st["step"]) * dt + p["t_production"]
-                if not p.get("steady_check", True):
+                # frozen: flow at rest and unforced for a full sweep of the top wall (t >= Lx/V) -- the state is
+                # then periodic in time and can never change (no gravity); nothing will ever move
+                frozen = bool(t_now >= sc["Lx"] and not np.any(s["T_mean"]) and not np.any(s["T_flow"])
+                              and not any(np.any(s[c]) for c in ("bot_fx", "bot_fy", "top_fx", "top_fy")))
+                if frozen:
+                    st["frozen"] = True
+                    self._end_transient(st, "not_steady", ev, s)
+                    remaining = p["t_production"]
+                elif not p.get("steady_check", True):
                     pass
                 elif ev["steady"]:
                     self._end_transient(st, "steady", ev, s)
@@ -360,7 +368,8 @@ class Runner:
                             f"{st['haff']['T_over_Tmax']:.3g} of its maximum")
         else:
             failing = [k for k, c in (ev or {}).get("criteria", {}).items() if not c["ok"]]
-            st["reason"] = f"t_max - t_production reached; failing criteria: {failing or 'window never filled'}"
+            st["reason"] = ("flow frozen (ended early)" if st.get("frozen") else "t_max - t_production reached") + \
+                f"; failing criteria: {failing or 'window never filled'}"
             if s is not None and len(s["t"]) and float(np.max(np.abs(s["T_mean"]))) == 0.0:
                 st["reason"] += ("; the flow never moved (T_mean = 0 throughout: no flowing sphere within reach of "
                                  "the moving wall at the start)")

@@ -241,6 +241,13 @@ def make_scene(params: dict, outdir) -> dict:
         geom = build_geometry(init="theory", profile={"y": th["y"], "nu": th["nu"], "u": th["u"], "T": th["T"]},
                               **gkw)
 
+    if p["init"] == "rest":
+        pf = np.asarray(geom.pos_flow, float).reshape(-1, 3)
+        if len(pf) and pf[:, 1].max() <= p["H"] - 0.5 + 1e-9:
+            notes.append(f"init = 'rest' with every flowing centre at y <= H - 0.5 (max {pf[:, 1].max():.4g}): no "
+                         f"flowing sphere is within reach of the moving glued spheres (centres at y = H + 0.5) and "
+                         f"there is no gravity, so nothing will ever move (the runner will report not_steady)")
+
     # ---- deck settings
     dt = float(contact.dt)
     n_slices = p["n_slices"] or _deck.default_n_slices(p["H"])
