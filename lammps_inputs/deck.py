@@ -10,7 +10,8 @@ Every chunk writes ``restart/rst.K`` at its end and its own output files:
 
 ``chunks/ts.K.txt``      fix ave/time, one row per sample interval (``sample_every`` steps): the force
                          of the flow on each wall (glued spheres and flat plane separately), averaged
-                         over every step of the interval, and the flow-group temperature (LAMMPS
+                         over the interval (sampled every ``force_every`` ~ nc/5 steps, i.e. about five
+                         times per contact duration: unbiased, and ~30 % cheaper than every step), and the flow-group temperature (LAMMPS
                          units: m <v^2>/3, about the *global* mean; reference only).
 ``chunks/slices.K.txt``  fix ave/chunk, instantaneous per-slice count, mean velocity and mean |v|^2 of
                          the flowing spheres at the end of each sample interval.  The runner builds the
@@ -117,8 +118,10 @@ def flat_wall_fixes(interaction_lines: list[str], H: float) -> tuple[list[str], 
 
 
 def deck_text(*, interaction_lines: list[str], H: float, box, n_slices: int, sample_every: int,
-              default_nsteps: int, dt: float, wall_area: float, header: str = "") -> str:
+              default_nsteps: int, dt: float, wall_area: float, header: str = "", force_every: int = 1) -> str:
     """The text of ``in.couette`` (see the module docstring for the variables and outputs)."""
+    if sample_every % force_every:
+        raise ValueError(f"sample_every = {sample_every} must be a multiple of force_every = {force_every}")
     lines_int, wall_ids = flat_wall_fixes(interaction_lines, H)
     ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
     width = (yhi_s - ylo_s) / n_slices
@@ -174,7 +177,8 @@ compute         fgt top reduce sum fx fy
 {flat_b}
 {flat_t}
 compute         Tflow flow temp
-fix             wallforce all ave/time 1 ${{sample}} ${{sample}} c_fgb[1] c_fgb[2] c_fgt[1] c_fgt[2] {fb} {ft} c_Tflow file chunks/ts.${{chunk}}.txt format " %.12g"
+# sampled every {int(force_every)} steps (about 5 samples per contact duration), averaged over each sample interval
+fix             wallforce all ave/time {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} c_fgb[1] c_fgb[2] c_fgt[1] c_fgt[2] {fb} {ft} c_Tflow file chunks/ts.${{chunk}}.txt format " %.12g"
 # wall area (Lx Lz) = {wall_area:.17g}
 
 # ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
@@ -213,5 +217,6 @@ def default_n_slices(H: float) -> int:
     return max(4, int(round(H + 1.0)))
 
 
-def sample_steps(dt: float, sample_time: float) -> int:
-    return max(1, int(math.ceil(sample_time / dt - 1e-9)))
+def sample_steps(dt: float, sample_time: float, multiple_of: int = 1) -> int:
+    n = max(1, int(math.ceil(sample_time / dt - 1e-9)))
+    return int(math.ceil(n / multiple_of)) * multiple_of

@@ -251,7 +251,8 @@ def make_scene(params: dict, outdir) -> dict:
     # ---- deck settings
     dt = float(contact.dt)
     n_slices = p["n_slices"] or _deck.default_n_slices(p["H"])
-    sample_every = _deck.sample_steps(dt, p["sample_time"])
+    force_every = max(1, int(round(p["nc"] / 5.0)))
+    sample_every = _deck.sample_steps(dt, p["sample_time"], force_every)
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = _deck._box(geom)
     area = (xhi - xlo) * (zhi - zlo)
     n_atoms = len(np.atleast_2d(geom.pos_flow)) + len(np.atleast_2d(geom.pos_bottom)) + len(np.atleast_2d(geom.pos_top))
@@ -266,7 +267,7 @@ def make_scene(params: dict, outdir) -> dict:
               f"k_n = {contact.kn:.6g}, dt = {dt:.6g} (t_c/{p['nc']:g})")
     text = _deck.deck_text(interaction_lines=list(lines), H=p["H"], box=geom.box, n_slices=n_slices,
                            sample_every=sample_every, default_nsteps=chunk_steps, dt=dt, wall_area=area,
-                           header=header)
+                           header=header, force_every=force_every)
     (outdir / "in.couette").write_text(text)
 
     gd = geom.as_dict() if hasattr(geom, "as_dict") else {}
@@ -291,7 +292,7 @@ def make_scene(params: dict, outdir) -> dict:
         "masses": {"flowing": SPHERE_MASS, "glued": SPHERE_MASS * glued_density},
         "diameter": 1.0,
         "atoms": counts,
-        "deck": {"n_slices": n_slices, "slice_lo": -0.5, "slice_hi": p["H"] + 0.5, "sample_every": sample_every,
+        "deck": {"n_slices": n_slices, "force_every": force_every, "slice_lo": -0.5, "slice_hi": p["H"] + 0.5, "sample_every": sample_every,
                  "sample_time": sample_every * dt, "chunk_steps": chunk_steps, "chunk_time": chunk_steps * dt,
                  "T_mean_definition": "T_mean = sum_s n_s T_s / N: mass-weighted average over slices of the local "
                                       "temperature T_s = (<|v|^2>_s - |<v>_s|^2)/3 (instantaneous, per sample)",
