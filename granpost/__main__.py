@@ -1,4 +1,4 @@
-"""``python -m granpost profile RUN_DIR -o profiles.h5 [--slices 20] [--kernel sphere|point]``
+"""``python -m granpost profile RUN_DIR -o profiles.h5 [--slices 20] [--kernel sphere|point] [--flux]``
 and ``python -m granpost compare ...`` (dispatched to :func:`granpost.compare.main`)."""
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ def main(argv=None) -> int:
     p.add_argument("--slices", type=int, default=20, help="number of slices over the gap H (default 20)")
     p.add_argument("--kernel", choices=("sphere", "point"), default="sphere",
                    help="particle kernel: sphere (Babic, exact sphere-slab volumes; default) or point (centres)")
+    p.add_argument("--flux", action="store_true", help="also the fluctuating energy flux q (a second pass)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
     sub.add_parser("compare", help="DEM vs theory (see python -m granpost compare --help)")
     args = ap.parse_args(argv)
@@ -29,7 +30,7 @@ def main(argv=None) -> int:
 
         try:
             out = write_run_profile(args.run_dir, args.output, n_slices=args.slices, kernel=args.kernel,
-                                    progress=not args.no_progress and sys.stderr.isatty() or None)
+                                    progress=(not args.no_progress) and sys.stderr.isatty(), flux=args.flux)
         except (DumpFormatError, FileNotFoundError, ValueError) as exc:
             print(f"granpost profile: error: {exc}", file=sys.stderr)
             return 2

@@ -52,7 +52,7 @@ from .kernels import segment_weights, slab_weights
 
 # per-slice additive moments
 _SLAB = ["vol", "S0", "S1", "S2", "Svx", "Svy", "Svz", "Syvx", "Syvy", "Syvz",
-         "Sxx", "Syy", "Szz", "Sxy", "Sxz", "Syz"] + [f"C{a}{b}" for a in "xyz" for b in "xyz"]
+         "Sxx", "Syy", "Szz", "Sxy", "Sxz", "Syz"] + [f"C{a}{b}" for a in "xyz" for b in "xyz"] + ["qk", "qc"]
 _SI = {k: i for i, k in enumerate(_SLAB)}
 # per-frame additive scalars
 _SCAL = ["Fg_bot_x", "Fg_bot_y", "Fg_bot_z", "Fg_top_x", "Fg_top_y", "Fg_top_z",
@@ -92,6 +92,28 @@ def hooke_contact_forces(d, typ, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1
     vnnr = ((vh[r1] - vh[r2]) * l).sum(axis=1)
     ccel = kn * (d[r1, 8] + d[r2, 8] - r) / r - meff * gamma_n * vnnr / rsq
     return ccel[:, None] * l
+
+
+def mean_velocity_from(results: dict, H: float):
+    """Callable y -> (n, 3) mean velocity from a first pass: linear interpolation between the slice values at
+    the slices' mass centres, extended to the walls with the wall slices' within-slice slopes."""
+    F = results["fields"]
+    yc = np.where(np.isfinite(F["y_mass"]), F["y_mass"], F["y"])
+    U = np.stack([F["u"], F["v_y"], F["v_z"]], axis=1)
+    dU = np.zeros_like(U)
+    dU[:, 0] = F["du_dy"]
+
+    def u_of(y):
+        y = np.asarray(y, dtype=float)
+        out = np.empty((y.size, 3))
+        for a in range(3):
+            out[:, a] = np.interp(y, yc, U[:, a])
+        lo, hi = y < yc[0], y > yc[-1]
+        out[lo] = U[0] + np.outer(y[lo] - yc[0], dU[0])
+        out[hi] = U[-1] + np.outer(y[hi] - yc[-1], dU[-1])
+        return out
+
+    return u_of
 
 
 class CouetteTrajectory:
@@ -168,12 +190,16 @@ class CouetteProfile(AnalysisBase):
     def __init__(self, trajectory, H: float, n_slices: int | None = 20, slice_thickness: float | None = None,
                  kernel: str = "sphere", U_bottom: float = 0.0, U_top: float = 1.0, flow_type: int = 1,
                  bottom_type: int = 2, top_type: int = 3, nu_bar: float | None = None, rho_p: float = 1.0,
-                 n_frames: int | None = None, min_blocks: int = 8, hooke: dict | None = None):
+                 n_frames: int | None = None, min_blocks: int = 8, hooke: dict | None = None,
+                 mean_velocity=None):
         super().__init__(trajectory, n_frames)
         # hooke: {"kn", "gamma_n", "dt", "mass": {type: mass}, "integrated": (types integrated by LAMMPS)}:
         # recompute the frictionless gran/hooke contact forces as applied (see hooke_contact_forces);
         # None: use the contact dump's fx fy fz as they are
         self.hooke = hooke
+        # mean_velocity: callable y -> (n, 3) mean velocity (e.g. from a first pass, see mean_velocity_from);
+        # when given, the fluctuating energy flux q (kinetic + collisional) is accumulated about it
+        self.mean_velocity = mean_velocity
         if slice_thickness is not None:
             n_slices = int(round(H / slice_thickness))
             if n_slices < 1 or abs(n_slices * slice_thickness - H) > 1e-9 * H:
@@ -240,6 +266,9 @@ class CouetteProfile(AnalysisBase):
         slab = np.zeros((self.n, len(_SLAB)))
         slab[:, 0] = wv @ vol_i
         slab[:, 1:16] = W @ M
+        if self.mean_velocity is not None:
+            V = v - self.mean_velocity(y)
+            slab[:, _SI["qk"]] = W @ (0.5 * m * (V * V).sum(axis=1) * V[:, 1])
         scal = np.zeros(len(_SCAL))
         for k, t in ((0, self.types[1]), (3, self.types[2])):
             scal[k:k + 3] = d[typ == t][:, 9:12].sum(axis=0)
@@ -285,6 +314,11 @@ class CouetteProfile(AnalysisBase):
             lam = segment_weights(self.edges, y1[keep], y2[keep], Rc[keep], self.kernel)
             fl_ = (f[keep][:, :, None] * l[keep][:, None, :]).reshape(-1, 9)  # f_i l_j
             slab[:, 16:25] = lam @ fl_
+            if self.mean_velocity is not None:
+                # collisional energy flux: (1/2) f.(V_1 + V_2) l_y along the branch; glued spheres carry V = 0
+                Vall = np.where((typ == self.types[0])[:, None], d[:, 5:8] - self.mean_velocity(d[:, 3]), 0.0)
+                pw = 0.5 * ((f * (Vall[r1] + Vall[r2])).sum(axis=1) * l[:, 1])
+                slab[:, _SI["qc"]] = lam @ pw[keep]
             nat = d.shape[0]
             for k in range(3):
                 fpair[:, k] = np.bincount(r1, f[:, k], nat) - np.bincount(r2, f[:, k], nat)
@@ -333,6 +367,7 @@ class CouetteProfile(AnalysisBase):
         Tij, S0, ubar, (b, c) = self._temperature(slab)
         out["u"] = ubar[:, 0]
         out["v_y"] = ubar[:, 1]
+        out["y_mass"] = c  # mass centre of the slice (where u is the local mean velocity)
         out["v_z"] = ubar[:, 2]
         out["du_dy"] = b[:, 0]
         for k in ("xx", "yy", "zz", "xy"):
@@ -347,6 +382,9 @@ class CouetteProfile(AnalysisBase):
             out["sigma_" + k] = P[k][0] + P[k][1]
             out["sigma_kin_" + k] = P[k][0]
         out["sigma_xy"] = -(P["xy"][0] + P["xy"][1])
+        out["q_kin"] = slab[:, _SI["qk"]] / Vs
+        out["q_coll"] = slab[:, _SI["qc"]] / Vs
+        out["q"] = out["q_kin"] + out["q_coll"]
         out["sigma_kin_xy"] = -P["xy"][0]
         # the other shear component order (f_y l_x); equal to sigma_xy for frictionless contacts
         out["sigma_yx"] = -(P["xy"][0] + slab[:, _SI["Cyx"]] / Vs)

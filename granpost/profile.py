@@ -32,10 +32,11 @@ from theory.profiles import Profile, write_profile
 
 from .blocking import StreamingBlocker, reblock
 from .dumpio import numbered_files
-from .fields import CouetteProfile, CouetteTrajectory
+from .fields import CouetteProfile, CouetteTrajectory, mean_velocity_from
 
 STANDARD = ("nu", "u", "T", "T_xx", "T_yy", "T_zz", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "du_dy")
-EXTRA_FIELDS = ("T_xy", "v_y", "v_z", "sigma_yx", "sigma_kin_xx", "sigma_kin_yy", "sigma_kin_zz", "sigma_kin_xy")
+EXTRA_FIELDS = ("T_xy", "v_y", "v_z", "y_mass", "sigma_yx", "sigma_kin_xx", "sigma_kin_yy", "sigma_kin_zz",
+                "sigma_kin_xy")
 
 SCALAR_UNITS = {
     "sigma": "rho_p V^2", "tau": "rho_p V^2", "tau_over_sigma": "1", "u_slip_bottom": "V", "u_slip_top": "V",
@@ -110,7 +111,10 @@ def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
     def model(x, lnT0, ln_tH, p):
         return lnT0 - p * np.log1p(x / np.exp(ln_tH))
 
+    import warnings
+
     try:
+        warnings.filterwarnings("ignore", module="scipy.optimize")
         popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0), maxfev=2000)
         out["haff_exponent"] = float(popt[2])
         out["haff_exponent_err"] = float(np.sqrt(pcov[2, 2])) if np.isfinite(pcov[2, 2]) else float("nan")
@@ -125,7 +129,9 @@ def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
 
 
 def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,
-                min_blocks: int = 8) -> tuple[Profile, CouetteProfile]:
+                min_blocks: int = 8, flux: bool = False) -> tuple[Profile, CouetteProfile]:
+    """Coarse-grain a run directory; ``flux=True`` adds the energy flux ``q`` (a second pass over the dumps,
+    about the mean velocity of the first)."""
     run_dir = Path(run_dir)
     scene_path = run_dir / "scene.json"
     if not scene_path.exists():
@@ -162,13 +168,19 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
                             f"contact dump used for pairs and branch vectors")
     traj = CouetteTrajectory(atoms, contacts, window=window, dt=dt)
     hint = len(atoms) if len(atoms) > 1 else None
-    an = CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
-                        n_frames=hint, min_blocks=min_blocks, hooke=hooke).run(progress=progress)
+    def analysis(mean_velocity=None):
+        return CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
+                              n_frames=hint, min_blocks=min_blocks, hooke=hooke,
+                              mean_velocity=mean_velocity).run(progress=progress)
+
+    an = analysis()
+    if flux:  # second pass: fluctuations about the first pass's mean velocity profile
+        an = analysis(mean_velocity_from(an.results, float(H)))
     r = an.results
 
     fields = {"y": r["fields"]["y"]}
     errors = {}
-    for k in STANDARD:
+    for k in STANDARD + (("q",) if flux else ()):
         fields[k] = r["fields"][k]
         errors[k] = r["errors"][k]
     scalars: dict[str, Any] = {}
@@ -184,8 +196,8 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
 
     extra: dict[str, dict[str, np.ndarray]] = {
         "slices": {"y_edges": an.edges, "y_lo": an.edges[:-1], "y_hi": an.edges[1:]},
-        "fields": {k: r["fields"][k] for k in EXTRA_FIELDS},
-        "fields_err": {k: r["errors"][k] for k in EXTRA_FIELDS},
+        "fields": {k: r["fields"][k] for k in EXTRA_FIELDS + (("q_kin", "q_coll") if flux else ())},
+        "fields_err": {k: r["errors"][k] for k in EXTRA_FIELDS + (("q_kin", "q_coll") if flux else ())},
         "n_eff": {k: r["n_eff"][k] for k in STANDARD + EXTRA_FIELDS},
         "fig65": {"nu": r["fields"]["nu"], "nu_err": r["errors"]["nu"],
                   "sigma_over_T": r["fields"]["sigma_over_T"], "sigma_over_T_err": r["errors"]["sigma_over_T"],
@@ -242,6 +254,9 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
         "n_slices": an.n,
         "slice_thickness": an.ds,
         "kernel": kernel,
+        "energy_flux": ("q = kinetic sum_i w m |V|^2 V_y / 2 + collisional sum_c lambda f.(V_1 + V_2) l_y / 2, per slice "
+                        "volume, V = v - u(y) with u(y) from a first pass (interpolated between slice mass centres); "
+                        "glued spheres carry V = 0" if flux else "not computed (--flux)"),
         "contact_forces": force_source,
         "n_frames": r["n_frames"],
         "n_eff_min": n_eff_min,
@@ -276,6 +291,7 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     return prof, an
 
 
-def write_run_profile(run_dir, output, n_slices: int = 20, kernel: str = "sphere", progress: bool = False) -> Path:
-    prof, _ = profile_run(run_dir, n_slices=n_slices, kernel=kernel, progress=progress)
+def write_run_profile(run_dir, output, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,
+                      flux: bool = False) -> Path:
+    prof, _ = profile_run(run_dir, n_slices=n_slices, kernel=kernel, progress=progress, flux=flux)
     return write_profile(output, prof)

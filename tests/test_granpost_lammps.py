@@ -83,7 +83,11 @@ def test_momentum_balance_flat_and_equal_to_wall_force(prof20):
 
 
 def test_20_and_40_slices_agree_and_nu_integrates_to_N(prof20, run_dir):
-    p40, an40 = profile_run(run_dir, n_slices=40)
+    p40, an40 = profile_run(run_dir, n_slices=40, flux=True)
+    # energetic walls (walls hotter than the core at psi = pi/5): the fluctuating energy flows into the gap
+    q, eq = p40["q"], p40.errors["q"]
+    assert p40["T"][0] > p40["T"][20] and p40["T"][-1] > p40["T"][20]
+    assert q[1] > 3 * eq[1] and q[-2] < -3 * eq[-2], (q, eq)
     scene = json.loads((run_dir / "scene.json").read_text())
     # nu is additive: pairs of 40-slices average exactly to the 20-slices
     np.testing.assert_allclose(0.5 * (p40["nu"][0::2] + p40["nu"][1::2]), prof20["nu"], rtol=1e-10)

@@ -133,7 +133,7 @@ def test_linear_shear_maxwellian_no_bias(tmp_path):
         assert np.all(E[k] < 0.05 * T0)  # and not uselessly large
     np.testing.assert_allclose(F["du_dy"][inner], gamma, atol=5 * E["du_dy"][inner].max())
     # the naive slice temperature is biased by (gamma * spread)^2 -- well outside the error bars
-    S = r["mean_sums"][: n * 25].reshape(n, 25)
+    S = r["mean_sums"][: n * 27].reshape(n, 27)
     naive_xx = S[:, 10] / S[:, 1] - (S[:, 4] / S[:, 1]) ** 2
     assert np.all((naive_xx - Tii[0])[inner] > 20 * E["T_xx"][inner])
     np.testing.assert_allclose(naive_xx[inner] - Tii[0], gamma ** 2 * (H / n) ** 2 / 12 + gamma ** 2 * 0.25 / 5,
