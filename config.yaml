@@ -13,8 +13,10 @@ scene:
   Lz: 5
   nu_bar: 0.45
   N: null
-  init: linear
 dem:
-  t_max: 1500
-  t_production: 300
-  steady_window: 200
+  # ~1000 flowing spheres at dt = t_c/50 cost ~1.1 CPU s per d/V on this machine (4e6 atom-steps/s),
+  # so three cases to t = 600 fit in ~20 min on 2 cores; a run not steady by t_max - t_production is
+  # reported as "not_steady" (never silently averaged as steady).
+  t_max: 600
+  t_production: 150
+  steady_window: 100

@@ -76,13 +76,15 @@ def plot_case(case_dir, out, cmp: dict | None = None):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"$y/d$")
     axes[0].axvline(0.49, color="0.6", ls=":", lw=1)
-    axes[-1].legend(fontsize=7, loc="best")
     fig.suptitle(f"{cmp['case']}: e={cmp['e']:g}, {_psi_text(cmp)}, H={cmp['H']:g}")
+    handles, labs = axes[-1].get_legend_handles_labels()
     bad = no_solution_lines(cmp)
+    fig.tight_layout(rect=(0, 0.1 + 0.03 * len(bad), 1, 1))
+    fig.legend(handles, labs, loc="lower center", ncol=4, fontsize=7, frameon=False,
+               bbox_to_anchor=(0.5, 0.03 * len(bad)))
     if bad:
-        txt = "\n".join(textwrap.shorten(b, 160) for b in bad)
-        fig.text(0.01, 0.01, txt, fontsize=7, color="tab:red", va="bottom")
-        fig.subplots_adjust(bottom=0.14 + 0.035 * len(bad))
+        txt = "\n".join(textwrap.shorten(b, 170) for b in bad)
+        fig.text(0.01, 0.005, txt, fontsize=7, color="tab:red", va="bottom")
     _save(fig, out)
 
 

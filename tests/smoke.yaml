@@ -9,7 +9,6 @@ scene:
   Lz: 4
   nu_bar: 0.4
   N: null
-  init: linear
 dem:
   t_max: 60
   t_production: 20

@@ -78,8 +78,8 @@ properties:
         description: "bumpy wall: 'hex' (regular hexagonal glued array) or 'disordered'"
       init:
         enum: [rest, linear, theory]
-        default: rest
-        description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory'"
+        default: linear
+        description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory' (default 'linear': a rest start with no flowing sphere touching the glued spheres never moves, see docs/CONTRACTS.md)"
       seeds:
         type: array
         minItems: 1
