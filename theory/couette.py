@@ -375,6 +375,55 @@ def _bvp(prob, ymesh, Y, p, lam, tol, max_nodes):
     return (sol if ok else None), sol.message
 
 
+def _kinks(prob, sol):
+    """Heights where the RHS has a derivative jump: nu = nu_m (g0 of (4.29) is only C^1) and
+    L* f1 r / f2 = 1 (the max of (6.6)); located on the current solution by root bracketing + brentq."""
+    from scipy.optimize import brentq
+
+    r = float(np.exp(sol.p[0]))
+    nu_m = prob.kin.nu_m
+
+    def g_num(x):
+        return prob.nu_of(sol.sol(np.atleast_1d(x))[0]) - nu_m
+
+    def g_L(x):
+        nu = prob.nu_of(sol.sol(np.atleast_1d(x))[0])
+        k = prob.kin(nu)
+        return k["Lstar"] * k["f1"] * r / k["f2"] - 1.0
+
+    xf = np.linspace(0.0, prob.b, 801)
+    out = []
+    funcs = [g_L] if prob.kin.g0 not in ("thesis", "vescovi") else [g_num, g_L]
+    for g in funcs:
+        v = g(xf)
+        idx = np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]
+        for i in idx[:4]:
+            try:
+                out.append(brentq(lambda t: float(g(t)[0]), xf[i], xf[i + 1], xtol=1e-14 * prob.b, rtol=1e-14))
+            except (ValueError, RuntimeError):
+                pass
+    return np.array(out)
+
+
+def _with_kinks(prob, sol, x):
+    """Mesh ``x`` with nodes added exactly at the kink heights of the current solution."""
+    try:
+        k = _kinks(prob, sol)
+    except (ValueError, FloatingPointError):
+        return x
+    if k.size == 0:
+        return x
+    tol = 1e-12 * prob.b
+    k = k[(k > tol) & (k < prob.b - tol)]
+    keep = np.ones(x.size, bool)
+    for kk in k:  # move the nearest interior node onto the kink if it is very close, else insert
+        d = np.abs(x - kk)
+        j = int(np.argmin(d))
+        if d[j] < 1e-3 * prob.b / x.size and 0 < j < x.size - 1:
+            keep[j] = False
+    return np.unique(np.concatenate([x[keep], k]))
+
+
 def _remesh(prob, sol, n=80):
     """A fresh mesh of n nodes equidistributing the arc length of the normalised solution components."""
     xf = np.linspace(0.0, prob.b, 1201)
@@ -536,8 +585,9 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
 
     it, paths, msg = 1, [], ""
     # 1) direct attempt from the homogeneous guess
-    sol, msg = direct(prob, tol_d=tol)
-    polished = sol is not None
+    tol_d = max(tol, 1e-7)
+    sol, msg = direct(prob, tol_d=tol_d)
+    polished = sol is not None and tol_d == tol
     if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
     # 2) continuation in e from nearly elastic spheres, where the direct solve is easy
@@ -570,23 +620,32 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
                       f"{1 - 2 * uw_pre:.2e} (< min_bulk_shear = {min_bulk_shear:g}) of the wall speed to shear "
                       "the flow; the walls stop shearing the flow, no steady shear flow exists, the homogeneous "
                       "cooling state is the attractor", it, path)
-    # 4) polish at the requested tolerance on a fresh mesh; tighten (x10, at most twice) if the residual
+    # 4) polish at the requested tolerance on a fresh mesh; tighten (x10, down to 1e-10) if the residual
     #    self-checks of the physical equations are not met (solve_bvp's tolerance is an RMS, the check a max)
     xp = _remesh(prob, sol, 100)
-    tol_k = tol
-    for attempt in range(3):
-        if not (attempt == 0 and polished):  # a direct solve is already at the requested tolerance
+    tol_k = tol if polished else max(tol, 1e-7)
+    first = True
+    while True:
+        if not (first and polished):  # a direct solve is already at the requested tolerance
+            xp = _with_kinks(prob, sol, xp)
             sol2, msg = _bvp(prob, xp, sol.sol(xp), sol.p, 1.0, tol_k, max_nodes)
             it += 1
             if sol2 is None:
                 return refuse(f"polishing at tol={tol_k:g} failed: {msg}", it, path)
             sol = sol2
+        first = False
+        xp = sol.x
+        if tol_k > tol:  # staged tightening: the kinks move a little between stages, re-insert them
+            tol_k = max(tol, tol_k / 100.0)
+            continue
         out = _assemble(prob, sol, params, it, path)
         c = out.checks
         if c["ode_residual"] <= CHECK_LIMITS["ode_residual"] and c["bc_residual"] <= CHECK_LIMITS["bc_residual"] \
                 and c["mass_error"] <= CHECK_LIMITS["mass_error"]:
             break
-        xp, tol_k = sol.x, tol_k / 10.0
+        if tol_k / 10.0 < 1e-10:
+            break
+        tol = tol_k = tol_k / 10.0
     out.checks["tol_used"] = tol_k
     # 5) mesh-refinement error estimate: re-solve on the doubled mesh
     if error_estimate:
