@@ -61,6 +61,8 @@ from scipy.special import expit
 from theory.walls import SQRT_PI_2, WALL_MODELS, Wall
 
 NU_S_DEFAULT = 0.636
+#: continuation settings (start of the e-path, first relative step, path tolerance)
+_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4}
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: acceptance thresholds of the self-checks (relative)
 CHECK_LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
@@ -591,7 +593,7 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
     # 2) continuation in e from nearly elastic spheres, where the direct solve is easy
-    E_START = 0.99
+    E_START = _TUNE["e_start"]
     if sol is None and e < E_START and not w.neutral:
         pr0 = prob_e(E_START)
         s0, m0 = direct(pr0)
@@ -601,7 +603,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             it += k
             paths.append(pth)
         if s0 is not None:
-            sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, 1e-5, 2000, "e", 0.05,
+            sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, _TUNE["tol_path"], 2000, "e",
+                                      _TUNE["step0"],
                                       budget=20.0, stop=slip_stop)
             it += k
             paths.append(pth)
