@@ -6,7 +6,8 @@ tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
 
 ``T_blocks``      every block mean of the space-averaged temperature lies within ``tol`` of the window
                   mean (the thesis's "fluctuations below 10 %", on block means);
-``T_trend``       the least-squares trend of ``T_mean`` over the window changes it by at most ``tol``;
+``T_trend``       the least-squares trend of ``T_mean`` over the window changes it by at most ``tol/2``
+                  (block means alone let a slow monotonic drift of ~15 % pass: measured on the thesis scene);
 ``u_drift``       the mean-velocity profile of the two halves differs by at most ``tol/2`` (in V) in every
                   slice holding on average at least one sphere;
 ``tau_drift``, ``sigma_drift``  the mean wall shear / normal stress (average of the two walls) of the two
@@ -112,7 +113,7 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     Tb = block_means(Tw, n_blocks)
     add("T_blocks", np.max(np.abs(Tb - Tm)) / abs(Tm) if Tm else np.inf, tol)
     slope = np.polyfit(t_w - t_w[0], Tw, 1)[0]
-    add("T_trend", abs(slope * (t_w[-1] - t_w[0])) / abs(Tm) if Tm else np.inf, tol)
+    add("T_trend", abs(slope * (t_w[-1] - t_w[0])) / abs(Tm) if Tm else np.inf, tol / 2)
 
     half = len(t_w) // 2
     C = np.asarray(counts, float)[sel]
