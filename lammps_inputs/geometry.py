@@ -352,53 +352,59 @@ def _ball_jitter(n: int, r: float, rng: np.random.Generator) -> np.ndarray:
 
 
 def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sweeps: int, step: float,
-               rng: np.random.Generator) -> np.ndarray:
+               rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """Hard-sphere Monte Carlo (diameter 1) without overlaps, vectorized: each pass moves an independent set
-    of particles (one parity class of a cell grid with cells >= 1 + 2 step, so moved particles cannot meet),
-    a move is accepted if the new centre clears all other particles' current centres and stays in range."""
+    of particles (one parity class of a cell grid with cells >= 1 + 2 step_max, so moved particles cannot
+    meet); a move is accepted if the new centre clears all other particles' current centres and stays in
+    ``ylo <= y <= yhi``. The step adapts towards 30-50 % acceptance. Returns (positions, last acceptance)."""
     if sweeps <= 0 or len(pos) < 2:
-        return pos
+        return pos, math.nan
     pos = pos.copy()
-    box = np.array([Lx, yhi - ylo + 10.0, Lz])
-    cell = 1.0 + 2.0 * step
+    step_max = 0.45
+    cell = 1.0 + 2.0 * step_max
     ncx, ncz = int(Lx // cell), int(Lz // cell)
     ncy = max(1, int((yhi - ylo + 1.0) // cell))
     if ncx < 2 or ncz < 2:
-        return pos
+        return pos, math.nan
+    box = np.array([Lx, yhi - ylo + 10.0, Lz])
+    shift = np.array([0.0, 5.0 - ylo, 0.0])
+    acc_rate = math.nan
     for _ in range(sweeps):
+        n_try = n_acc = 0
         for par in range(8):
             px, py, pz = par & 1, (par >> 1) & 1, (par >> 2) & 1
             ix = np.minimum((pos[:, 0] / (Lx / ncx)).astype(int), ncx - 1)
             iz = np.minimum((pos[:, 2] / (Lz / ncz)).astype(int), ncz - 1)
             iy = np.clip(((pos[:, 1] - ylo + 0.5) / cell).astype(int), 0, ncy - 1)
-            # odd cell counts: the last cell would neighbour cell 0 across the period -> skip it
             sel = ((ix % 2) == px) & ((iz % 2) == pz) & ((iy % 2) == py)
+            # odd cell counts: the last cell would neighbour cell 0 across the period -> skip it
             if ncx % 2:
                 sel &= ix < ncx - 1
             if ncz % 2:
                 sel &= iz < ncz - 1
-            # one particle per cell
-            key = (ix * ncy + iy) * ncz + iz
             idx = np.flatnonzero(sel)
             if len(idx) == 0:
                 continue
             idx = idx[rng.permutation(len(idx))]
-            _, first = np.unique(key[idx], return_index=True)
+            _, first = np.unique(((ix * ncy + iy) * ncz + iz)[idx], return_index=True)
             mv = idx[first]
             new = pos[mv] + _ball_jitter(len(mv), step, rng)
             new[:, 0] %= Lx
             new[:, 2] %= Lz
             ok = (new[:, 1] >= ylo) & (new[:, 1] <= yhi)
-            sh = pos.copy()
-            sh[:, 1] -= ylo - 5.0
-            newsh = new.copy()
-            newsh[:, 1] -= ylo - 5.0
-            tree = cKDTree(sh, boxsize=box)
-            dd, kk = tree.query(newsh, k=2)
+            tree = cKDTree(pos + shift, boxsize=box)
+            dd, kk = tree.query(new + shift, k=2)
             other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
             ok &= other >= 1.0
             pos[mv[ok]] = new[ok]
-    return pos
+            n_try += len(mv)
+            n_acc += int(ok.sum())
+        acc_rate = n_acc / max(n_try, 1)
+        if acc_rate > 0.5:
+            step = min(step_max, step * 1.3)
+        elif acc_rate < 0.3:
+            step = max(0.005, step * 0.7)
+    return pos, acc_rate
 
 
 # ----------------------------------------------------------------------------------------------
@@ -610,17 +616,43 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
             raise ValueError("profile nu must be >= 0 (not all zero) and profile T >= 0")
         order = np.argsort(py)
         w = np.interp(sites[:, 1], py[order], pn[order])
+        # allocate N over the lattice layers in proportion to nu(y_layer) x (sites in layer), capped by the
+        # layer's capacity (largest remainder, overflow redistributed), then pick sites at random per layer
+        layers, inv = np.unique(np.round(sites[:, 1], 9), return_inverse=True)
+        cap = np.bincount(inv, minlength=len(layers))
+        wl = np.bincount(inv, weights=w, minlength=len(layers))          # = nu(y_l) * cap_l
         if np.count_nonzero(w > 0) < N:
             raise ValueError(f"profile nu is positive at fewer lattice sites than N = {N}")
-        pick = rng.choice(len(sites), size=N, replace=False, p=w / w.sum())
+        alloc = np.zeros(len(layers), int)
+        free = wl > 0
+        for _ in range(len(layers) + 1):
+            left = N - alloc.sum()
+            if left <= 0:
+                break
+            share = np.where(free, wl, 0.0)
+            exact = left * share / share.sum()
+            add = np.minimum(np.floor(exact).astype(int), cap - alloc)
+            rem = left - add.sum()
+            if rem > 0:
+                frac = np.where(free & (alloc + add < cap), exact - np.floor(exact), -1.0)
+                top = np.argsort(-frac)[:rem]
+                add[top[frac[top] >= 0]] += 1
+            alloc += add
+            free &= alloc < cap
+        if alloc.sum() != N:
+            raise ValueError(f"could not distribute N = {N} over the lattice following profile nu")
+        pick = np.concatenate([rng.choice(np.flatnonzero(inv == l), size=alloc[l], replace=False)
+                               for l in np.flatnonzero(alloc)])
         pos = sites[pick]
         jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
     else:
-        # the largest lattice spacing that still has N sites (more room for jitter)
+        # the largest lattice spacing with N / occupancy sites (occupancy 0.8 if the densest lattice allows:
+        # random vacancies; else as many as needed), more room for jitter and Monte Carlo moves
+        need = N / 0.8 if len(sites) >= N / 0.8 else N
         lo_a, hi_a = a_min, a_min * 3.0
         for _ in range(50):
             mid = 0.5 * (lo_a + hi_a)
-            if len(_fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, mid)[0]) >= N:
+            if len(_fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, mid)[0]) >= need:
                 lo_a = mid
             else:
                 hi_a = mid
@@ -635,7 +667,9 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
         pos[:, 0] %= Lx_r
         pos[:, 2] %= Lz_r
     if mc_sweeps and init != "theory":
-        pos = _mc_sweeps(pos, Lx_r, Lz_r, ylo_c, yhi_c, int(mc_sweeps), 0.25, rng)
+        pos, acc = _mc_sweeps(pos, Lx_r, Lz_r, ylo_c, yhi_c, int(mc_sweeps), 0.25, rng)
+        notes.append(f"initial state: jittered FCC sites + {int(mc_sweeps)} hard-sphere MC sweeps "
+                     f"(last acceptance {acc:.2f})")
     elif mc_sweeps and init == "theory":
         notes.append("init='theory': no Monte Carlo relaxation (it would flatten the nu(y) profile)")
     if init == "rest":
