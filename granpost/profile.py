@@ -90,11 +90,16 @@ def _find(cols: dict, *cands) -> np.ndarray | None:
 
 
 def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
-    """Fit ``T = T0 (1 + (t - t[0])/t_H)^(-p)`` (least squares in log T); Haff's law has ``p = 2``.
+    """Haff's law check of the space-averaged temperature (Fig. 6.3).
 
-    Also the plain log-log slope ``d ln T / d ln(t - t[0] + t_H)`` over the last half of the series.
-    Errors are from the fit covariance scaled by the residuals (they ignore autocorrelation).
+    ``haff_loglog_slope``: least-squares slope of ``ln T`` against ``ln t`` over the second half of the
+    series (run time ``t > 0``, as in the thesis's log-log plot): -2 for Haff cooling at ``t >> t_H``, about 0
+    in a steady state. ``haff_exponent``: ``p`` of the fit ``T = T0 (1 + (t - t[0])/t_H)^(-p)``, reported only
+    when the fit determines it (relative error < 0.25), else nan (a steady series makes ``p`` and ``t_H``
+    degenerate). Errors come from the fit covariance and ignore autocorrelation.
     """
+    import warnings
+
     from scipy.optimize import curve_fit
 
     t = np.asarray(t, float)
@@ -102,29 +107,32 @@ def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
     ok = np.isfinite(t) & np.isfinite(T) & (T > 0)
     t, T = t[ok], T[ok]
     out = {"haff_exponent": float("nan"), "haff_exponent_err": float("nan"), "haff_tH": float("nan"),
-           "haff_loglog_slope": float("nan")}
+           "haff_loglog_slope": float("nan"), "haff_loglog_slope_err": float("nan")}
     if t.size < 5:
         return out
+    late = (t >= t[0] + 0.5 * (t[-1] - t[0])) & (t > 0)
+    if late.sum() >= 3:
+        x, yv = np.log(t[late]), np.log(T[late])
+        coef, cov = np.polyfit(x, yv, 1, cov=True)
+        out["haff_loglog_slope"] = float(coef[0])
+        out["haff_loglog_slope_err"] = float(np.sqrt(cov[0, 0]))
     s = t - t[0]
     span = max(s[-1], 1e-12)
 
     def model(x, lnT0, ln_tH, p):
         return lnT0 - p * np.log1p(x / np.exp(ln_tH))
 
-    import warnings
-
-    try:
-        warnings.filterwarnings("ignore", module="scipy.optimize")
-        popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0), maxfev=2000)
-        out["haff_exponent"] = float(popt[2])
-        out["haff_exponent_err"] = float(np.sqrt(pcov[2, 2])) if np.isfinite(pcov[2, 2]) else float("nan")
-        out["haff_tH"] = float(np.exp(popt[1]))
-        half = s >= 0.5 * span
-        if half.sum() >= 3:
-            x = np.log(s[half] + out["haff_tH"])
-            out["haff_loglog_slope"] = float(np.polyfit(x, np.log(T[half]), 1)[0])
-    except Exception:
-        pass
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            popt, pcov = curve_fit(model, s, np.log(T), p0=(math.log(T[0]), math.log(0.1 * span), 2.0),
+                                   maxfev=2000)
+            perr = float(np.sqrt(pcov[2, 2])) if np.isfinite(pcov[2, 2]) else float("inf")
+            if perr < 0.25 * abs(popt[2]):
+                out["haff_exponent"], out["haff_exponent_err"] = float(popt[2]), perr
+                out["haff_tH"] = float(np.exp(popt[1]))
+        except Exception:
+            pass
     return out
 
 

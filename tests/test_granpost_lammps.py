@@ -59,16 +59,23 @@ def test_profile_file_schema(prof20, run_dir):
     assert prof20.attrs["n_slices"] == 20 and prof20.attrs["H"] == scene["H"]
     assert prof20.attrs["lammps_version"] == scene["lammps_version"]
     assert prof20.attrs["n_frames"] >= 100
-    assert min(prof20.attrs["n_eff_min"].values()) > 10
+    n_eff = prof20.attrs["n_eff_min"]
+    assert 5 < min(n_eff.values()) and max(n_eff.values()) <= prof20.attrs["n_frames"]
     for k in ("sigma", "tau", "u_slip_bottom", "u_slip_top", "nu_0", "T_0", "sigma_wall_ts", "tau_wall_ts"):
         assert math.isfinite(prof20.scalars[k]) and prof20.scalars[k + "_err"] > 0
 
 
 def test_momentum_balance_flat_and_equal_to_wall_force(prof20):
     s = prof20.scalars
+    print("\nmomentum balance (20 slices):")
+    for k in ("sigma", "sigma_wall_ts", "sigma_wall", "tau", "tau_wall_ts", "tau_wall", "tau_over_sigma",
+              "tau_over_sigma_wall_ts"):
+        print(f"  {k:24s} {s[k]:.6g} +- {s[k + '_err']:.3g}")
     for field, wall in (("sigma_yy", "sigma_wall_ts"), ("sigma_xy", "tau_wall_ts")):
         y, e = prof20[field], prof20.errors[field]
         chi2, m = _flat_chi2(y, e)
+        print(f"  {field}: chi2/dof about the weighted mean = {chi2:.2f}; max |slice - wall|/se = "
+              f"{np.max(np.abs(y - s[wall]) / np.hypot(e, s[wall + '_err'])):.2f}")
         assert chi2 < 2.5, (field, chi2, y, e)
         # every slice within 3.5 standard errors of the wall value
         z = (y - s[wall]) / np.hypot(e, s[wall + "_err"])

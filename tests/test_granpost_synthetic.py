@@ -244,3 +244,32 @@ def test_reader_matches_mdanalysis(tmp_path):
     # MDAnalysis shifts positions by the box lower corner (LAMMPS_NOTES.md)
     np.testing.assert_allclose(u.atoms.positions[:, 1] + fr.box[1, 0], fr.col("y")[order], atol=2e-6)
     np.testing.assert_allclose(u.atoms.velocities, fr.cols(["vx", "vy", "vz"])[order], atol=2e-6)
+
+
+def test_haff_fit_recovers_exponent_and_rejects_steady():
+    from granpost.profile import haff_fit
+
+    rng = np.random.default_rng(5)
+    t = np.linspace(0, 400, 800)
+    T = 0.01 * (1 + t / 7.0) ** -2 * np.exp(0.03 * rng.normal(size=t.size))
+    r = haff_fit(t, T)
+    assert abs(r["haff_exponent"] - 2) < 0.1 and abs(r["haff_loglog_slope"] + 2) < 0.15
+    steady = 0.01 * np.exp(0.03 * rng.normal(size=t.size))
+    rs = haff_fit(t, steady)
+    assert abs(rs["haff_loglog_slope"]) < 0.1 and not (abs(rs["haff_exponent"] - 2) < 0.5)
+
+
+def test_cli_profile_and_compare_slot(tmp_path):
+    from granpost.__main__ import main
+    from theory.profiles import read_profile
+
+    rd = _valid_run(tmp_path / "r", nframes=20)
+    out = tmp_path / "p.h5"
+    assert main(["profile", str(rd), "-o", str(out), "--slices", "4", "--no-progress"]) == 0
+    p = read_profile(out)
+    assert p.source == "dem" and p["nu"].shape == (4,) and "sigma_xy" in p.errors
+    assert p.attrs["n_slices"] == 4 and p.attrs["kernel"] == "sphere"
+    np.testing.assert_allclose(p.extra["slices"]["y_edges"], np.linspace(0, 4, 5))
+    with pytest.raises(SystemExit) as ei:  # dispatched to granpost.compare.main
+        main(["compare", "--help"])
+    assert ei.value.code == 0
