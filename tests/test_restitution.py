@@ -157,3 +157,52 @@ def test_calibrated_contact_reports_spread_and_glued_density():
     assert lo < 0.7 < hi and hi - lo < 0.02
     for kind in ("flow", "glued", "wall"):
         assert abs(c.e_mean[kind] - 0.7) < 1e-6
+
+
+def test_restitution_independent_of_stiffness():
+    """Dimensionless: at the thesis's k_n = 2e5 (dt 10x smaller) the calibrated e comes out the same."""
+    c = contact_model(0.7, kn=2e5, nc=50)
+    measured, phases = _run_collisions(c)
+    for kind, em in measured.items():
+        assert np.max(np.abs(em - collision_restitution(c, _REPLICA_KIND[kind], phases))) < 1e-6
+        assert abs(em.mean() - 0.7) < 2e-3
+
+
+# ------------------------------------------------------------------------------------------ stiffness choice
+def _profile():
+    y = np.linspace(0, 18, 37)
+    nu = 0.30 + 0.25 * np.sin(np.pi * y / 18)          # dilute walls, dense core
+    T = 0.012 - 0.009 * np.sin(np.pi * y / 18)          # hot walls, cold core
+    return {"y": y, "nu": nu, "T": T}
+
+
+def test_kn_is_softest_within_fr_tolerance():
+    from theory.kinetic import radial_distribution
+
+    prof = _profile()
+    tol = 0.01
+    c = contact_model(0.7, fr_tol=tol, profile=prof)
+    # independent: 1 - f_r = x/(1+x), x = 6 G (pi T/kn)^(1/2)  =>  kn >= pi T (6 G (1 - tol)/tol)^2
+    g, _ = radial_distribution(prof["nu"], 0.636, 0.4, "thesis")
+    G = prof["nu"] * g
+    kn_exact = float(np.max(np.pi * prof["T"] * (6 * G * (1 - tol) / tol) ** 2))
+    assert c.kn == pytest.approx(kn_exact, rel=1e-6)
+    assert "f_r" in c.why and not c.warnings
+
+
+def test_kn_floor_from_stress_and_soft_request_warns():
+    prof = _profile()
+    c = contact_model(0.7, profile=prof, sigma=10.0)       # floor 1e6 above the f_r value
+    assert c.kn == pytest.approx(1e6) and "sigma" in c.why
+    fr = lambda kn: 1.0 / (1.0 + kn / 1e4)                  # a callable (1 - f_r)(kn), monotone
+    c = contact_model(0.7, fr_of_kn=fr, fr_tol=0.01)
+    assert fr(c.kn) <= 0.01 and fr(c.kn * 0.999) > 0.01
+    with pytest.warns(UserWarning, match="softer"):
+        c = contact_model(0.7, kn=100.0, fr_of_kn=fr, fr_tol=0.01)
+    assert c.kn == 100.0 and c.warnings and "WARNING" in c.why
+    c = contact_model(0.7)
+    assert c.kn == 2e5 and "thesis" in c.why
+    for bad, name in ((dict(e=1.0), "e"), (dict(e=0.7, nc=5), "nc"), (dict(e=0.7, kn=-1.0), "kn"),
+                      (dict(e=0.7, sigma=0.0), "sigma")):
+        with pytest.raises(ValueError, match=name):
+            contact_model(**bad)
