@@ -24,7 +24,7 @@ from lammps_inputs import deck, runner, scene
 ROOT = Path(__file__).resolve().parents[1]
 
 BASE = dict(e=0.9, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
-            t_max=150.0, t_production=15.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
+            t_max=200.0, t_production=60.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
 
 
 def _case(**kw):
