@@ -22,21 +22,34 @@ Valid bumpiness (hexagonal array): ``pi/6 <= psi <= pi/3``.
     longer is the bumpy boundary of the wall models. At ``psi = pi/3`` exactly (thesis case) a flowing sphere
     can just touch the flat wall at the hole centres: the flat walls (``fix wall/gran``) matter there.
 
-Accessible volume and ``nu_bar`` (definition used in theory and DEM alike):
-  Let C be the set of admissible centres of a flowing sphere (distance >= 1 from every glued centre,
-  between the flat walls) and M the union of the flowing-sphere bodies over all of C (the space that
-  flowing-sphere material can reach). M contains the whole slab 0 <= y <= H (for y >= 0 the centre
-  (x, y + 1/2, z) is admissible), plus pockets between the glued spheres below y = 0 and above y = H.
-  The pocket depth ``delta`` is the pocket volume per unit wall area (same for both walls), and
-  ``V_acc = Lx Lz (H + 2 delta)``, ``nu_bar = N (pi/6) / V_acc``.
-  Computation (exact up to quadrature): the part of M in a vertical column is one interval (raising an
-  admissible centre keeps it admissible), so ``delta = <max(0, -y_min(x, z))>`` over the wall, with
-  ``y_min`` the lowest point of M in the column. By the KKT conditions the lowest point belongs to a body
-  whose centre is (i) on one glued sphere's exclusion sphere (the body touches the glued sphere: the point
-  is on the glued surface), (ii) on the intersection circle of two exclusion spheres, or (iii) at a
-  triple point (a Delaunay triangle's circumcentre raised by ``sqrt(1 - R^2)``). (i) and (iii) are exact,
-  circles (ii) are sampled (``n_circle`` points); columns on a midpoint grid (``n_grid``). The tests check
-  convergence.
+Accessible volume and ``nu_bar`` (definition used in theory and DEM alike), ``nu_bar = N (pi/6) / V_acc``,
+``V_acc = Lx Lz (H + 2 delta)``. The thesis counts "the extra space accessible to any flow particle in
+between the wall spheres"; two exact readings are implemented (``nu_definition``):
+
+  * ``"centre"`` (default): ``delta = delta_c``, the volume per unit wall area of *admissible centres* of a
+    flowing sphere below ``y = 1/2`` (distance >= 1 from every glued centre, above the flat wall), i.e. the
+    extra room the centres have between the wall spheres beyond the slab ``1/2 <= y <= H - 1/2``; so
+    ``V_acc = V_centres + Lx Lz`` (the centre-accessible volume plus one diameter, as ``Lx Lz H`` is for flat
+    walls). Per column the admissible centres lie above the floor ``f = max_g(-1/2 + sqrt(1 - rho_g^2))``, so
+    ``delta_c = <1/2 - f>``: a continuous integrand, midpoint rule, converged to 1e-5.
+    It reproduces the thesis: N = 3132, area 20 x 10, H = 18 gives 0.4504 at pi/5 (delta_c = 0.1033) and
+    0.4429 at pi/3 (delta_c = 0.2561), thesis 0.45 and 0.44.
+  * ``"material"``: ``delta = delta_m``, the volume per unit wall area below ``y = 0`` that flowing-sphere
+    material can reach (the union M of the flowing bodies over all admissible centres; M contains the whole
+    slab 0 <= y <= H, since for y >= 0 the centre (x, y + 1/2, z) is admissible). It gives 0.4476 at pi/5
+    (delta_m = 0.1593) and 0.4274 at pi/3 (delta_m = 0.5925): at pi/3 material reaches the flat wall through
+    every hole, which the thesis's 0.44 evidently does not count.
+    Computation (exact up to quadrature): the part of M in a vertical column is one interval (raising an
+    admissible centre keeps it admissible), so ``delta_m = <max(0, -y_min(x, z))>``, ``y_min`` the lowest point
+    of M in the column. By the KKT conditions the lowest point belongs to a body whose centre is (i) on one
+    glued sphere's exclusion sphere (the point is then on the glued surface), (ii) on the intersection circle
+    of two exclusion spheres, or (iii) at a triple point (a Delaunay triangle's circumcentre raised by
+    ``sqrt(1 - R^2)``). (i) and (iii) are exact, circles (ii) are sampled (``n_circle`` points); columns on a
+    midpoint grid. Converged to ~1e-4 at grid 0.02; checked against Monte Carlo in the tests.
+  ``Geometry`` reports the delta used (``pocket_depth``) and ``pocket_depth_centre`` always.
+  Note: the box is fitted to the lattice, so its area differs from the request (pi/5: 203.5 for 20 x 10;
+  pi/3: 187.1), and a given N then gives a different nu_bar than in the thesis's box; pass ``nu_bar``
+  (the physical parameter) to reproduce a thesis case, N follows.
 
 Disordered walls (``wall="disordered"``): random non-overlapping glued spheres touching the flat wall
 (centres at y = -0.5 / H + 0.5), as many as the hexagonal lattice of that ``psi`` puts in the box (same
