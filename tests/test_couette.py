@@ -73,6 +73,7 @@ def test_solution_satisfies_odes_conditions_mass_symmetry(fixture, request):
     assert c["mass_error"] <= 1e-8 and c["symmetry_error"] <= 1e-6
     assert c["mesh_error"] <= 1e-6
     assert 0 < s.nu.min() and s.nu.max() < 0.636 and np.all(s.T > 0)
+    assert c["nu_monotone_half_gap"]  # the physical branch: nu rises monotonically from each wall to mid-gap
     H, nu_bar = 18.0, 0.45
     # mass, independently: trapezoid on a fine resampling of the delivered solution
     yf = np.linspace(0, H, 20001)
@@ -197,3 +198,12 @@ def test_profile_roundtrip_and_cli(tmp_path, thesis_corrected):
     assert not bad.exists()
     assert main(["couette", "--e", "0", "--psi", "0.6283", "--nu-bar", "0.45", "-o", str(bad)]) == 1
     assert not bad.exists()
+
+
+def test_cli_figures_dispatch():
+    from theory.__main__ import main
+
+    with pytest.raises(SystemExit) as ei:
+        main(["figures", "--help"])
+    assert ei.value.code == 0
+    assert main(["nonsense"]) == 1

@@ -753,6 +753,8 @@ def _assemble(prob: _Problem, sol, params, it, path, checks=True) -> CouetteSolu
         yi = np.concatenate([yi, H - yi])
     out.checks = physical_checks(sampler, y, yi, sigma, tau, w, nu_bar, H)
     out.checks["n_nodes"] = int(sol.x.size)
+    dnu = np.diff(d["nu"][: (y.size + 1) // 2])
+    out.checks["nu_monotone_half_gap"] = bool(np.all(dnu >= -1e-12) or np.all(dnu <= 1e-12))
     return out
 
 
