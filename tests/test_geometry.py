@@ -235,3 +235,40 @@ def test_bad_inputs_raise(kw, name):
 def test_psi_range_edges_accepted():
     assert build_geometry(PSI_MIN, N=100).s == pytest.approx(1.0)
     assert build_geometry(PSI_MAX, N=100).s == pytest.approx(math.sqrt(3))
+
+
+def test_scene_in_lammps_starts_without_contacts_and_runs():
+    """The geometry with contact.py's commands in real LAMMPS: no pair in contact at t = 0 (compute pair/local
+    lists only overlapping pairs), 500 steps without lost atoms, top layer at V = 1, bottom layer still."""
+    from lammps_inputs import engine
+    from lammps_inputs.contact import contact_model, interaction_commands, motion_commands, property_commands
+
+    g = build_geometry(PI5, N=3132, init="linear", seed=7)
+    c = contact_model(0.7, kn=2000.0)
+    pos = np.concatenate([g.pos_flow, g.pos_bottom, g.pos_top])
+    typ = np.r_[np.ones(g.N, int), np.full(g.n_glued, 2), np.full(g.n_glued, 3)]
+    vel = np.concatenate([g.vel_flow, np.zeros((2 * g.n_glued, 3))])
+    n = len(pos)
+    lmp = engine.lammps()
+    try:
+        for line in ["units lj", "atom_style sphere", "boundary p f p", "newton off",
+                     f"region box block {g.xlo!r} {g.xhi!r} {g.ylo!r} {g.yhi!r} {g.zlo!r} {g.zhi!r} units box",
+                     "create_box 3 box", "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes"]:
+            lmp.command(line)
+        lmp.create_atoms(n, list(range(1, n + 1)), typ.tolist(), pos.ravel().tolist(), vel.ravel().tolist())
+        for line in property_commands(c) + interaction_commands(c, g.H) + motion_commands(1.0):
+            lmp.command(line)
+        lmp.command("compute pl all pair/local dist")
+        lmp.command("compute npl all reduce sum c_pl inputs local")
+        lmp.command("thermo_style custom step atoms c_npl")
+        lmp.command("run 0")
+        assert lmp.extract_compute("npl", 0, 0) == 0.0          # sum of contact distances: no contact at all
+        lmp.command("run 500")
+        assert lmp.get_natoms() == n
+        x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(n, 3)
+        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(n, 3)
+    finally:
+        lmp.close()
+    assert np.allclose(v[g.N + g.n_glued:, 0], 1.0) and np.allclose(v[g.N:g.N + g.n_glued], 0.0)
+    assert np.allclose(x[g.N:g.N + g.n_glued], g.pos_bottom)
+    assert np.all((x[:g.N, 1] > -1.0) & (x[:g.N, 1] < g.H + 1.0))
