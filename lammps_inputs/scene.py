@@ -189,10 +189,11 @@ def _write_json(path, obj):
     os.replace(tmp, path)
 
 
-def auto_chunk_time(n_atoms: int, dt: float) -> float:
-    """Checkpoint interval: about 2e7 atom-steps per chunk (~5-20 s of CPU), between 2 and 50 d/V."""
+def auto_chunk_time(n_atoms: int, dt: float, steady_window: float) -> float:
+    """Checkpoint interval: about 2e7 atom-steps per chunk (~5-20 s of CPU), between 2 and 50 d/V, and at
+    most a quarter of the steady window (the criterion is tested after every chunk)."""
     steps = 2.0e7 / max(n_atoms, 1)
-    return float(min(50.0, max(2.0, steps * dt)))
+    return float(min(50.0, 0.25 * steady_window, max(2.0, steps * dt)))
 
 
 def make_scene(params: dict, outdir) -> dict:
@@ -256,7 +257,7 @@ def make_scene(params: dict, outdir) -> dict:
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = _deck._box(geom)
     area = (xhi - xlo) * (zhi - zlo)
     n_atoms = len(np.atleast_2d(geom.pos_flow)) + len(np.atleast_2d(geom.pos_bottom)) + len(np.atleast_2d(geom.pos_top))
-    chunk_time = p["chunk_time"] or auto_chunk_time(n_atoms, dt)
+    chunk_time = p["chunk_time"] or auto_chunk_time(n_atoms, dt, p["steady_window"])
     chunk_steps = max(sample_every, int(round(chunk_time / dt / sample_every)) * sample_every)
     glued_density = float(contact.rho_glued)
     counts = _deck.write_data(outdir / "data.couette", geom, glued_density)
