@@ -328,3 +328,21 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     log = (res / killed / "logs" / "lammps.log").read_text()
     assert re.search(r"resuming at chunk [1-9]", log), log[-2000:]
     assert (res / "summary.csv").exists()
+
+
+@needs_clis
+def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
+    """e = 0.2 with the corrected slip has no steady solution (perfect slip): the rule records it and succeeds."""
+    cfg = tmp_path / "e02.yaml"
+    cfg.write_text("e: [0.2]\ntheory:\n  walls: [corrected, neutral]\n")
+    r = smk("--cores", 2, "--directory", tmp_path, "--configfile", SMOKE, cfg, "--until", "theory_scene",
+            timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    from granpost.compare import theory_converged, theory_message
+    from theory.profiles import read_profile
+
+    d = tmp_path / "results_smoke" / "e0.200_psipi5_s1"
+    p = read_profile(d / "theory_corrected.h5")
+    assert not theory_converged(p) and p.attrs["failure"] == "not_converged"
+    assert "perfect slip" in theory_message(p)
+    assert theory_converged(read_profile(d / "theory_neutral.h5"))
