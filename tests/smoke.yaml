@@ -1,6 +1,6 @@
 # Tiny end-to-end run executed by tests/test_workflow.py (<= 3 minutes on 2 cores): two cases,
 # a few hundred spheres, short times. Not physics: it exercises every rule and every output.
-results: results_smoke
+results: results/smoke
 e: [0.7, 0.92]
 psi: ["pi/5"]
 scene:

@@ -139,6 +139,7 @@ BAD = [
     ({"theory": {"walls": ["richman", "slippery"]}}, ["theory.walls[1]", "'neutral'"]),
     ({"theory": {"slip_b": 99}}, ["theory.slip_b", "-50..50"]),
     ({"theory": {"dissipation_prefactor": "pi"}}, ["theory.dissipation_prefactor", "sqrt(2/pi)"]),
+    ({"theory": {"h_layout": "bracketed"}}, ["theory.h_layout", "only 'printed' is implemented"]),
     ({"scene": {"Hh": 18}}, ["scene", "'Hh' was unexpected"]),
 ]
 
@@ -232,7 +233,7 @@ def test_smoke_run_produces_every_output(smoke_run):
     wd, r, wall = smoke_run
     assert r.returncode == 0, r.stderr[-5000:]
     assert wall < 180, f"smoke run took {wall:.0f} s (> 3 min)"
-    res = wd / "results_smoke"
+    res = wd / "results" / "smoke"
     walls = ("richman", "corrected", "neutral")
     for case in SMOKE_CASES:
         d = res / case
@@ -273,17 +274,17 @@ def test_failed_case_is_reported_and_others_finish(tmp_path):
     wd = tmp_path
     smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--until", "scene", check=True)
     bad, good = SMOKE_CASES[1], SMOKE_CASES[0]
-    (wd / "results_smoke" / bad / "run" / "data.couette").write_text("this is not a LAMMPS data file\n")
+    (wd / "results" / "smoke" / bad / "run" / "data.couette").write_text("this is not a LAMMPS data file\n")
     r = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--keep-going", timeout=600)
     out = r.stdout + r.stderr
     assert r.returncode != 0
     assert re.search(r"Error in rule lammps:.*?" + re.escape(f"{bad}/logs/lammps.log"), out, re.S)
-    log = (wd / "results_smoke" / bad / "logs" / "lammps.log").read_text()
+    log = (wd / "results" / "smoke" / bad / "logs" / "lammps.log").read_text()
     assert "ERROR" in log.upper()
-    g = wd / "results_smoke" / good
+    g = wd / "results" / "smoke" / good
     assert (g / "compare.json").exists() and (g / "profiles.png").exists()
-    assert not (wd / "results_smoke" / bad / "run.done").exists()
-    assert not (wd / "results_smoke" / "summary.csv").exists()
+    assert not (wd / "results" / "smoke" / bad / "run.done").exists()
+    assert not (wd / "results" / "smoke" / "summary.csv").exists()
 
 
 @needs_clis
@@ -292,7 +293,7 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--cores", "1", "--directory", str(wd), "--configfile",
            str(SMOKE)]
     p = subprocess.Popen(cmd, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    res = wd / "results_smoke"
+    res = wd / "results" / "smoke"
     done = None
     t0 = time.time()
     try:
@@ -341,7 +342,7 @@ def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
     from granpost.compare import theory_converged, theory_message
     from theory.profiles import read_profile
 
-    d = tmp_path / "results_smoke" / "e0.200_psipi5_s1"
+    d = tmp_path / "results" / "smoke" / "e0.200_psipi5_s1"
     p = read_profile(d / "theory_corrected.h5")
     assert not theory_converged(p) and p.attrs["failure"] == "not_converged"
     assert "perfect slip" in theory_message(p)

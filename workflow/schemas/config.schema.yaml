@@ -187,6 +187,13 @@ properties:
         maximum: 50
         default: 8.6
         description: "coefficient b of the corrected slip h exp(a - b e), -50..50 (thesis 8.6)"
+      h_layout:
+        enum: [printed]
+        default: printed
+        description: >-
+          bracket layout of Richman's h (6.16): only 'printed' is implemented (theory/walls.py: 2(1 - cos psi)
+          divides the whole first numerator, so h ~ (2/3)/psi^2 grows without bound as psi -> 0); the other
+          reading stays bounded as psi -> 0 (a flat frictionless wall would shear the flow) and is rejected
       dissipation_prefactor:
         description: "prefactor of the wall dissipation in (6.19): 'sqrt(pi/2)' (as printed), 'sqrt(2/pi)', or a number in (0, 10]"
         anyOf:
