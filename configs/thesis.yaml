@@ -12,7 +12,10 @@ scene:
   N: 3132
   nu_bar: null
 dem:
-  t_max: 20000
-  t_production: 2000
-  steady_window: 1000
+  # N = 3132 costs ~3.5 CPU s per d/V at dt = t_c/50 (measured ~4e6 atom-steps/s per core for the reduced
+  # box), so a case to t_max = 4000 is ~4 CPU hours; ranks 2 halves the wall time (SLURM: tasks = 2).
+  # The thesis averaged over >= 2000 time steps; we average over 1000 d/V (millions of steps).
+  t_max: 4000
+  t_production: 1000
+  steady_window: 200
   ranks: 2
