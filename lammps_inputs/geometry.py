@@ -323,7 +323,7 @@ def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rn
 
 
 def _disordered_layer(xz_hex: np.ndarray, Lx: float, Lz: float, rng: np.random.Generator,
-                      sweeps: int = 300) -> np.ndarray:
+                      sweeps: int = 150) -> np.ndarray:
     """Random layer with the count of the hexagonal one: RSA below area fraction 0.45, else the lattice
     melted by hard-disk Monte Carlo (2-D disks freeze near area fraction 0.70: above that -> ValueError)."""
     n = len(xz_hex)

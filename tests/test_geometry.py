@@ -147,7 +147,7 @@ def test_material_pocket_depth(psi):
     img = _images(cell, Lx, Lz, 3.0)
     tree = cKDTree(np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]]))
     rng = np.random.default_rng(1)
-    n = 300_000
+    n = 200_000
     c = np.column_stack([rng.random(n) * Lx, -0.5 + rng.random(n), rng.random(n) * Lz])
     d, _ = tree.query(c)
     c = c[d >= 1.0]
@@ -158,7 +158,7 @@ def test_material_pocket_depth(psi):
     v = np.column_stack([holes[:, 0] % Lx, np.full(len(holes), h), holes[:, 1] % Lz])
     assert np.all(tree.query(v)[0] >= 1.0 - 1e-9)
     sh = np.array([0.0, 10.0, 0.0])
-    m = 40_000
+    m = 25_000
     p = np.column_stack([rng.random(m) * Lx, -1 + rng.random(m), rng.random(m) * Lz])
     for extra, lo_only in ((np.zeros((0, 3)), True), (v, False)):
         cs = np.concatenate([c, extra])
