@@ -31,6 +31,12 @@ mass ratio (flow-glued) and ``gamma_n_wall`` (flow-flat wall) so that the restit
 uniformly distributed onset phase* equals the requested ``e`` for the time step actually used; the
 phase-to-phase spread is reported (``Contact.e_spread``), it is a property of ``dt`` (~ -2 ln(e) e / nc).
 
+Measured limitation (tests/test_restitution.py): the calibration is for head-on (normal) collisions. With
+a tangential relative velocity ``v_t`` the line of centres turns by ~ ``v_t t_c`` during the contact and the
+energy-based restitution of a frictionless soft collision exceeds ``e`` by ~ ``(v_t/v_n) v_t t_c``
+(e = 0.7, v_t = v_n = 1: +5e-3 at k_n = 2000, +6e-4 at k_n = 2e5). It is a finite-stiffness effect that
+vanishes as ``t_c -> 0``, like ``1 - f_r``: one more reason for a stiff ``k_n``.
+
 Stiffness: ``k_n`` is the softest value for which ``1 - f_r <= fr_tol`` everywhere on a given theory
 profile (``f_r`` of Eqs. 4.23-4.24, in dimensionless form ``f_r = [1 + 6 G (pi T / k_n)^(1/2)]^-1``,
 ``theory.kinetic.f_r_temperature``), with the floor ``k_n >= kn_over_sigma_min * sigma_max``

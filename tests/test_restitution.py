@@ -206,3 +206,46 @@ def test_kn_floor_from_stress_and_soft_request_warns():
                       (dict(e=0.7, sigma=0.0), "sigma")):
         with pytest.raises(ValueError, match=name):
             contact_model(**bad)
+
+
+def _oblique_energy_restitution(contact, vt):
+    """Flow-flow collisions with normal approach speed 1 and tangential relative speed vt (line of centres
+    along x at first touch), K onset phases; returns the energy-based restitution
+    sqrt(1 - (relative KE lost)/(normal relative KE before)), which is e for frictionless hard spheres."""
+    phases = (np.arange(K) + 0.5) / K
+    lmp = engine.lammps()
+    try:
+        for line in ["units lj", "atom_style sphere", "boundary p f p", "newton off",
+                     f"region box block 0 {5.0 * K!r} -1 7 0 6 units box", "create_box 3 box", "neighbor 0.3 bin",
+                     "neigh_modify delay 0 every 1 check yes"]:
+            lmp.command(line)
+        for k, ph in enumerate(phases):
+            g = (3.0 + ph) * contact.dt
+            x0 = 5.0 * k + 2.0
+            lmp.command(f"create_atoms 1 single {x0!r} 3.0 {float(3.0 + 0.5 * vt * g)!r} units box")
+            lmp.command(f"create_atoms 1 single {float(x0 + 1.0 + g)!r} 3.0 {float(3.0 - 0.5 * vt * g)!r} units box")
+        for line in property_commands(contact):
+            lmp.command(line)
+        for k in range(K):
+            lmp.command(f"set atom {2 * k + 1} vx 0.5 vz {float(-0.5 * vt)!r}")
+            lmp.command(f"set atom {2 * k + 2} vx -0.5 vz {float(0.5 * vt)!r}")
+        for line in interaction_commands(contact, 6.0) + motion_commands():
+            lmp.command(line)
+        lmp.command(f"run {int(4 * contact.t_c / contact.dt) + 10}")
+        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
+    finally:
+        lmp.close()
+    dv = v[1::2] - v[0::2]
+    lost = (1.0 + vt ** 2) - np.sum(dv ** 2, axis=1)
+    return np.sqrt(1.0 - lost)
+
+
+def test_oblique_collisions_finite_stiffness():
+    """Measured limitation: with tangential relative velocity the line of centres turns by ~ v_t t_c during
+    the contact and the energy-based restitution rises above e by ~ (v_t/v_n) v_t t_c. At the thesis's
+    stiffness 2e5 it is negligible for v_t = v_n; at k_n = 2000 it is 5e-3 (and ~0.04 for v_t = 3 v_n)."""
+    stiff = contact_model(0.7, kn=2e5)
+    soft = contact_model(0.7, kn=2000.0)
+    assert abs(_oblique_energy_restitution(stiff, 1.0).mean() - 0.7) < 2e-3
+    d_soft = _oblique_energy_restitution(soft, 1.0).mean() - 0.7
+    assert 2e-3 < d_soft < 1e-2
