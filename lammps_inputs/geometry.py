@@ -56,10 +56,11 @@ Disordered walls (``wall="disordered"``): random non-overlapping glued spheres t
 count density), placed by random sequential addition in the box fitted for the hex lattice; seeded.
 Their holes are random: some may be larger than the ``psi = pi/3`` hole, ``notes`` report the deepest pocket.
 
-Initial state: flowing centres in ``0.5 <= y <= H - 0.5`` (pockets start empty and fill dynamically); sites
-of an FCC lattice fitted to the periodic box, occupied at random, each displaced uniformly within a ball of
-radius ``(a_nn - 1)/2`` (never overlapping), followed by vectorized hard-sphere Monte Carlo sweeps
-(``mc_sweeps``) that randomize the structure without creating overlaps. ``init="rest"``: zero velocity;
+Initial state: sites of an FCC lattice fitted to the periodic box in ``0.5 <= y <= H - 0.5`` (occupancy 0.8
+where the density allows), occupied at random, each displaced uniformly within a ball of radius
+``(a_nn - 1)/2`` (never overlapping), followed by vectorized hard-sphere Monte Carlo sweeps (``mc_sweeps``) in
+the whole accessible space (glued spheres as fixed obstacles, flat walls), which randomize the structure
+and let centres into the wall pockets that ``nu_bar`` counts, never creating an overlap. ``init="rest"``: zero velocity;
 ``"linear"``: ``u_x = y/H``; ``"theory"``: sites drawn with probability proportional to ``nu(y)`` of a profile
 dict ``{y, nu, u, T}`` and velocities ``u(y) e_x`` + Maxwellian of temperature ``T(y)``.
 """
@@ -365,11 +366,12 @@ def _ball_jitter(n: int, r: float, rng: np.random.Generator) -> np.ndarray:
 
 
 def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sweeps: int, step: float,
-               rng: np.random.Generator) -> tuple[np.ndarray, float]:
+               rng: np.random.Generator, obstacles: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """Hard-sphere Monte Carlo (diameter 1) without overlaps, vectorized: each pass moves an independent set
     of particles (one parity class of a cell grid with cells >= 1 + 2 step_max, so moved particles cannot
     meet); a move is accepted if the new centre clears all other particles' current centres and stays in
-    ``ylo <= y <= yhi``. The step adapts towards 30-50 % acceptance. Returns (positions, last acceptance)."""
+    ``ylo <= y <= yhi`` and clears the fixed ``obstacles`` (glued spheres). The step adapts towards 30-50 %
+    acceptance. Returns (positions, last acceptance)."""
     if sweeps <= 0 or len(pos) < 2:
         return pos, math.nan
     pos = pos.copy()
@@ -405,7 +407,8 @@ def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sw
             new[:, 0] %= Lx
             new[:, 2] %= Lz
             ok = (new[:, 1] >= ylo) & (new[:, 1] <= yhi)
-            tree = cKDTree(pos + shift, boxsize=box)
+            allp = pos if obstacles is None else np.concatenate([pos, obstacles])
+            tree = cKDTree(allp + shift, boxsize=box)
             dd, kk = tree.query(new + shift, k=2)
             other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
             ok &= other >= 1.0
@@ -680,9 +683,14 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
         pos[:, 0] %= Lx_r
         pos[:, 2] %= Lz_r
     if mc_sweeps and init != "theory":
-        pos, acc = _mc_sweeps(pos, Lx_r, Lz_r, ylo_c, yhi_c, int(mc_sweeps), 0.25, rng)
-        notes.append(f"initial state: jittered FCC sites + {int(mc_sweeps)} hard-sphere MC sweeps "
-                     f"(last acceptance {acc:.2f})")
+        # Monte Carlo in the whole accessible space: centres may enter the wall pockets (counted in nu_bar)
+        obst = np.concatenate([np.column_stack([xz_b[:, 0], np.full(len(xz_b), -0.5), xz_b[:, 1]]),
+                               np.column_stack([xz_t[:, 0], np.full(len(xz_t), H + 0.5), xz_t[:, 1]])])
+        pos, acc = _mc_sweeps(pos, Lx_r, Lz_r, -0.5, H + 0.5, int(mc_sweeps), 0.25, rng, obstacles=obst)
+        n_pock = int(np.sum((pos[:, 1] < 0.5) | (pos[:, 1] > H - 0.5)))
+        notes.append(f"initial state: jittered FCC sites in 0.5 <= y <= H - 0.5, then {int(mc_sweeps)} hard-sphere "
+                     f"MC sweeps in the whole accessible space, glued spheres as obstacles (last acceptance "
+                     f"{acc:.2f}; {n_pock} centres in the wall pockets)")
     elif mc_sweeps and init == "theory":
         notes.append("init='theory': no Monte Carlo relaxation (it would flatten the nu(y) profile)")
     if init == "rest":

@@ -179,7 +179,10 @@ def test_initial_state_without_overlaps(psi, nu, init):
     assert p.shape == (g.N, 3) and g.vel_flow.shape == (g.N, 3)
     assert _min_dist_periodic(p, g.Lx, g.Lz) >= 1.0 - 1e-12
     assert _min_dist_periodic(p, g.Lx, g.Lz, np.concatenate([g.pos_bottom, g.pos_top])) >= 1.0 - 1e-12
-    assert np.all((p[:, 1] >= 0.5) & (p[:, 1] <= g.H - 0.5))
+    # centres in the gap or in the wall pockets (Monte Carlo lets them in; the flat walls are at -1, H + 1)
+    assert np.all((p[:, 1] >= -0.5) & (p[:, 1] <= g.H + 0.5))
+    s = 2 * math.sin(psi)
+    assert p[:, 1].min() >= -0.5 + math.sqrt(max(0.0, 1 - s * s / 3)) - 1e-9      # not below the deepest hole
     assert np.all((p[:, 0] >= 0) & (p[:, 0] < g.Lx) & (p[:, 2] >= 0) & (p[:, 2] < g.Lz))
     # uniform spread: 6 slabs over the gap hold the same number within 15 %
     cnt, _ = np.histogram(p[:, 1], bins=6, range=(0.5, g.H - 0.5))
