@@ -697,7 +697,7 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
         vel = np.zeros_like(pos)
     elif init == "linear":
         vel = np.zeros_like(pos)
-        vel[:, 0] = pos[:, 1] / H
+        vel[:, 0] = np.clip(pos[:, 1] / H, 0.0, 1.0)      # 0 at the bottom wall, V = 1 at the top
     else:
         order = np.argsort(profile["y"])
         pyy = np.asarray(profile["y"], float)[order]

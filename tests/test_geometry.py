@@ -190,7 +190,7 @@ def test_initial_state_without_overlaps(psi, nu, init):
     if init == "rest":
         assert np.all(g.vel_flow == 0)
     else:
-        assert np.allclose(g.vel_flow[:, 0], p[:, 1] / g.H) and np.all(g.vel_flow[:, 1:] == 0)
+        assert np.allclose(g.vel_flow[:, 0], np.clip(p[:, 1] / g.H, 0, 1)) and np.all(g.vel_flow[:, 1:] == 0)
 
 
 def test_initial_state_seeded():
