@@ -48,7 +48,7 @@ import numpy as np
 
 from .blocking import BlockResult, StreamingBlocker
 from .dumpio import ATOM_COLUMNS, CONTACT_COLUMNS, DumpFormatError, DumpFrame, iter_dumps
-from .kernels import segment_weights, slab_weights
+from .kernels import accumulate, segment_weights, slab_weights_sparse
 
 # per-slice additive moments
 _SLAB = ["vol", "S0", "S1", "S2", "Svx", "Svy", "Svz", "Syvx", "Syvy", "Syvz",
@@ -163,6 +163,16 @@ class AnalysisBase:
         self.results: dict = {}
 
     def run(self, progress: bool = False):
+        # the per-frame matrix products are small (slices x particles): OpenBLAS's thread pool (sized to the
+        # host's cores, not to the CPUs this process may use) makes them ~100x slower on a busy machine
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:  # pragma: no cover - comes with scipy's usual stack
+            return self._run(progress)
+        with threadpool_limits(limits=1, user_api="blas"):
+            return self._run(progress)
+
+    def _run(self, progress: bool):
         self._prepare()
         it = iter(self._trajectory)
         if progress:
@@ -247,10 +257,11 @@ class CouetteProfile(AnalysisBase):
             raise DumpFormatError(f"{where}: non-positive radius")
         vol_i = (4.0 / 3.0) * math.pi * R ** 3
         m = self.rho_p * vol_i
-        wv = slab_weights(self.edges, y, R, "sphere")
-        W = wv if self.kernel == "sphere" else slab_weights(self.edges, y, R, "point")
-        # moment matrix (n_particles, n_moments) -> (n_slices, n_moments) by one matrix product
-        M = np.empty((y.size, 15))
+        kv, wv = slab_weights_sparse(self.ds, self.n, y, R, "sphere")
+        kW, W = (kv, wv) if self.kernel == "sphere" else slab_weights_sparse(self.ds, self.n, y, R, "point")
+        # moment matrix (n_particles, n_moments) -> (n_slices, n_moments) by one weighted bincount
+        M = np.empty((y.size, 16))
+        M[:, 15] = vol_i
         M[:, 0] = m
         M[:, 1] = m * y
         M[:, 2] = m * y * y
@@ -264,11 +275,14 @@ class CouetteProfile(AnalysisBase):
         M[:, 13] = mv[:, 0] * v[:, 2]
         M[:, 14] = mv[:, 1] * v[:, 2]
         slab = np.zeros((self.n, len(_SLAB)))
-        slab[:, 0] = wv @ vol_i
-        slab[:, 1:16] = W @ M
         if self.mean_velocity is not None:
             V = v - self.mean_velocity(y)
-            slab[:, _SI["qk"]] = W @ (0.5 * m * (V * V).sum(axis=1) * V[:, 1])
+            M = np.column_stack([M, 0.5 * m * (V * V).sum(axis=1) * V[:, 1]])
+        S = accumulate(kW, W, M, self.n)
+        slab[:, 1:16] = S[:, :15]
+        slab[:, 0] = S[:, 15] if self.kernel == "sphere" else accumulate(kv, wv, vol_i[:, None], self.n)[:, 0]
+        if self.mean_velocity is not None:
+            slab[:, _SI["qk"]] = S[:, 16]
         scal = np.zeros(len(_SCAL))
         for k, t in ((0, self.types[1]), (3, self.types[2])):
             scal[k:k + 3] = d[typ == t][:, 9:12].sum(axis=0)

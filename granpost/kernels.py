@@ -63,6 +63,35 @@ def slab_weights(edges: np.ndarray, y: np.ndarray, R: np.ndarray | float, kernel
     return np.diff(below, axis=0)
 
 
+def slab_weights_sparse(ds: float, n: int, y: np.ndarray, R: np.ndarray, kernel: str = "sphere"):
+    """Same weights as :func:`slab_weights` for uniform slices ``[k ds, (k+1) ds)``, ``k < n``, but only for
+    the few slices each particle can touch: returns ``(k, w)``, both ``(n_particles, m)``, with
+    ``m = ceil(2 R_max / ds) + 1``; entries outside the gap have ``w = 0`` and ``k`` = -1 (below) or n (above)."""
+    f, _ = KERNELS[kernel]
+    R = np.broadcast_to(np.asarray(R, dtype=float), y.shape)
+    m = int(np.ceil(2.0 * float(R.max()) / ds)) + 1 if y.size else 1
+    k0 = np.floor((y - R) / ds).astype(np.int64)
+    kk = k0[:, None] + np.arange(m + 1)[None, :]
+    e = np.clip(kk, 0, n) * ds  # edges outside [0, H] collapse onto the boundary: zero weight there
+    below = f((e - y[:, None]) / R[:, None])
+    w = np.diff(below, axis=1)
+    k = np.clip(kk[:, :m], -1, n)
+    w[(k < 0) | (k >= n)] = 0.0
+    return k, w
+
+
+def accumulate(k: np.ndarray, w: np.ndarray, M: np.ndarray, n: int) -> np.ndarray:
+    """``S[s, q] = sum_i sum_j [k_ij = s] w_ij M_iq`` -> (n, n_q).
+
+    The sparse weights are scattered into a dense (n + 2, N) matrix (rows 0 and n + 1 collect the zero
+    weights outside the gap; inside it a particle's slices are distinct, so plain assignment is exact)
+    and multiplied with ``M`` once (BLAS)."""
+    N = k.shape[0]
+    W = np.zeros((n + 2, N))
+    W[k + 1, np.broadcast_to(np.arange(N)[:, None], k.shape)] = w
+    return W[1:n + 1] @ M
+
+
 def segment_weights(edges: np.ndarray, y1: np.ndarray, y2: np.ndarray, R: np.ndarray | float,
                     kernel: str = "sphere") -> np.ndarray:
     """(n_slices, n_contacts) line integral over the branch segment y1 -> y2 of the kernel inside each slab."""
