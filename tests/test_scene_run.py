@@ -238,3 +238,37 @@ def test_lammps_failure_raises_with_log_path(tmp_path):
     with pytest.raises(runner.LammpsError) as ei:
         runner.run(d, log=lambda m: None)
     assert "log.0.lammps" in str(ei.value) and (d / "chunks" / "log.0.lammps").exists()
+
+
+def _synthetic(n=2000, ns=10, seed=0, tau_top=1.0, T_drift=0.0, asym=0.0):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * 0.1
+    T = 0.01 * (1 + T_drift * t / t[-1]) * (1 + 0.02 * rng.standard_normal(n))
+    tb = 0.003 * (1 + 0.3 * rng.standard_normal(n))
+    tt = 0.003 * tau_top * (1 + 0.3 * rng.standard_normal(n))
+    sb = 0.01 * (1 + 0.3 * rng.standard_normal(n))
+    st = 0.01 * (1 + 0.3 * rng.standard_normal(n))
+    y = np.linspace(0.0, 1.0, ns)
+    nu_prof = 0.4 + asym * (y - 0.5)
+    counts = rng.poisson(np.tile(nu_prof * 100, (n, 1))).astype(float)
+    ux = np.tile(y, (n, 1)) + 0.02 * rng.standard_normal((n, ns))
+    return t, T, tb, tt, sb, st, counts, ux
+
+
+def test_steady_criterion_and_haff_detector_on_synthetic_series():
+    from lammps_inputs import steady
+
+    kw = dict(H=9.0, slice_y=np.arange(10.0), slice_volume=100 * math.pi / 6 / 0.4, window=150.0, tol=0.1)
+    ok = steady.evaluate(*_synthetic(), **kw)
+    assert ok["steady"], ok["failing"]
+    imb = steady.evaluate(*_synthetic(tau_top=1.3), **kw)
+    assert not imb["steady"] and "tau_balance" in imb["failing"]
+    drift = steady.evaluate(*_synthetic(T_drift=0.3), **kw)
+    assert not drift["steady"] and "T_trend" in drift["failing"]
+    asy = steady.evaluate(*_synthetic(asym=0.2), **kw)
+    assert not asy["steady"] and "symmetry" in asy["failing"]
+    # Haff's law T = T0 (1 + t/t0)^-2: slope -2 on log-log, detected; a steady series is not
+    t = np.linspace(0.1, 400.0, 4000)
+    h = steady.haff_check(t, 0.01 / (1 + t / 5.0) ** 2)
+    assert h["haff"] and abs(h["slope"] + 2.0) < 0.1
+    assert not steady.haff_check(*_synthetic()[:2])["haff"]
