@@ -42,14 +42,14 @@ def run_case(case):
     from theory import couette
 
     e, (pname, psi), nb, H, wall = case
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         s = couette.solve(e, psi, nb, H, wall)
         err = None
     except Exception as exc:  # noqa: BLE001 - an exception is a failure of the solver, record it
         s, err = None, repr(exc)
-    t_solver = time.perf_counter() - t0
-    rec = {"e": e, "psi": pname, "nu_bar": nb, "H": H, "wall": wall, "t_solver": t_solver}
+    t_solver, c_solver = time.perf_counter() - t0, time.process_time() - c0
+    rec = {"e": e, "psi": pname, "nu_bar": nb, "H": H, "wall": wall, "t_solver": t_solver, "cpu_solver": c_solver}
     if s is None:
         rec.update(solver="exception", message=err)
     elif s.converged:
@@ -62,7 +62,9 @@ def run_case(case):
                    ode=c["ode_residual"], bc=c["bc_residual"], mass=c["mass_error"], sym=c["symmetry_error"])
     else:
         rec.update(solver="refused", message=s.message)
+    c0 = time.process_time()
     b = baseline(e, psi, nb, H, wall, tol=1e-7)
+    rec["cpu_base"] = time.process_time() - c0
     rec.update(base=b["status"], base_passes=b["passes"], base_time=b["time"], base_message=b["message"][:200],
                base_failed_checks=b.get("failed_checks"), base_sigma=b.get("sigma"), base_tau=b.get("tau"))
     return rec
@@ -146,6 +148,11 @@ def main(argv=None):
     print(f"solver time per case: median {np.median(ts) * 1e3:.0f} ms, 90% {np.percentile(ts, 90) * 1e3:.0f} ms, "
           f"max {ts.max():.2f} s (converged only: median {np.median(tc) * 1e3 if tc.size else float('nan'):.0f} ms); "
           f"baseline median {np.median(tb) * 1e3:.0f} ms, max {tb.max():.2f} s")
+    cs, cb = np.array([r["cpu_solver"] for r in recs]), np.array([r["cpu_base"] for r in recs])
+    print(f"solver CPU time per case: median {np.median(cs) * 1e3:.0f} ms, 90% {np.percentile(cs, 90) * 1e3:.0f} ms, "
+          f"max {cs.max():.2f} s; baseline CPU median {np.median(cb) * 1e3:.0f} ms, max {cb.max():.2f} s; "
+          f"load average at the end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print("messages:", dict(collections.Counter(r["message"] for r in recs if r["solver"] == "converged")))
     if tc.size:
         me = np.array([r["mesh_error"] for r in recs if r["solver"] == "converged"])
         print(f"mesh-refinement error estimate (converged): median {np.median(me):.1e}, max {me.max():.1e}")

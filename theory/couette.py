@@ -62,7 +62,7 @@ from theory.walls import SQRT_PI_2, WALL_MODELS, Wall
 
 NU_S_DEFAULT = 0.636
 #: continuation settings (start of the e-path, first relative step, path tolerance)
-_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4}
+_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500}
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: acceptance thresholds of the self-checks (relative)
 CHECK_LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
@@ -577,7 +577,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
         s0, m0 = _bvp(pr, ym, Yd, pd, 0.0, 1e-5, 2000)
         if s0 is None:
             return None, [], f"neutral-wall (homogeneous) problem failed: {m0}", 1
-        return _march(lambda t: (pr, t), 0.0, 1.0, s0, 1e-5, 2000, "lambda", 0.1, budget=budget)
+        return _march(lambda t: (pr, t), 0.0, 1.0, s0, _TUNE["tol_path"], _TUNE["path_nodes"], "lambda", 0.1,
+                      budget=budget)
 
     def slip_stop(pt):
         """perfect slip reached along the path: the bulk takes less than min_bulk_shear of the wall speed"""
@@ -603,9 +604,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             it += k
             paths.append(pth)
         if s0 is not None:
-            sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, _TUNE["tol_path"], 2000, "e",
-                                      _TUNE["step0"],
-                                      budget=20.0, stop=slip_stop)
+            sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, _TUNE["tol_path"],
+                                      _TUNE["path_nodes"], "e", _TUNE["step0"], budget=20.0, stop=slip_stop)
             it += k
             paths.append(pth)
     # 3) continuation in the wall strength at the requested e
