@@ -69,6 +69,16 @@ def _window(run: dict) -> tuple[float, float] | None:
     return None
 
 
+def _git_commit() -> str:
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
+                              text=True, timeout=10).stdout.strip() or "unknown"
+    except Exception:
+        return "unknown"
+
+
 def read_timeseries(path: Path) -> dict[str, np.ndarray]:
     """``timeseries.csv`` as columns (float arrays); lines starting with '#' are comments."""
     with open(path, newline="") as fh:
@@ -290,6 +300,7 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
         "last_timestep": int(r["timesteps"][-1]),
         "run_json": run,
         "timeseries": ts_info,
+        "granpost_commit": _git_commit(),
         "python": platform.python_version(),
         "numpy": np.__version__,
     }
