@@ -237,6 +237,7 @@ class CouetteProfile(AnalysisBase):
         self._Tbar: list[float] = []
         self.area = None
         self.box = None
+        self._max_force_dev = 0.0
 
     def _frame_sums(self, fa: DumpFrame, fc: DumpFrame | None) -> np.ndarray:
         where = f"{fa.path}: frame {fa.index} (timestep {fa.timestep})"
@@ -312,7 +313,18 @@ class CouetteProfile(AnalysisBase):
                 l[:, ax] -= Lb * np.round(l[:, ax] / Lb)
             f = c[:, 7:10]
             if self.hooke is not None:
+                f_dump = f
                 f = hooke_contact_forces(d, typ, r1, r2, l, **self.hooke)
+                # the recomputed forces may differ from pair/local's only by its dashpot lag (~gamma_n dt/2)
+                dev = np.abs(f - f_dump).sum() / max(np.abs(f_dump).sum(), 1e-300)
+                self._max_force_dev = max(self._max_force_dev, dev)
+                lim = 3.0 * 0.5 * self.hooke["gamma_n"] * self.hooke["dt"] + 0.01
+                if dev > lim:
+                    raise DumpFormatError(
+                        f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): the contact forces recomputed with "
+                        f"gran/hooke (kn = {self.hooke['kn']:.6g}, gamma_n = {self.hooke['gamma_n']:.6g}) differ from "
+                        f"the dumped ones by {dev:.3g} (relative, summed), more than a dashpot lag ({lim:.3g}): the "
+                        f"scene's contact parameters or masses do not match the run")
             y1 = d[r1, 3]
             y2 = d[r2, 3]
             bad = np.abs(l - l_dump).max(axis=1) > 1e-3
@@ -467,4 +479,5 @@ class CouetteProfile(AnalysisBase):
         self.results = dict(fields=fields, errors=errors, n_eff=neff, converged=conv, scalars=scalars,
                             scalar_errors=scalar_err, scalar_n_eff=scalar_neff, n_frames=res.n_frames,
                             timesteps=np.asarray(self._timesteps), T_bar=np.asarray(self._Tbar),
-                            area=self.area, box=self.box, mean_sums=self._blocker.mean())
+                            area=self.area, box=self.box, mean_sums=self._blocker.mean(),
+                            max_contact_force_deviation=self._max_force_dev)

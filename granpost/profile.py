@@ -276,6 +276,7 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
                         "volume, V = v - u(y) with u(y) from a first pass (interpolated between slice mass centres); "
                         "glued spheres carry V = 0" if flux else "not computed (--flux)"),
         "contact_forces": force_source,
+        "contact_force_max_rel_deviation_from_dump": float(r["max_contact_force_deviation"]),
         "n_frames": r["n_frames"],
         "n_eff_min": n_eff_min,
         "blocking_converged": {k: bool(np.all(conv[k])) for k in STANDARD},

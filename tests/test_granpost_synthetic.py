@@ -273,3 +273,21 @@ def test_cli_profile_and_compare_slot(tmp_path):
     with pytest.raises(SystemExit) as ei:  # dispatched to granpost.compare.main
         main(["compare", "--help"])
     assert ei.value.code == 0
+
+
+def test_hooke_recompute_rejects_scene_that_does_not_match_the_dump(tmp_path):
+    H, Lx, Lz = 4.0, 4.0, 4.0
+    y = np.array([2.45, 1.5])
+    a = atoms_array(y, x=np.array([1.0, 1.0]), z=np.array([1.0, 1.0]), Lx=Lx, Lz=Lz)
+    # overlap 0.05 with k_n = 2000 -> 100; the dump claims 10 (a run with another stiffness)
+    a[0, 9:12], a[1, 9:12] = [0, 10.0, 0], [0, -10.0, 0]
+    c = np.array([[1, 2, 1, 1, 0.0, 0.95, 0.0, 0.0, 10.0, 0.0]])
+    extra = {"contact": {"mass_flow": math.pi / 6, "mass_glued": 1.27, "gamma_n": 5.0}}
+    rd = write_run(tmp_path, [(0, a, c)], H, Lx, Lz, scene_extra=extra)
+    (rd / "in.couette").write_text("pair_style gran/hooke 2000.0 0.0 5.0 0.0 0.0 0\n")
+    with pytest.raises(DumpFormatError, match="do not match the run"):
+        profile_run(rd, n_slices=4)
+    # with the dump's own stiffness (k_n = 200, no dashpot) the recomputed force is the dumped one
+    (rd / "in.couette").write_text("pair_style gran/hooke 200.0 0.0 0.0 0.0 0.0 0\n")
+    p, an = profile_run(rd, n_slices=4)
+    assert abs(p["sigma_yy"].sum() * (Lx * Lz * H / 4) - 10.0 * 0.95) < 1e-9
