@@ -167,7 +167,7 @@ class CouetteSolution:
 # ----------------------------------------------------------------------------------------------------
 def _validate(e, psi, nu_bar, H, wall, nu_s, tol):
     ranges = {"e": "(0, 1]", "psi": "(0, pi/2)", "nu_bar": f"(0, nu_s) = (0, {nu_s})", "H": "(0, inf)",
-              "nu_s": "(0, 1)"}
+              "nu_s": "(0, 0.636]"}
 
     def num(name, v):
         try:
@@ -184,8 +184,9 @@ def _validate(e, psi, nu_bar, H, wall, nu_s, tol):
         raise ValueError(f"e (coefficient of restitution) must lie in (0, 1], got {e}")
     if not 0.0 < psi < np.pi / 2:
         raise ValueError(f"psi (bumpiness angle, rad) must lie in (0, pi/2), got {psi}")
-    if not 0.0 < nu_s < 1.0:
-        raise ValueError(f"nu_s must lie in (0, 1), got {nu_s}")
+    if not 0.0 < nu_s <= 0.636:
+        raise ValueError(f"nu_s must lie in (0, 0.636] (the correlation length (4.53) diverges at nu_rcp = 0.636), "
+                         f"got {nu_s}")
     if not 0.0 < nu_bar < nu_s:
         raise ValueError(f"nu_bar (mean concentration) must lie in (0, nu_s) = (0, {nu_s}), got {nu_bar}")
     if not H > 0.0:
@@ -492,7 +493,7 @@ def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_step
     return (cur[1] if done else None), path, last_msg, it
 
 
-def _diagnose(paths, nu_s, last_msg, e):
+def _diagnose(paths, nu_s, last_msg, e, g0="thesis"):
     """A physical reason for a failed solve, from the recorded continuation paths."""
     pts = [p for p in paths if p]
     if not pts:
@@ -519,6 +520,10 @@ def _diagnose(paths, nu_s, last_msg, e):
     elif min(q["nu_0"] for q in allp) < 1e-3:
         head = ("the wall layer empties (nu_0 -> 0): the particles lose contact with the walls, no steady shear "
                 "flow exists")
+    elif str(g0).lower() in ("torquato", "t") and any(0.47 < q["nu_max"] < 0.49 for q in allp):
+        head = ("no solution found: with Torquato's g0 (4.27) g0' jumps at nu = 0.49, so nu' of (6.8) is "
+                "discontinuous there, and the continuation path stalled with the core just below 0.49 (a numerical "
+                "limitation of this solver with that g0, not a physical cause)")
     else:
         head = "no solution found (no physical cause identified)"
     return head + "; " + "; ".join(descr) + (f"; last solver message: {last_msg}" if last_msg else "")
@@ -605,17 +610,17 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             paths.append(pth)
         if s0 is not None:
             sol, pth, msg, k = _march(lambda t: (prob_e(t), 1.0), E_START, e, s0, _TUNE["tol_path"],
-                                      _TUNE["path_nodes"], "e", _TUNE["step0"], budget=20.0, stop=slip_stop)
+                                      _TUNE["path_nodes"], "e", _TUNE["step0"], budget=10.0, stop=slip_stop)
             it += k
             paths.append(pth)
     # 3) continuation in the wall strength at the requested e
     if sol is None and not any(p and slip_stop(p[-1]) for p in paths):
-        sol, pth, m3, k = lam_path(prob, budget=20.0)
+        sol, pth, m3, k = lam_path(prob, budget=5.0)
         it += k
         paths.append(pth)
         msg = m3 or msg
     if sol is None:
-        return refuse(_diagnose(paths, nu_s, msg, e), it, [q for p in paths for q in p])
+        return refuse(_diagnose(paths, nu_s, msg, e, g0), it, [q for p in paths for q in p])
     path = [q for p in paths for q in p]
     uw_pre = float(prob.slip_fraction(sol, 1.0))
     if 1.0 - 2.0 * uw_pre < 0.5 * min_bulk_shear:  # clear case, decided before polishing
