@@ -207,3 +207,16 @@ def test_cli_figures_dispatch():
         main(["figures", "--help"])
     assert ei.value.code == 0
     assert main(["nonsense"]) == 1
+
+
+def test_stress_ratio_trends_of_thesis_fig_6_12():
+    """Fig. 6.12: with (6.29) at psi = pi/5 tau/sigma peaks near e = 0.8 (slip grows towards perfect slip below);
+    with neutral walls (psi = pi/3, nu_bar = 0.44) tau/sigma decreases with e."""
+    corr = {e: couette.solve(e, PI5, 0.45, 18.0, "corrected") for e in (0.6, 0.8, 0.92)}
+    neut = {e: couette.solve(e, math.pi / 3, 0.44, 18.0, "neutral") for e in (0.6, 0.8, 0.92)}
+    assert all(s.converged for s in list(corr.values()) + list(neut.values()))
+    rc = {e: s.tau / s.sigma for e, s in corr.items()}
+    rn = [neut[e].tau / neut[e].sigma for e in (0.6, 0.8, 0.92)]
+    assert rc[0.8] > rc[0.6] and rc[0.8] > rc[0.92]
+    assert rn[0] > rn[1] > rn[2]
+    assert corr[0.6].u_w > corr[0.8].u_w > corr[0.92].u_w
