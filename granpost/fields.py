@@ -1,8 +1,9 @@
 """Coarse-grained Couette fields per slice (thesis Section 6.2.1), streaming, with blocked errors.
 
 Structure follows MDAnalysis' analysis classes: :meth:`_prepare`, :meth:`_single_frame`, :meth:`_conclude`,
-driven by :meth:`run`. Every frame is reduced to *additive* sums per slice (vectorised numpy: dense
-(slices x particles) kernel weights and one matrix product, no per-particle Python loop); those are
+driven by :meth:`run`. Every frame is reduced to *additive* sums per slice (vectorised numpy: each sphere's
+weights in the <= ceil(d/Δs)+1 slices it touches, scattered into a (slices x particles) matrix and multiplied
+with the (particles x moments) matrix once; contacts likewise; no per-particle Python loop); those are
 time-averaged, and the ratios (``u``, ``T``, stresses, slip, ...) are formed afterwards. Errors come from
 reblocking the ratio estimator (:mod:`granpost.blocking`).
 
@@ -31,6 +32,12 @@ Definitions (dimensionless units; flowing spheres = atom type 1 unless told othe
   has its contact point at ``y <= 0``, this equals "segment to the contact point": the wall side of the
   contact is outside the gap either way. Flat-wall contacts (``fix wall/gran``) act on spheres centred
   below 0 (above H) and do not enter any slice; their force is still part of the wall force (below).
+* contact forces: for a frictionless ``gran/hooke`` run (deck and scene known) they are recomputed exactly as
+  LAMMPS applied them (:func:`hooke_contact_forces`; the contact dump's own forces carry a dashpot lag of
+  ``-ln(e)/n_c``), with branch vectors from the atom positions; otherwise the dump's ``fx fy fz`` are used.
+* energy flux (optional, ``mean_velocity`` given, e.g. from a first pass): ``q = q_kin + q_coll``,
+  ``q_kin = Σ w m |V|² V_y / 2 / V_slice``, ``q_coll = Σ_contacts λ f·(V_1 + V_2) l_y / 2 / V_slice`` with
+  ``V = v - u(y_i)`` at each particle's own height (glued spheres: ``V = 0``).
 * wall forces from the dump: ``F_glued`` = sum of the per-atom forces of the glued spheres; the flat-wall
   reaction = minus the sum over flowing spheres of (per-atom force - sum of their pair forces), split
   by half-gap. ``sigma_wall = F_y/A`` (top), ``-F_y/A`` (bottom); ``tau_wall = -F_x/A`` (top), ``F_x/A`` (bottom).
