@@ -73,7 +73,7 @@ def main(argv=None):
             sc = json.loads((d / "scene.json").read_text())
             logf = open(d / "runner.log", "a")
             t0 = time.perf_counter()
-            st = runner.run(d, threads=a.threads, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+            st = runner.run(d, threads=a.threads, t_max=a.t_max, log=lambda m: (logf.write(m + "\n"), logf.flush()))
             logf.close()
             w = st.get("steady_window") or [None, None]
             vals = st.get("criteria_values", {})
