@@ -14,9 +14,10 @@ scene:
   nu_bar: 0.45
   N: null
 dem:
-  # ~1000 flowing spheres at dt = t_c/50 cost ~1.1 CPU s per d/V on this machine (4e6 atom-steps/s),
-  # so three cases to t = 600 fit in ~20 min on 2 cores; a run not steady by t_max - t_production is
-  # reported as "not_steady" (never silently averaged as steady).
-  t_max: 600
-  t_production: 150
+  # Measured on this 2-core machine (~1000 flowing spheres, dt = t_c/50): ~0.45 CPU s per d/V; the three
+  # cases reached the steady criterion at t = 120-170 d/V. The runner stops the transient as soon as the
+  # criterion holds, so a case costs ~(t_steady + t_production) x 0.45 s; t_max only caps a run that never
+  # becomes steady (it is then reported "not_steady", never silently averaged as steady).
+  t_max: 1200
+  t_production: 400
   steady_window: 100
