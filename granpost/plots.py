@@ -224,7 +224,7 @@ def plot_collapse(cmps, out, g0="thesis"):
     cmap = plt.get_cmap("viridis")
     markers = ["s", "D", "^", "v"]
     psis = list(_by_psi(cmps))
-    nu_max = 0.05
+    nu_max, nu_min = 0.05, 0.6
     for c in cmps:
         dem = read_profile(Path(c["case_dir"]) / "profiles.h5")
         d = local_f1_f2(dem, c["H"])
@@ -240,7 +240,8 @@ def plot_collapse(cmps, out, g0="thesis"):
                     color=col, capsize=2, label=lab)
         if np.any(ok1):
             nu_max = max(nu_max, float(np.nanmax(d["nu"][ok1])))
-    nn = np.linspace(0.01, min(0.62, nu_max + 0.03), 300)
+            nu_min = min(nu_min, float(np.nanmin(d["nu"][ok1])))
+    nn = np.linspace(max(0.01, min(nu_min, nu_max) - 0.15), min(0.62, nu_max + 0.03), 300)
     for e in es:
         k = kinetic.functions(nn, e, g0=g0)
         col = cmap(es.index(e) / max(len(es) - 1, 1))
