@@ -116,21 +116,25 @@ rule profiles:
         "python -m granpost profile {params.rundir} -o {output} --slices {params.slices} > {log} 2>&1"
 
 
-def _theory_cmd(wc, nu_bar, out):
-    p = CASES[wc.case]
-    cmd = (f"python -m theory couette --e {p['e']!r} --psi {p['psi']!r} --nu-bar {nu_bar!r} "
-           f"--H {p['H']!r} --wall {wc.wall}")
+def _scene(path):
+    return json.loads(Path(path).read_text())
+
+
+def _theory_cmd(wc, scene, nu_bar, out):
+    """Theory command line with the scene's realized e, psi, H (scene.json), never the requested ones."""
+    cmd = (f"python -m theory couette --e {float(scene['e'])!r} --psi {float(scene['psi'])!r} "
+           f"--nu-bar {float(nu_bar)!r} --H {float(scene['H'])!r} --wall {wc.wall}")
     if wc.wall == "corrected":
         cmd += f" --slip-a {TH['slip_a']!r} --slip-b {TH['slip_b']!r}"
     cmd += f" --dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}"
     return cmd + f" -o {out}"
 
 
-def _solve_theory(wc, nu_bar, source, out, log):
+def _solve_theory(wc, scene, nu_bar, source, out, log):
     """Run the theory CLI; a failure (no steady solution, solver error) is recorded, not raised."""
     from granpost.compare import record_theory_failure
 
-    cmd = _theory_cmd(wc, nu_bar, out)
+    cmd = _theory_cmd(wc, scene, nu_bar, out)
     try:
         shell(cmd + f" > {log} 2>&1")
     except subprocess.CalledProcessError as exc:
@@ -144,25 +148,31 @@ rule theory_scene:
         scene=f"{R}/{{case}}/run/scene.json",
     output:
         f"{R}/{{case}}/theory_{{wall}}.h5",
+    params:
+        th=TH,
     log:
         f"{R}/{{case}}/logs/theory_{{wall}}.log",
     run:
-        nu_bar = float(json.loads(Path(input.scene).read_text())["nu_bar"])
-        _solve_theory(wildcards, nu_bar, "scene", output[0], log[0])
+        sc = _scene(input.scene)
+        _solve_theory(wildcards, sc, sc["nu_bar"], "scene", output[0], log[0])
 
 
 rule theory_dem:
     """Theory at the mean concentration of the DEM profile itself (as the thesis does at large bumpiness)."""
     input:
         dem=f"{R}/{{case}}/profiles.h5",
+        scene=f"{R}/{{case}}/run/scene.json",
     output:
         f"{R}/{{case}}/theory_{{wall}}_nudem.h5",
+    params:
+        th=TH,
     log:
         f"{R}/{{case}}/logs/theory_{{wall}}_nudem.log",
     run:
         from granpost.compare import dem_mean_nu
 
-        _solve_theory(wildcards, dem_mean_nu(input.dem, CASES[wildcards.case]["H"]), "dem", output[0], log[0])
+        sc = _scene(input.scene)
+        _solve_theory(wildcards, sc, dem_mean_nu(input.dem, float(sc["H"])), "dem", output[0], log[0])
 
 
 rule compare:
