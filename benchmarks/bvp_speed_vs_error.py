@@ -73,7 +73,8 @@ def main(argv=None):
         wts = np.array([r[2] for r in d])
         cts = np.array([r[3] for r in d])
         emax = max(max(r[4]) for r in d)
-        print(f"default tol {DEFAULT_TOL:g}: median wall {np.median(wts) * 1e3:.0f} ms (cpu {np.median(cts) * 1e3:.0f} ms), "
+        print(f"default tol {DEFAULT_TOL:g}: median wall {np.median(wts) * 1e3:.0f} ms "
+              f"(cpu {np.median(cts) * 1e3:.0f} ms), "
               f"slowest wall {wts.max():.2f} s (cpu {cts.max():.2f} s), max error in nu,u,T {emax:.1e} "
               f"(targets: 50 ms, 2 s, 1e-5)")
     print(f"load average during the run: {os.getloadavg()}")

@@ -35,11 +35,18 @@ How it is solved (the reformulation is exact, not an approximation)
   mirrored (``symmetric=False`` solves the full gap with all six conditions instead; used by the tests to
   show that the unconstrained solution is symmetric).
 * Initial guess and continuation: the homogeneous simple-shear solution (nu = nu_bar, linear u,
-  q = 0) is the exact solution for neutral walls.  A homotopy parameter lambda scales the wall terms
-  (u_w -> lambda u_w, q_w -> lambda q_w); the solver first tries lambda = 1 directly from the homogeneous
-  guess and otherwise walks lambda from 0 to 1 with adaptive steps and a secant predictor, recording the
-  slip velocity, wall and core concentrations along the path.  If the path cannot be continued the
-  reason is reported in physical terms (perfect slip u_w -> 1/2, dense core -> nu_s, ...).
+  q = 0) is the exact solution for neutral walls and the initial guess of a direct solve.  If that fails,
+  the solution is continued in e from nearly elastic spheres (e = 0.99, where the direct solve is easy)
+  down to the requested e (adaptive steps, secant predictor); as a last resort a homotopy parameter
+  lambda scales the wall terms (u_w -> lambda u_w, q_w -> lambda q_w) from neutral walls (lambda = 0) to
+  the requested ones.  Slip velocity, wall and core concentrations are recorded along the paths; if a path
+  cannot be continued the reason is reported in physical terms (perfect slip u_w -> 1/2, dense core ->
+  nu_s, ...).  Perfect slip: a solution, or a continuation path, whose bulk velocity difference
+  1 - 2 u_w falls below ``min_bulk_shear`` (default 1 % of the wall speed) is refused -- the walls no longer
+  shear the flow, which the thesis's DEM shows to end in the homogeneous cooling state (Fig. 6.3a).
+* Non-smooth right-hand side: g0 of (4.28)-(4.29) is only C^1 at nu = nu_m and L of (6.6) has a max, so
+  the RHS has derivative jumps there; the final solves put mesh nodes exactly at these heights (located
+  on the current solution) and tighten the tolerance in stages, so the collocation keeps its order.
 * Collocation: scipy.integrate.solve_bvp (4th-order Lobatto IIIA collocation, adaptive mesh).
 
 Every result carries its own checks (ODE residual of the physical equations (6.7)-(6.10) when the solution
@@ -62,7 +69,7 @@ from theory.walls import SQRT_PI_2, WALL_MODELS, Wall
 
 NU_S_DEFAULT = 0.636
 #: continuation settings (start of the e-path, first relative step, path tolerance)
-_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500}
+_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500, "n0": 61}
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: acceptance thresholds of the self-checks (relative)
 CHECK_LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
@@ -321,7 +328,8 @@ class _Problem:
         r = np.sqrt(f2 * f3 / L) / f1
         return dict(nu=self.nu_bar, r=r, L=L, f1=f1, f2=f2, f3=f3)
 
-    def initial_mesh(self, n=61):
+    def initial_mesh(self, n=None):
+        n = _TUNE["n0"] if n is None else n
         x = np.linspace(0.0, 1.0, n)
         kap = 3.0
         if self.sym:

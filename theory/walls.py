@@ -34,7 +34,8 @@ The layout is ambiguous; the reading in which ``2(1 - cos psi)`` divides the who
 It satisfies the physical requirement that h grows without bound as psi -> 0 (a flat frictionless
 wall cannot shear the flow): h ~ (2/3) / psi^2.  The other candidate reading -- the whole
 ``2(1-cos psi) + 5F_0/(sqrt2 J_0)`` as denominator -- stays bounded as psi -> 0 and is rejected.
-In the dilute elastic limit F_0/J_0 -> 0 but B F_0/J_0 -> 2/5/sqrt2, so h -> (2/3) (1 + sin^2 psi / 2) / (2 (1 - cos psi)).
+In the dilute elastic limit F_0/J_0 -> 0 but B F_0/J_0 -> 2/5/sqrt2, so
+h -> (2/3) (1 + sin^2 psi / 2) / (2 (1 - cos psi)).
 
 The dissipation prefactor ``c_diss`` of (6.19) defaults to the printed sqrt(pi/2); an elementary
 half-Maxwellian estimate of the wall collision rate gives sqrt(2/pi) instead (SPEC Sec. 6), so it is a
