@@ -220,3 +220,16 @@ def test_stress_ratio_trends_of_thesis_fig_6_12():
     assert rc[0.8] > rc[0.6] and rc[0.8] > rc[0.92]
     assert rn[0] > rn[1] > rn[2]
     assert corr[0.6].u_w > corr[0.8].u_w > corr[0.92].u_w
+
+
+def test_wide_gap_by_continuation_in_H():
+    """H = 200: the core approaches the homogeneous state of the (lower) core stress ratio; found by
+    continuation in the gap from H = 40; slip decreases and the wall region keeps its thickness."""
+    s = couette.solve(0.9, 0.6, 0.45, 200.0, "richman")
+    s40 = couette.solve(0.9, 0.6, 0.45, 40.0, "richman")
+    assert s.converged and s40.converged, s.message
+    c = s.checks
+    assert c["ode_residual"] <= 1e-6 and c["bc_residual"] <= 1e-6 and c["mass_error"] <= 1e-8
+    assert s.u_w < s40.u_w
+    mid = s.sample(np.linspace(60, 140, 9))["nu"]
+    assert np.ptp(mid) < 0.01  # a nearly uniform core

@@ -133,6 +133,7 @@ class CouetteSolution:
     wall_time: float = 0.0
     path: list = field(default_factory=list)
     _sampler: Any = field(default=None, repr=False)
+    _sol: Any = field(default=None, repr=False)  # the raw scipy solution of the scaled problem
 
     def __bool__(self):  # pragma: no cover - convenience
         return self.converged
@@ -450,16 +451,20 @@ def _remesh(prob, sol, n=80):
 
 def _path_point(prob, sol, lam, label):
     nu = prob.nu_of(sol.y[0])
-    return {"path": label, "e": float(prob.wall.e), "lam": float(lam), "u_w": float(prob.slip_fraction(sol, lam)),
+    return {"path": label, "e": float(prob.wall.e), "H": float(prob.H), "lam": float(lam),
+            "u_w": float(prob.slip_fraction(sol, lam)),
             "nu_0": float(nu[0]), "nu_max": float(nu.max()), "nu_min": float(nu.min()),
             "stress_ratio": float(np.exp(sol.p[0]))}
 
 
 def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_steps=120, budget=None,
-           stop=None):
+           stop=None, stretch=False):
     """Natural-parameter continuation t0 -> t1 with secant predictor and adaptive steps.
 
     ``problem_at(t)`` -> (problem, lambda).  Returns (sol at t1 or None, path, last solver message, solves).
+    ``stretch``: the parameter changes the interval length (the gap); the previous solution is stretched
+    onto the new interval (M and U, which grow with the interval, are scaled with it) and no secant
+    predictor is used.
     """
     prob0, lam0 = problem_at(t0)
     path = [_path_point(prob0, sol0, lam0, label)]
@@ -473,10 +478,17 @@ def _march(problem_at, t0, t1, sol0, tol_path, max_nodes, label, step0, max_step
             break
         t_new = cur[0] + np.sign(span) * min(step, abs(t1 - cur[0]))
         prob, lam = problem_at(t_new)
-        x = _remesh(prob, cur[1])
-        Yc, pc = cur[1].sol(x), cur[1].p.copy()
+        if stretch:
+            pold = problem_at(cur[0])[0]
+            ratio = prob.b / pold.b
+            x = _remesh(pold, cur[1]) * ratio
+            Yc, pc = cur[1].sol(x / ratio), cur[1].p.copy()
+            Yc[2:] *= ratio
+        else:
+            x = _remesh(prob, cur[1])
+            Yc, pc = cur[1].sol(x), cur[1].p.copy()
         tries = []
-        if prev is not None:  # secant predictor
+        if prev is not None and not stretch:  # secant predictor
             w = (t_new - cur[0]) / (cur[0] - prev[0])
             tries.append((Yc + w * (Yc - prev[1].sol(x)), pc + w * (pc - prev[1].p)))
         tries.append((Yc, pc))
@@ -513,9 +525,11 @@ def _diagnose(paths, nu_s, last_msg, e, g0="thesis"):
     descr = []
     for p in pts:
         q = p[-1]
-        what = ("restitution e (from nearly elastic down to the requested e)" if q["path"] == "e"
-                else "wall strength lambda (0 = neutral walls, 1 = requested walls)")
-        descr.append(f"continuation in the {what} stopped at e = {q['e']:.4g}, lambda = {q['lam']:.4g} "
+        what = {"e": "restitution e (from nearly elastic down to the requested e)",
+                "H": "gap H (from H = 40 up to the requested H)"}.get(
+            q["path"], "wall strength lambda (0 = neutral walls, 1 = requested walls)")
+        descr.append(f"continuation in the {what} stopped at e = {q['e']:.4g}, H = {q['H']:.4g}, "
+                     f"lambda = {q['lam']:.4g} "
                      f"(slip velocity u_w = {q['u_w']:.4f}, wall concentration nu_0 = {q['nu_0']:.4g}, core "
                      f"concentration nu_max = {q['nu_max']:.4g}, stress ratio {q['stress_ratio']:.4g})")
     if uw_max > 0.45:
@@ -599,16 +613,31 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             return f"perfect slip reached at e = {pt['e']:.4g} (u_w = {pt['u_w']:.5f})"
         return ""
 
-    it, paths, msg = 1, [], ""
+    it, paths, msg, winner = 1, [], "", ""
     # 1) direct attempt from the homogeneous guess
     tol_d = max(tol, 1e-7)
     sol, msg = direct(prob, tol_d=tol_d)
     polished = sol is not None and tol_d == tol
     if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
-    # 2) continuation in e from nearly elastic spheres, where the direct solve is easy
+    # 2) wide gaps: continuation in the gap from H = 40 (itself solved by the full strategy)
+    H0 = 40.0
+    if sol is None and H > H0 and continuation and not any(p and slip_stop(p[-1]) for p in paths):
+        base = solve(e, psi, nu_bar, H0, wall, slip_a=slip_a, slip_b=slip_b,
+                     dissipation_prefactor=dissipation_prefactor, g0=g0, nu_s=nu_s, nu_m=nu_m, tol=1e-7,
+                     max_nodes=max_nodes, symmetric=symmetric, error_estimate=False, min_bulk_shear=min_bulk_shear)
+        it += base.iterations
+        if base.converged and base._sol is not None:
+            sol, pth, m4, k = _march(lambda t: (_Problem(kin, w, nu_bar, t, symmetric), 1.0), H0, H, base._sol,
+                                     _TUNE["tol_path"], 4 * _TUNE["path_nodes"], "H", 0.25, budget=10.0,
+                                     stretch=True)
+            it += k
+            paths.append(pth)
+            msg = m4 or msg
+            winner = "H" if sol is not None else winner
+    # 3) continuation in e from nearly elastic spheres, where the direct solve is easy
     E_START = _TUNE["e_start"]
-    if sol is None and e < E_START and not w.neutral:
+    if sol is None and e < E_START and not w.neutral and not any(p and slip_stop(p[-1]) for p in paths):
         pr0 = prob_e(E_START)
         s0, m0 = direct(pr0)
         it += 1
@@ -621,12 +650,14 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
                                       _TUNE["path_nodes"], "e", _TUNE["step0"], budget=10.0, stop=slip_stop)
             it += k
             paths.append(pth)
-    # 3) continuation in the wall strength at the requested e
+            winner = "e" if sol is not None else winner
+    # 4) continuation in the wall strength at the requested e
     if sol is None and not any(p and slip_stop(p[-1]) for p in paths):
         sol, pth, m3, k = lam_path(prob, budget=5.0)
         it += k
         paths.append(pth)
         msg = m3 or msg
+        winner = "lambda" if sol is not None else winner
     if sol is None:
         return refuse(_diagnose(paths, nu_s, msg, e, g0), it, [q for p in paths for q in p])
     path = [q for p in paths for q in p]
@@ -691,8 +722,7 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if bad:
         return refuse("solution found but its self-checks failed: " + "; ".join(bad), out.iterations, path)
     out.converged = True
-    how = sorted({q["path"] for q in path})
-    out.message = "converged" + (f" (via continuation in {' and '.join(how)})" if how else " (direct solve)")
+    out.message = "converged" + (f" (via continuation in {winner})" if winner else " (direct solve)")
     return out
 
 
@@ -748,7 +778,7 @@ def _assemble(prob: _Problem, sol, params, it, path, checks=True) -> CouetteSolu
         y = sol.x
     d = sampler(y)
     out = CouetteSolution(False, "", params, y=y, nu=d["nu"], u=d["u"], T=d["T"], q=d["q"], du_dy=d["du"],
-                          sigma=sigma, tau=tau, iterations=it, path=list(path), _sampler=sampler)
+                          sigma=sigma, tau=tau, iterations=it, path=list(path), _sampler=sampler, _sol=sol)
     w = prob.wall
     k0 = {kk: d["k"][kk][:1] for kk in ("f2", "g0")}
     kH = {kk: d["k"][kk][-1:] for kk in ("f2", "g0")}
