@@ -84,7 +84,8 @@ def main(argv=None):
     ap.add_argument("--slices", type=int, default=20)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--only", choices=["A", "B"], default=None)
+    ap.add_argument("--only", choices=["A", "B", "C"], default=None)
+    ap.add_argument("--no-c", action="store_true", help="skip run C")
     ap.add_argument("-o", "--outdir", default="results/bench_cost")
     a = ap.parse_args(argv)
     psi = parse_psi(a.psi)
@@ -96,10 +97,13 @@ def main(argv=None):
     setups = {
         "A": dict(base, kn=a.thesis_kn, t_max=a.t_fixed, steady_check=False, dump_every=a.thesis_dump_every),
         "B": dict(base, kn=None, t_max=a.t_max, steady_check=True, dump_every=None),
+        # C: the project's k_n and output interval on A's fixed time window (isolates the stiffness choice
+        # from the steady detection when the flow is still drifting slowly)
+        "C": dict(base, kn=None, t_max=a.t_fixed, steady_check=False, dump_every=None),
     }
     res = {}
     for lab, params in setups.items():
-        if a.only and lab != a.only:
+        if (a.only and lab != a.only) or (lab == "C" and a.no_c):
             continue
         d = out / lab
         if not (d / "scene.json").exists():
@@ -124,19 +128,28 @@ def main(argv=None):
               f"{st['production']['dump_every']} steps ({st['production'].get('dump_steps')}); granpost cpu "
               f"{cpu_post:.0f} s", flush=True)
         (out / "results.json").write_text(json.dumps(res, indent=2))
-    if "A" in res and "B" in res:
-        A, B = res["A"], res["B"]
-        print("\nprofile difference z = (A - B)/sqrt(eA^2 + eB^2) over the slices:")
+    def compare(X, Y, lx, ly):
+        print(f"\nprofile difference z = ({lx} - {ly})/sqrt(e{lx}^2 + e{ly}^2) over the slices:")
         summ = {}
         for k in ("nu", "u", "T"):
-            va, ea = map(np.asarray, A["profile"][k])
-            vb, eb = map(np.asarray, B["profile"][k])
+            va, ea = map(np.asarray, X["profile"][k])
+            vb, eb = map(np.asarray, Y["profile"][k])
             z = (va - vb) / np.sqrt(ea ** 2 + eb ** 2)
             z = z[np.isfinite(z)]
             summ[k] = {"max_abs_z": float(np.max(np.abs(z))), "rms_z": float(np.sqrt(np.mean(z ** 2))),
                        "frac_abs_z_lt_2": float(np.mean(np.abs(z) < 2)), "max_abs_diff": float(np.nanmax(np.abs(va - vb)))}
             print(f"  {k}: max|z| = {summ[k]['max_abs_z']:.2f}, rms z = {summ[k]['rms_z']:.2f}, "
-                  f"|z|<2 in {100 * summ[k]['frac_abs_z_lt_2']:.0f} % of slices, max|A-B| = {summ[k]['max_abs_diff']:.3g}")
+                  f"|z|<2 in {100 * summ[k]['frac_abs_z_lt_2']:.0f} % of slices, max|{lx}-{ly}| = {summ[k]['max_abs_diff']:.3g}")
+        return summ
+
+    if "A" in res and "C" in res:
+        res["summary_AC"] = {"z": compare(res["A"], res["C"], "A", "C")}
+        print(f"T_mean: A {res['A']['T_mean']:.5g} +- {res['A']['T_mean_err']:.2g}, C {res['C']['T_mean']:.5g} +- "
+              f"{res['C']['T_mean_err']:.2g}; CPU A/C = {(res['A']['cpu_lammps'] + res['A']['cpu_post']) / (res['C']['cpu_lammps'] + res['C']['cpu_post']):.2f}")
+        (out / "results.json").write_text(json.dumps(res, indent=2))
+    if "A" in res and "B" in res:
+        A, B = res["A"], res["B"]
+        summ = compare(A, B, "A", "B")
         cA = A["cpu_lammps"] + A["cpu_post"]
         cB = B["cpu_lammps"] + B["cpu_post"]
         proj = A["cpu_per_dV"] * (a.t_fixed_projection + a.t_production) + A["cpu_post"]
