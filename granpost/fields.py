@@ -242,6 +242,7 @@ class CouetteProfile(AnalysisBase):
         self._blocker = StreamingBlocker(self._derive)
         self._timesteps: list[int] = []
         self._Tbar: list[float] = []
+        self._Px: list[tuple[float, float]] = []  # x-momentum of the lower / upper half of the gap per frame
         self.area = None
         self.box = None
         self._max_force_dev = 0.0
@@ -373,6 +374,9 @@ class CouetteProfile(AnalysisBase):
             T = (Tij["xx"] + Tij["yy"] + Tij["zz"]) / 3.0
             ok = (S0 > 0) & np.isfinite(T)
             self._Tbar.append(float((S0[ok] * T[ok]).sum() / S0[ok].sum()) if ok.any() else float("nan"))
+        lower = self.y < 0.5 * self.H
+        px = slab[:, _SI["Svx"]]
+        self._Px.append((float(px[lower].sum()), float(px[~lower].sum())))
 
     # ------------------------------------------------------------------ estimators (of time-averaged sums)
     def _temperature(self, slab):
@@ -486,5 +490,7 @@ class CouetteProfile(AnalysisBase):
         self.results = dict(fields=fields, errors=errors, n_eff=neff, converged=conv, scalars=scalars,
                             scalar_errors=scalar_err, scalar_n_eff=scalar_neff, n_frames=res.n_frames,
                             timesteps=np.asarray(self._timesteps), T_bar=np.asarray(self._Tbar),
+                            Px_halves=np.asarray(self._Px).reshape(-1, 2),
+                            y_half_plane=float(self.edges[np.searchsorted(self.y, 0.5 * self.H)]),
                             area=self.area, box=self.box, mean_sums=self._blocker.mean(),
                             max_contact_force_deviation=self._max_force_dev)

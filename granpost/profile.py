@@ -226,6 +226,27 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     if dt is not None:
         extra["frames"]["t"] = r["timesteps"] * float(dt)
 
+    # steadiness of the mean flow: drift of the x-momentum of each half of the gap. In a steady state it is
+    # zero; otherwise the momentum balance reads dP_lower/dt / A = tau(y_half) - tau_wall_bottom, and the
+    # shear-stress profile is not flat (the stresses are right, the run is not steady).
+    if dt is not None and r["n_frames"] >= 16:
+        tt = r["timesteps"] * float(dt)
+        for j, name in ((0, "lower"), (1, "upper")):
+            P = r["Px_halves"][:, j] / an.area
+            if np.ptp(tt) > 0:
+                coef = np.polyfit(tt - tt.mean(), P, 1)
+                resid = P - np.polyval(coef, tt - tt.mean())
+                br = reblock(resid, min_blocks)
+                n_eff = max(float(br.n_eff), 2.0)
+                se = float(np.sqrt(resid.var(ddof=2) / n_eff / ((tt - tt.mean()) ** 2).mean())) if n_eff > 2 else float("nan")
+                scalars[f"dPx_dt_{name}_per_area"] = float(coef[0])
+                scalars[f"dPx_dt_{name}_per_area_err"] = se
+        extra["frames"]["Px_lower_per_area"] = r["Px_halves"][:, 0] / an.area
+        extra["frames"]["Px_upper_per_area"] = r["Px_halves"][:, 1] / an.area
+        if "dPx_dt_lower_per_area" in scalars:
+            d, e = scalars["dPx_dt_lower_per_area"], scalars["dPx_dt_lower_per_area_err"]
+            scalars["x_momentum_drift_significant"] = bool(abs(d) > 3 * e and abs(d) > 0.05 * abs(scalars["tau"]))
+
     # timeseries.csv: wall stresses over the production window, T_mean over the whole run (Haff fit)
     ts_path = run_dir / "timeseries.csv"
     ts_info: dict[str, Any] = {"present": ts_path.exists()}
