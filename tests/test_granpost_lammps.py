@@ -61,7 +61,8 @@ def test_profile_file_schema(prof20, run_dir):
     assert prof20.attrs["n_frames"] >= 100
     n_eff = prof20.attrs["n_eff_min"]
     assert 5 < min(n_eff.values()) and max(n_eff.values()) <= prof20.attrs["n_frames"]
-    for k in ("sigma", "tau", "u_slip_bottom", "u_slip_top", "nu_0", "T_0", "sigma_wall_ts", "tau_wall_ts"):
+    for k in ("sigma", "tau", "u_slip_bottom", "u_slip_top", "nu_0", "T_0", "sigma_wall_ts", "tau_wall_ts",
+              "dPx_dt_lower_per_area", "dPx_dt_upper_per_area"):
         assert math.isfinite(prof20.scalars[k]) and prof20.scalars[k + "_err"] > 0
 
 
