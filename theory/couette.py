@@ -69,7 +69,7 @@ from theory.walls import SQRT_PI_2, WALL_MODELS, Wall
 
 NU_S_DEFAULT = 0.636
 #: continuation settings (start of the e-path, first relative step, path tolerance)
-_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500, "n0": 61}
+_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500, "n0": 61, "tabulate": True}
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: acceptance thresholds of the self-checks (relative)
 CHECK_LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
@@ -219,6 +219,34 @@ class _Problem:
         self.Dw = wall.dissipation_coefficient
         self.nfev = 0
         self.njev = 0
+        self.table = None
+
+    def tabulate(self, n=8001, zlim=14.0):
+        """Switch to a tabulated RHS: the nu-only factors on a uniform grid in z = logit(nu/nu_s), linearly
+        interpolated (relative error ~1e-6).  Used only to find the solution quickly (direct solve and
+        continuation); every final solve, check and error estimate uses the exact kinetic functions."""
+        zg = np.linspace(-zlim, zlim, n)
+        nu = self.nu_s * expit(zg)
+        k = self.kin(nu)
+        f1, f2, f3 = k["f1"], k["f2"], k["f3"]
+        sf1 = np.sqrt(f1)
+        D = k["f4"] * k["f1nu"] / f1 - k["f5"]
+        cols = [f1 * sf1 / D, sf1 / f2, f3 / (f1 * sf1), k["Lstar"] * f1 / f2, f1]
+        if not all(np.all(np.isfinite(c)) and np.all(c > 0) for c in cols[:2] + cols[3:]) or not np.all(
+                np.isfinite(cols[2]) & (cols[2] >= 0)):
+            return self  # not tabulable (e.g. D <= 0 somewhere): stay exact
+        with np.errstate(divide="ignore"):
+            logs = [np.log(c) for c in cols]
+        S = self.wall.slip_coefficient(nu, f2, k["g0"])
+        self.table = (zg, logs, S)
+        return self
+
+    def _interp(self, z):
+        zg, logs, S = self.table
+        return [np.exp(np.interp(z, zg, c)) for c in logs], np.interp(z, zg, S)
+
+    def _tab_ok(self, z):
+        return self.table is not None and np.all(np.abs(z) <= self.table[0][-1])
 
     # -- variables
     def nu_of(self, z):
@@ -230,6 +258,11 @@ class _Problem:
     # -- right-hand side
     def _heavy(self, nu, r):
         """nu-only factors of the RHS: A = f1^1.5/D, B1 = f1^0.5/f2, B2 = f3/f1^1.5, X = L* f1/f2."""
+        if self.table is not None:
+            z = np.log(nu / (self.nu_s - nu))
+            if self._tab_ok(z):
+                (A, B1, B2, X, _), _ = self._interp(z)
+                return A, B1, B2, X
         k = self.kin(nu)
         f1, f2, f3 = k["f1"], k["f2"], k["f3"]
         sf1 = np.sqrt(f1)
@@ -277,9 +310,14 @@ class _Problem:
     def wall_terms(self, z, r, lam):
         """(Q_w, U_w) at walls of concentration nu(z): scaled q_w / sigma^1.5 and u_w / sigma^0.5 (arrays)."""
         nu = np.atleast_1d(self.nu_of(z))
-        k = self.kin(nu)
-        S = lam * self.wall.slip_coefficient(nu, k["f2"], k["g0"])
-        th = 1.0 / np.sqrt(k["f1"])  # theta_0^(1/2) = T_0^(1/2) / sigma^(1/2)
+        zz = np.atleast_1d(np.clip(z, -ZCLIP, ZCLIP))
+        if self.table is not None and self._tab_ok(zz):
+            (_, _, _, _, f1), S0 = self._interp(zz)
+            S, th = lam * S0, 1.0 / np.sqrt(f1)
+        else:
+            k = self.kin(nu)
+            S = lam * self.wall.slip_coefficient(nu, k["f2"], k["g0"])
+            th = 1.0 / np.sqrt(k["f1"])  # theta_0^(1/2) = T_0^(1/2) / sigma^(1/2)
         Qw, Uw = th * (r * r * S - lam * self.Dw), S * r * th
         if np.ndim(z) == 0 or np.size(z) == 1:
             return Qw[0], Uw[0]
@@ -587,11 +625,13 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     kin = Kinetics(e, nu_s=nu_s, nu_m=nu_m, g0=g0)
     w = Wall(wall, e, psi, slip_a=slip_a, slip_b=slip_b, dissipation_prefactor=dissipation_prefactor)
     prob = _Problem(kin, w, nu_bar, H, symmetric)
+    fast = _Problem(kin, w, nu_bar, H, symmetric).tabulate() if _TUNE["tabulate"] else prob
 
     def prob_e(ee):
         kk = Kinetics(ee, nu_s=nu_s, nu_m=nu_m, g0=g0)
         ww = Wall(wall, ee, psi, slip_a=slip_a, slip_b=slip_b, dissipation_prefactor=dissipation_prefactor)
-        return _Problem(kk, ww, nu_bar, H, symmetric)
+        pr = _Problem(kk, ww, nu_bar, H, symmetric)
+        return pr.tabulate() if _TUNE["tabulate"] else pr
 
     def direct(pr, tol_d=max(tol, 1e-5), nodes=1000):
         ym = pr.initial_mesh()
@@ -615,9 +655,9 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
 
     it, paths, msg, winner = 1, [], "", ""
     # 1) direct attempt from the homogeneous guess
-    tol_d = max(tol, 1e-7)
-    sol, msg = direct(prob, tol_d=tol_d)
-    polished = sol is not None and tol_d == tol
+    tol_d = max(tol, 1e-5) if fast.table is not None else max(tol, 1e-7)
+    sol, msg = direct(fast, tol_d=tol_d)
+    polished = sol is not None and tol_d == tol and fast.table is None
     if sol is None and not continuation:
         return refuse(f"direct solve from the homogeneous guess failed: {msg}", it)
     # 2) wide gaps: continuation in the gap from H = 40 (itself solved by the full strategy)
@@ -653,7 +693,7 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
             winner = "e" if sol is not None else winner
     # 4) continuation in the wall strength at the requested e
     if sol is None and not any(p and slip_stop(p[-1]) for p in paths):
-        sol, pth, m3, k = lam_path(prob, budget=5.0)
+        sol, pth, m3, k = lam_path(fast, budget=5.0)
         it += k
         paths.append(pth)
         msg = m3 or msg
@@ -661,7 +701,7 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if sol is None:
         return refuse(_diagnose(paths, nu_s, msg, e, g0), it, [q for p in paths for q in p])
     path = [q for p in paths for q in p]
-    uw_pre = float(prob.slip_fraction(sol, 1.0))
+    uw_pre = float(prob.slip_fraction(sol, 1.0))  # exact wall functions on the (possibly tabulated) solution
     if 1.0 - 2.0 * uw_pre < 0.5 * min_bulk_shear:  # clear case, decided before polishing
         return refuse(f"perfect slip: the slip velocity u_w = {uw_pre:.5f} leaves only 1 - 2 u_w = "
                       f"{1 - 2 * uw_pre:.2e} (< min_bulk_shear = {min_bulk_shear:g}) of the wall speed to shear "
