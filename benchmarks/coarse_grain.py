@@ -6,7 +6,8 @@
       sphere-slab volumes, mass, momentum, second moments, contact stress split along the branch vector);
 
 and the peak memory of the end-to-end run for two trajectory lengths (child processes: ``ru_maxrss`` and
-the ``tracemalloc`` peak), which must not grow with the number of frames.
+the ``tracemalloc`` peak), which must not grow with the number of frames (granpost keeps O(log n) blocking
+state plus a few floats per frame for the per-frame time series: space-averaged T, half-gap momenta).
 
     ./run python benchmarks/coarse_grain.py [RUN_DIR] [--baseline-frames 8] [--slices 20]
 
@@ -215,7 +216,7 @@ def main(argv=None) -> int:
     print(f"{'peak memory, end-to-end':30s} {'frames':>7s} {'tracemalloc peak MB':>20s} {'ru_maxrss MB':>13s}")
     mem = []
     for n in (max(2, nf // 4), nf):
-        d = subset_run(rd, Path(tmp.name) / f"sub_{n}", n) if n < nf else rd
+        d = subset_run(rd, Path(tmp.name) / f"sub_{n}", n)  # same files apart from the number of frames
         out = subprocess.run([sys.executable, __file__, "--_child", str(d), "--slices", str(args.slices)],
                              capture_output=True, text=True, check=True)
         m = json.loads(out.stdout.strip().splitlines()[-1])
