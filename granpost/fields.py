@@ -246,6 +246,7 @@ class CouetteProfile(AnalysisBase):
         self.area = None
         self.box = None
         self._max_force_dev = 0.0
+        self._duplicates = 0
 
     def _frame_sums(self, fa: DumpFrame, fc: DumpFrame | None) -> np.ndarray:
         where = f"{fa.path}: frame {fa.index} (timestep {fa.timestep})"
@@ -305,6 +306,13 @@ class CouetteProfile(AnalysisBase):
             c = fc.data
             id1 = c[:, 0].astype(np.int64)
             id2 = c[:, 1].astype(np.int64)
+            # a pair listed twice (newton off across MPI ranks) must count once
+            key = np.minimum(id1, id2) * (int(max(id1.max(), id2.max())) + 1) + np.maximum(id1, id2)
+            uniq, first = np.unique(key, return_index=True)
+            if uniq.size < key.size:
+                self._duplicates += key.size - uniq.size
+                first.sort()
+                c, id1, id2 = c[first], id1[first], id2[first]
             lut = np.full(max(ids.max(), id1.max(), id2.max()) + 1, -1, dtype=np.int64)
             lut[ids] = np.arange(ids.size)
             r1, r2 = lut[id1], lut[id2]
@@ -493,4 +501,5 @@ class CouetteProfile(AnalysisBase):
                             Px_halves=np.asarray(self._Px).reshape(-1, 2),
                             y_half_plane=float(self.edges[np.searchsorted(self.y, 0.5 * self.H)]),
                             area=self.area, box=self.box, mean_sums=self._blocker.mean(),
-                            max_contact_force_deviation=self._max_force_dev)
+                            max_contact_force_deviation=self._max_force_dev,
+                            duplicate_contacts_dropped=self._duplicates)

@@ -87,9 +87,10 @@ def test_single_contact_spread_integrates_to_f_outer_l(tmp_path, kernel):
     f = fmag * l / np.linalg.norm(l)  # repulsive force on 1 from 2
     a = atoms_array(np.array([x1[1], x2[1]]), x=np.array([x1[0], x2[0]]), z=np.array([x1[2], x2[2]]),
                     f=np.array([f, -f]), Lx=Lx, Lz=Lz)
-    c = np.array([[1, 2, 1, 1, *l, *f]])
+    c = np.array([[1, 2, 1, 1, *l, *f]] * (2 if kernel == "point" else 1))  # listed twice: counted once
     write_run(tmp_path, [(0, a, c)], H, Lx, Lz)
     r = _analyse(tmp_path, H, n, kernel)
+    assert r["duplicate_contacts_dropped"] == (1 if kernel == "point" else 0)
     Vs = Lx * Lz * H / n
     F = r["fields"]
     tot = {k: F[k].sum() * Vs for k in ("sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy")}
