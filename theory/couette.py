@@ -69,7 +69,8 @@ from theory.walls import SQRT_PI_2, WALL_MODELS, Wall
 
 NU_S_DEFAULT = 0.636
 #: continuation settings (start of the e-path, first relative step, path tolerance)
-_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500, "n0": 61, "tabulate": True}
+_TUNE = {"e_start": 0.99, "step0": 0.5, "tol_path": 1e-4, "path_nodes": 500, "n0": 61, "tabulate": True,
+         "direct_nodes": 300}
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: acceptance thresholds of the self-checks (relative)
 CHECK_LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
@@ -633,7 +634,8 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
         pr = _Problem(kk, ww, nu_bar, H, symmetric)
         return pr.tabulate() if _TUNE["tabulate"] else pr
 
-    def direct(pr, tol_d=max(tol, 1e-5), nodes=1000):
+    def direct(pr, tol_d=max(tol, 1e-5), nodes=None):
+        nodes = nodes or (_TUNE["direct_nodes"] if pr.table is not None else 1000)
         ym = pr.initial_mesh()
         Yd, pd = pr.guess(ym, 1.0)
         return _bvp(pr, ym, Yd, pd, 1.0, tol_d, nodes)
@@ -701,6 +703,11 @@ def solve(e, psi, nu_bar, H=18.0, wall="richman", *, slip_a=7.3, slip_b=8.6,
     if sol is None:
         return refuse(_diagnose(paths, nu_s, msg, e, g0), it, [q for p in paths for q in p])
     path = [q for p in paths for q in p]
+    if winner and fast.table is not None:  # tighten the path solution cheaply on the tabulated problem
+        xt = _remesh(fast, sol, 100)
+        st, _ = _bvp(fast, xt, sol.sol(xt), sol.p, 1.0, 1e-6, 2000)
+        it += 1
+        sol = st if st is not None else sol
     uw_pre = float(prob.slip_fraction(sol, 1.0))  # exact wall functions on the (possibly tabulated) solution
     if 1.0 - 2.0 * uw_pre < 0.5 * min_bulk_shear:  # clear case, decided before polishing
         return refuse(f"perfect slip: the slip velocity u_w = {uw_pre:.5f} leaves only 1 - 2 u_w = "
