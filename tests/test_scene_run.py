@@ -1,7 +1,10 @@
 """Real-LAMMPS tests of the Couette scene generator and runner (tiny scene, whole file well under 90 s).
 
-Scene: psi = pi/3, e = 0.9, H = 8, box ~5.2 x 6, nu_bar = 0.35 (~190 flowing spheres), k_n = 1000 (k_n/sigma
-~ 4e4 here; the stiffness floor is relaxed for speed, the physics is the same collisional Couette flow).
+Scene: psi = pi/3, e = 0.95, H = 8, box ~5.2 x 6, nu_bar = 0.35 (~190 flowing spheres), k_n = 1000 (k_n/sigma
+~ 3e4 here; the stiffness floor is relaxed for speed, the physics is the same collisional Couette flow).
+From rest the flow first forms an asymmetric state (dense, slow layer on the still wall, dilute hot layer under
+the moving one, unequal wall shear stresses) that the runner does not call steady; it relaxes to the symmetric
+state of the linear start after ~250 d/V at e = 0.95 (~700 d/V at e = 0.9): measured, ~8 s of LAMMPS CPU.
 """
 from __future__ import annotations
 
@@ -23,8 +26,8 @@ from lammps_inputs import deck, runner, scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
-BASE = dict(e=0.9, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
-            t_max=200.0, t_production=60.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
+BASE = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
+            t_max=600.0, t_production=60.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
 
 
 def _case(**kw):
@@ -58,7 +61,7 @@ def test_bad_input_raises_before_any_lammps(tmp_path, monkeypatch):
     bad = [({"e": 1.5}, "'e'"), ({"e": 0.0}, "'e'"), ({"psi": 0.2}, "'psi'"), ({"psi": "pi/5"}, "'psi'"),
            ({"H": 1.0}, "'H'"), ({"N": 100}, "nu_bar"), ({"nu_bar": 0.7}, "'nu_bar'"),
            ({"wall": "smooth"}, "'wall'"), ({"init": "hot"}, "'init'"), ({"kn": -1.0}, "'kn'"),
-           ({"nc": 5}, "'nc'"), ({"t_production": 500.0}, "'t_production'"), ({"steady_window": 1e4}, "'steady_window'"),
+           ({"nc": 5}, "'nc'"), ({"t_production": 5000.0}, "'t_production'"), ({"steady_window": 1e4}, "'steady_window'"),
            ({"fr_tol": 0.9}, "'fr_tol'"), ({"seed": 1.5}, "'seed'"), ({"threads": 0}, "'threads'"),
            ({"e": True}, "'e'"), ({"bogus": 1}, "bogus")]
     for kw, name in bad:
