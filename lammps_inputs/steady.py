@@ -15,6 +15,9 @@ tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
 ``tau_balance``, ``sigma_balance``  top and bottom walls carry the same stress: ``|x_top - x_bot| <=
                   max(tol |x|, 2 err)``, and the error ``err`` of the difference must itself be resolved
                   (``err <= tol |x|``), so that noise cannot pass for balance;
+``momentum_drift`` the x-momentum per wall area of each half-gap does not drift: its least-squares rate
+                  ``dP/dt`` (which by the momentum balance equals the difference between the wall's and the
+                  mid-gap shear stress) is at most ``tol |tau| + 2 err``, and resolved (``err <= tol |tau|``);
 ``symmetry``      the concentration profile is symmetric about ``H/2``: ``max |nu(y) - nu(H - y)| <= tol/2``
                   and the velocity antisymmetric, ``max |u(y) + u(H - y) - 1| <= tol`` (slices with >= 1
                   sphere on average);
@@ -148,6 +151,30 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
         mt, et = mean_err(tp, n_blocks)
         vals.update({f"{name}": m, f"{name}_err": err, f"{name}_bottom": mb, f"{name}_bottom_err": eb,
                      f"{name}_top": mt, f"{name}_top_err": et, f"{name}_diff": d, f"{name}_diff_err": derr})
+
+    # momentum drift of each half-gap: d/dt of its x-momentum per wall area is the imbalance between the
+    # wall's shear stress and the interior one at mid-gap (momentum balance), so it must vanish
+    m = np.pi / 6.0
+    area = slice_volume / max(np.diff(np.asarray(slice_y, float)).mean(), 1e-12) if len(slice_y) > 1 else np.inf
+    ns = C.shape[1]
+    lower = np.arange(ns) < ns // 2
+    upper = np.arange(ns) >= ns - ns // 2
+    tau_scale = abs(vals["tau"]) if vals.get("tau") else np.inf
+    rates, errs = [], []
+    for half_sel in (lower, upper):
+        P = m * (C[:, half_sel] * U[:, half_sel]).sum(axis=1) / area          # x-momentum per wall area
+        tt = t_w - t_w[0]
+        coef = np.polyfit(tt, P, 1)
+        resid = P - np.polyval(coef, tt)
+        dts = float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0
+        tau_int = autocorr_time(resid, dts)
+        n_eff = max(2.0, len(tt) * dts / (2.0 * tau_int))
+        err = float(np.std(resid) / (np.std(tt) * np.sqrt(n_eff))) if np.std(tt) > 0 else np.inf
+        rates.append(float(coef[0]))
+        errs.append(err)
+    k = int(np.argmax(np.abs(rates)))
+    add("momentum_drift", max(abs(rates[k]) / (tol * tau_scale + 2 * errs[k]), max(errs) / (tol * tau_scale)), 1.0)
+    vals.update(dP_dt_lower=rates[0], dP_dt_lower_err=errs[0], dP_dt_upper=rates[1], dP_dt_upper_err=errs[1])
 
     nu_of = lambda n: n * (np.pi / 6.0) / slice_volume  # noqa: E731
     nu1, nu2, nua = nu_of(n1), nu_of(n2), nu_of(nall)
