@@ -5,8 +5,8 @@ e: [0.7, 0.92]
 psi: ["pi/5"]
 scene:
   H: 8
-  Lx: 6
-  Lz: 4
+  Lx: 8
+  Lz: 5
   nu_bar: 0.4
   N: null
 dem:
@@ -17,4 +17,3 @@ cg:
   slices: 8
 theory:
   walls: [richman, corrected, neutral]
-theory_figures: false

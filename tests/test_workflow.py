@@ -257,6 +257,8 @@ def test_smoke_run_produces_every_output(smoke_run):
         assert (res / "figures" / f"{f}.png").stat().st_size > 10_000
     fit = json.loads((res / "fit_slip_correction.json").read_text())
     assert fit["thesis"] == {"a": 7.3, "b": 8.6}
+    ch5 = sorted((res / "theory_figures").glob("*.png"))
+    assert len(ch5) >= 5, ch5
     # nothing left to do; and the report holds every plot
     r2 = smk("-n", "--cores", 2, "--directory", wd, "--configfile", SMOKE)
     assert "Nothing to be done" in r2.stdout + r2.stderr
@@ -265,7 +267,7 @@ def test_smoke_run_produces_every_output(smoke_run):
     html = (wd / "report.html").read_text(errors="replace")
     assert (wd / "report.html").stat().st_size > 100_000
     for name in ("profiles.png", "stress_ratio.png", "slip_correction.png", "collapse_f1_f2.png",
-                 "temperature_time.png", "summary.csv"):
+                 "temperature_time.png", "summary.csv", ch5[0].name):
         assert name in html, name
 
 
