@@ -235,6 +235,8 @@ def dem_wall_quantities(p, H: float | None = None) -> dict:
     for k in ("nu_0", "T_0"):
         out[k], out[k + "_err"] = _scalar(p, k), _scalar(p, k + "_err")
     out["nu_mean"] = dem_mean_nu(p, H)
+    # trapped-particle layer (6.30), as computed by the coarse-graining (nan if it did not)
+    out["trapped_layer"], out["trapped_layer_err"] = _scalar(p, "trapped_layer"), _scalar(p, "trapped_layer_err")
     return out
 
 
@@ -325,7 +327,7 @@ def compare_case(case_dir, g0: str = "thesis") -> dict:
     m = gap_mask(dem, H)
     out = dict(case=case_dir.name, case_dir=str(case_dir), e=e, psi=psi, psi_label=params.get("psi_label"),
                seed=params.get("seed", scene.get("seed")), H=H, nu_bar_scene=scene.get("nu_bar"),
-               N=scene.get("N"), status=run.get("status", "unknown"), cpu_seconds=cpu_seconds(run), dem=q,
+               N=scene.get("N"), status=run.get("status", "unknown"), run_reason=str(run.get("reason", "")), cpu_seconds=cpu_seconds(run), dem=q,
                theory={})
     yd = np.asarray(dem["y"], float)[m]
     for tf in theory_files(case_dir):
@@ -354,7 +356,8 @@ SUMMARY_COLUMNS = [
     "case", "e", "psi", "seed", "status", "wall", "nu_bar_source", "nu_bar", "converged", "message",
     "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_theory", "tau_over_sigma_dem",
     "tau_over_sigma_dem_err", "tau_over_sigma_theory", "sigma_over_tau_dem", "sigma_over_tau_theory",
-    "slip_ratio_dem", "slip_ratio_dem_err", "nu_mean_dem", "cpu_seconds",
+    "slip_ratio_dem", "slip_ratio_dem_err", "nu_mean_dem", "trapped_layer_dem", "trapped_layer_dem_err",
+    "cpu_seconds", "run_reason",
 ]
 
 
@@ -367,7 +370,9 @@ def summary_rows(comparisons: list[dict]) -> list[dict]:
                     tau_over_sigma_dem_err=d["tau_over_sigma_err"],
                     sigma_over_tau_dem=(1 / d["tau_over_sigma"]) if d["tau_over_sigma"] else float("nan"),
                     slip_ratio_dem=d["slip_ratio"], slip_ratio_dem_err=d["slip_ratio_err"],
-                    nu_mean_dem=d["nu_mean"], cpu_seconds=c["cpu_seconds"])
+                    nu_mean_dem=d["nu_mean"], trapped_layer_dem=d.get("trapped_layer", float("nan")),
+                    trapped_layer_dem_err=d.get("trapped_layer_err", float("nan")), cpu_seconds=c["cpu_seconds"],
+                    run_reason=c.get("run_reason", ""))
         if not c["theory"]:
             rows.append(dict(base, wall="", nu_bar_source="", converged="", message="no theory solution"))
         for t in c["theory"].values():

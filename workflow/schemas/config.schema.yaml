@@ -79,7 +79,7 @@ properties:
       init:
         enum: [rest, linear, theory]
         default: linear
-        description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory' (default 'linear': a rest start with no flowing sphere touching the glued spheres never moves, see docs/CONTRACTS.md)"
+        description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory' (default 'linear', the thesis's second state: a rest start first forms an asymmetric state and relaxes to the same steady state several times more slowly, see docs/CONTRACTS.md)"
       seeds:
         type: array
         minItems: 1
