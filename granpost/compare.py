@@ -237,6 +237,10 @@ def dem_wall_quantities(p, H: float | None = None) -> dict:
     out["nu_mean"] = dem_mean_nu(p, H)
     # trapped-particle layer (6.30), as computed by the coarse-graining (nan if it did not)
     out["trapped_layer"], out["trapped_layer_err"] = _scalar(p, "trapped_layer"), _scalar(p, "trapped_layer_err")
+    # the coarse-graining's test of the mean flow's steadiness over the production window (x-momentum drift
+    # of the lower half-gap significant): "" if it was not computed
+    drift = p.scalars.get("x_momentum_drift_significant")
+    out["x_momentum_drift_significant"] = "" if drift is None else bool(drift)
     return out
 
 
@@ -357,7 +361,7 @@ SUMMARY_COLUMNS = [
     "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_theory", "tau_over_sigma_dem",
     "tau_over_sigma_dem_err", "tau_over_sigma_theory", "sigma_over_tau_dem", "sigma_over_tau_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_mean_dem", "trapped_layer_dem", "trapped_layer_dem_err",
-    "cpu_seconds", "run_reason",
+    "x_momentum_drift_significant", "cpu_seconds", "run_reason",
 ]
 
 
@@ -372,7 +376,8 @@ def summary_rows(comparisons: list[dict]) -> list[dict]:
                     slip_ratio_dem=d["slip_ratio"], slip_ratio_dem_err=d["slip_ratio_err"],
                     nu_mean_dem=d["nu_mean"], trapped_layer_dem=d.get("trapped_layer", float("nan")),
                     trapped_layer_dem_err=d.get("trapped_layer_err", float("nan")), cpu_seconds=c["cpu_seconds"],
-                    run_reason=c.get("run_reason", ""))
+                    run_reason=c.get("run_reason", ""),
+                    x_momentum_drift_significant=d.get("x_momentum_drift_significant", ""))
         if not c["theory"]:
             rows.append(dict(base, wall="", nu_bar_source="", converged="", message="no theory solution"))
         for t in c["theory"].values():

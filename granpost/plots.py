@@ -76,7 +76,9 @@ def plot_case(case_dir, out, cmp: dict | None = None):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"$y/d$")
     axes[0].axvline(0.49, color="0.6", ls=":", lw=1)
-    fig.suptitle(f"{cmp['case']}: e={cmp['e']:g}, {_psi_text(cmp)}, H={cmp['H']:g}")
+    drift = cmp["dem"].get("x_momentum_drift_significant") is True
+    fig.suptitle(f"{cmp['case']}: e={cmp['e']:g}, {_psi_text(cmp)}, H={cmp['H']:g}, DEM {cmp['status']}"
+                 + (" (x-momentum still drifting in the production window)" if drift else ""))
     handles, labs = axes[-1].get_legend_handles_labels()
     bad = no_solution_lines(cmp)
     fig.tight_layout(rect=(0, 0.1 + 0.03 * len(bad), 1, 1))

@@ -127,7 +127,7 @@ def _write_case(tmp, name, e, psi, R_target=None, theory_ok=True, status="steady
     h = C.richman_h(nu0, e, psi)
     uw = 0.15 if R_target is None else R_target * h * math.sqrt(T0) * tau / sigma
     sc = dict(u_slip_bottom=uw, u_slip_top=uw, u_slip_bottom_err=0.002, u_slip_top_err=0.002,
-              nu_0=nu0, T_0=T0, nu_0_err=0.0, T_0_err=0.0)
+              nu_0=nu0, T_0=T0, nu_0_err=0.0, T_0_err=0.0, x_momentum_drift_significant=(status != "steady"))
     write_profile(d / "profiles.h5", dem_profile(NU, U, TT, sigma=sigma, tau=tau, scalars=sc, e=e))
     write_profile(d / "theory_richman.h5", theory_profile(NU, U, TT, sigma=sigma, tau=tau))
     write_profile(d / "theory_corrected_nudem.h5", theory_profile(NU, lambda y: U(y) + 0.02, TT, wall="corrected"))
@@ -205,6 +205,8 @@ def test_summary_and_across_figures_recover_fit(tmp_path):
     assert all(float(r["rms_nu"]) == 0.0 for r in rich)
     assert all(float(r["cpu_seconds"]) == 12.5 for r in rows)
     assert float(rich[0]["tau_over_sigma_dem"]) * float(rich[0]["sigma_over_tau_dem"]) == pytest.approx(1, rel=1e-5)
+    assert {r["case"]: r["x_momentum_drift_significant"] for r in rows}["c_haff"] == "True"
+    assert {r["case"]: r["x_momentum_drift_significant"] for r in rows}["c0"] == "False"
     doc = P.plot_across(cmps, tmp_path / "figs", tmp_path / "fit.json")
     fit = doc["fits"][f"{math.pi / 5:.6f}"]
     assert fit["n"] == 4 and "c_haff" in fit["excluded"]
