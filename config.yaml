@@ -1,4 +1,6 @@
-# Default workflow configuration: three cases spanning e at psi = pi/5, H = 18, in a narrower box
+# Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95: all three reach the steady
+# criterion within t_max, so the slip-correction fit has a residual; e = 0.7 in this box was still drifting
+# at t = 800 d/V) at psi = pi/5, H = 18, in a narrower box
 # (Lx ~ 10, Lz ~ 5 instead of the thesis's 20 x 10) at the thesis's nu_bar = 0.45, sized for about
 # 20 minutes of wall time on a 2-core machine.
 #
@@ -6,7 +8,7 @@
 # where defaults live; the schema's defaults are the thesis's values). This file only overrides.
 # Other configurations: configs/thesis.yaml (full Ch. 6 sweep), tests/smoke.yaml (tiny end-to-end run);
 # use them with --configfile, which is merged on top of this file.
-e: [0.7, 0.8, 0.92]
+e: [0.8, 0.9, 0.95]
 psi: ["pi/5"]
 scene:
   Lx: 10
