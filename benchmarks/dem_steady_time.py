@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -22,25 +21,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lammps_inputs import runner, scene  # noqa: E402
+from benchmarks._scenes import density, parse_psi  # noqa: E402,F401
 
 
-def density(psi: float, scale: float) -> dict:
-    """N = 3132 in the full thesis box; a reduced box keeps the full scene's realized nu_bar (the lattice fit
-    changes the reduced box's area by up to ~20 %, so scaling N would change the concentration)."""
-    if scale == 1.0:
-        return {"N": 3132}
-    from lammps_inputs.geometry import build_geometry
-
-    return {"nu_bar": float(build_geometry(psi, 18.0, 20.0, 10.0, N=3132).nu_bar)}
-
-
-def parse_psi(s: str) -> float:
-    s = s.strip().replace(" ", "")
-    if "pi" in s:
-        num, _, den = s.partition("/")
-        k = float(num.replace("*pi", "").replace("pi", "") or 1.0)
-        return k * math.pi / (float(den) if den else 1.0)
-    return float(s)
 
 
 def main(argv=None):

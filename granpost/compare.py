@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.profiles import Profile, read_profile, write_profile
+from theory.profiles import Profile, _jsonable, read_profile, write_profile
 
 FIELDS = ("nu", "u", "T")
 NUDEM_SUFFIX = "_nudem"
@@ -429,16 +429,6 @@ def _dump(obj, path):
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2, default=_jsonable, allow_nan=True) + "\n")
     tmp.replace(path)
-
-
-def _jsonable(x):
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, Path):
-        return str(x)
-    raise TypeError(type(x))
 
 
 def main(argv=None) -> int:
