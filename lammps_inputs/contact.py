@@ -298,8 +298,11 @@ def motion_commands(top_velocity: float = 1.0, integrator: str = "nve/sphere") -
 
 
 def interaction_commands(contact: Contact, H: float, top_velocity: float = 1.0,
-                         include_groups: bool = True) -> list[str]:
+                         include_groups: bool = True, flat_walls: bool = True) -> list[str]:
     """Exact LAMMPS lines: groups, pair style/coeff, glued-glued exclusion, timestep and the two flat walls.
+
+    ``flat_walls=False`` leaves the two ``fix wall/gran`` planes out, for scenes in which no flowing sphere
+    can reach them (they cost about 40 % of a step on the thesis scene; see lammps_inputs.scene).
 
     Needs ``atom_style sphere``, ``boundary p f p`` and a box with ``ylo <= -1``, ``yhi >= H + 1``.
     Flow-flow, flow-glued (still or moving) and flow-flat-wall collisions all have restitution ``e``.
@@ -314,8 +317,11 @@ def interaction_commands(contact: Contact, H: float, top_velocity: float = 1.0,
         "pair_coeff * *",
         "neigh_modify exclude group glued glued",
         f"timestep {float(contact.dt)!r}",
-        f"fix wall_bottom flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane -1.0 NULL",
-        f"fix wall_top flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane NULL {float(H) + 1.0!r} "
-        f"shear x {float(top_velocity)!r}",
     ]
+    if flat_walls:
+        lines += [
+            f"fix wall_bottom flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane -1.0 NULL",
+            f"fix wall_top flow wall/gran hooke {kn} 0.0 {gw} 0.0 0.0 0 yplane NULL {float(H) + 1.0!r} "
+            f"shear x {float(top_velocity)!r}",
+        ]
     return lines

@@ -196,6 +196,30 @@ def auto_chunk_time(n_atoms: int, dt: float, steady_window: float) -> float:
     return float(min(50.0, 0.25 * steady_window, max(2.0, steps * dt)))
 
 
+#: smallest gap (in d) between a flowing sphere resting in a pocket of the hexagonal glued layer and the flat
+#: wall behind it for which the flat-wall fixes are left out (soft-sphere overlaps are < 1e-2 at k_n/sigma >= 1e5)
+FLAT_WALL_CLEARANCE = 0.05
+
+
+def flat_walls_needed(geom) -> dict:
+    """Whether a flowing sphere can touch the flat walls at y = -1, H + 1 (geometry of Section 6.2).
+
+    In a hexagonal layer of spacing s with centres at y = -1/2, the deepest flowing centre sits above a triangular
+    hole, at horizontal distance s/sqrt(3) from three glued centres, at height -1/2 + sqrt(1 - s^2/3); its gap to
+    the flat wall is sqrt(1 - s^2/3), which closes at psi = pi/3.  Disordered layers have larger holes: the walls
+    are always kept there.  Without the fixes an escaping sphere would be lost, which LAMMPS stops with an error
+    (``thermo_modify lost error``), so leaving them out can never pass silently.
+    """
+    if getattr(geom, "wall", "hex") != "hex":
+        return {"needed": True, "why": f"wall = {geom.wall!r}: holes of a random layer may admit a flowing sphere"}
+    gap = float(np.sqrt(max(0.0, 1.0 - geom.s ** 2 / 3.0)))
+    needed = gap < FLAT_WALL_CLEARANCE
+    why = (f"smallest gap between a flowing sphere in a pocket and the flat wall = sqrt(1 - s^2/3) = {gap:.4g} "
+           + ("< " if needed else ">= ") + f"{FLAT_WALL_CLEARANCE:g}: flat-wall fixes "
+           + ("included" if needed else "left out (unreachable; they cost ~40 % of a step)"))
+    return {"needed": bool(needed), "gap": gap, "why": why}
+
+
 def make_scene(params: dict, outdir) -> dict:
     """Validate ``params``, build the scene in ``outdir`` and return the scene dict (also scene.json)."""
     p = validate_params(params)
@@ -261,7 +285,8 @@ def make_scene(params: dict, outdir) -> dict:
     chunk_steps = max(sample_every, int(round(chunk_time / dt / sample_every)) * sample_every)
     glued_density = float(contact.rho_glued)
     counts = _deck.write_data(outdir / "data.couette", geom, glued_density)
-    lines = interaction_commands(contact, p["H"], top_velocity=1.0)
+    flat = flat_walls_needed(geom)
+    lines = interaction_commands(contact, p["H"], top_velocity=1.0, flat_walls=flat["needed"])
     if isinstance(lines, str):
         lines = lines.splitlines()
     header = (f"# e = {p['e']}, psi = {p['psi']:.10g}, H = {p['H']:g}, N = {counts['n_flow']}, nu_bar = {nu_bar:.6g}, "
@@ -289,6 +314,7 @@ def make_scene(params: dict, outdir) -> dict:
         "gamma_n_wall": float(contact.gamma_n_wall),
         "t_c": float(contact.t_c), "dt": dt, "glued_density": glued_density,
         "stiffness": stiff,
+        "flat_walls": flat,
         "atom_types": {"1": "flowing", "2": "bottom glued", "3": "top glued"},
         "masses": {"flowing": SPHERE_MASS, "glued": SPHERE_MASS * glued_density},
         "diameter": 1.0,
