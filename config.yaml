@@ -1,6 +1,6 @@
-# Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95: all three reach the steady
-# criterion within t_max, so the slip-correction fit has a residual; e = 0.7 in this box was still drifting
-# at t = 800 d/V) at psi = pi/5, H = 18, in a narrower box
+# Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95: all three reached the steady
+# criterion at t = 110-150 d/V, measured, so the slip-correction fit has a residual; e = 0.7 in this box was
+# still drifting at t = 800 d/V) at psi = pi/5, H = 18, in a narrower box
 # (Lx ~ 10, Lz ~ 5 instead of the thesis's 20 x 10) at the thesis's nu_bar = 0.45, sized for about
 # 20 minutes of wall time on a 2-core machine.
 #
@@ -17,7 +17,7 @@ scene:
   N: null
 dem:
   # Measured on this 2-core machine (~1000 flowing spheres, dt = t_c/50): ~0.45 CPU s per d/V; the three
-  # cases reached the steady criterion at t = 120-170 d/V. The runner stops the transient as soon as the
+  # cases (e = 0.8, 0.9, 0.95) reached the steady criterion at t = 110-150 d/V. The runner stops the transient as soon as the
   # criterion holds, so a case costs ~(t_steady + t_production) x 0.45 s; t_max only caps a run that never
   # becomes steady (it is then reported "not_steady", never silently averaged as steady).
   t_max: 1200
