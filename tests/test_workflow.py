@@ -96,7 +96,7 @@ def test_default_thesis_and_smoke_configs_are_valid():
     assert len(cs) >= 3 and all(p["psi"] == pytest.approx(3.141592653589793 / 5) for p in cs.values())
     es = sorted(p["e"] for p in cs.values())
     # three distinct e spanning at least 0.15 (the slip-correction fit needs a residual), at the thesis gap
-    assert len(set(es)) >= 3 and es[-1] - es[0] >= 0.15 and all(p["H"] == 18 for p in cs.values())
+    assert len(set(es)) >= 3 and es[-1] - es[0] >= 0.15 - 1e-9 and all(p["H"] == 18 for p in cs.values())
     t = cases.validate_config(_merged(yaml.safe_load((ROOT / "configs/thesis.yaml").read_text())))
     ts = cases.cases(t)
     assert len(ts) == 14
