@@ -1,8 +1,9 @@
-# Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95: all three reached the steady
-# criterion at t = 110-150 d/V, measured, so the slip-correction fit has a residual; e = 0.7 in this box was
-# still drifting at t = 800 d/V) at psi = pi/5, H = 18, in a narrower box
-# (Lx ~ 10, Lz ~ 5 instead of the thesis's 20 x 10) at the thesis's nu_bar = 0.45, sized for about
-# 20 minutes of wall time on a 2-core machine.
+# Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95) at psi = pi/5 in the thesis's
+# scene: H = 18, 20 x 10 box (realized 19.98 x 10.18 after the lattice fit), nu_bar = 0.45 (3184 spheres).
+# Measured from a fresh clone: 14 min 46 s wall on this 2-core machine, all three steady at t = 119-287 d/V
+# (e = 0.7 was still drifting at t = 800 in a narrower box, so it is not in the default: the slip-correction
+# fit needs three steady cases to have a residual). A narrower box was tried and is NOT the default:
+# benchmarks/box_size.py could not show its profiles unchanged within errors (benchmarks/results/box_size.txt).
 #
 # Every key, its allowed range and its default are in workflow/schemas/config.schema.yaml (the ONE place
 # where defaults live; the schema's defaults are the thesis's values). This file only overrides.
@@ -11,15 +12,15 @@
 e: [0.8, 0.9, 0.95]
 psi: ["pi/5"]
 scene:
-  Lx: 10
-  Lz: 5
+  Lx: 20
+  Lz: 10
   nu_bar: 0.45
   N: null
 dem:
-  # Measured on this 2-core machine (~1000 flowing spheres, dt = t_c/50): ~0.45 CPU s per d/V; the three
-  # cases (e = 0.8, 0.9, 0.95) reached the steady criterion at t = 110-150 d/V. The runner stops the transient as soon as the
-  # criterion holds, so a case costs ~(t_steady + t_production) x 0.45 s; t_max only caps a run that never
-  # becomes steady (it is then reported "not_steady", never silently averaged as steady).
+  # Measured (3184 flowing spheres, dt = t_c/50, k_n = 2.0e4-3.0e4 from the f_r tolerance): 2.7-2.8e7
+  # atom-steps/s per core, 330-390 LAMMPS CPU s per case. The runner stops the transient as soon as the
+  # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never
+  # silently averaged as steady).
   t_max: 1200
   t_production: 400
   steady_window: 100

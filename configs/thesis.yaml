@@ -12,12 +12,12 @@ scene:
   N: 3132
   nu_bar: null
 dem:
-  # Measured per-case cost at N = 3132 (benchmarks/dem_steady_time.py, one core, k_n from the f_r tolerance,
-  # dt = t_c/50): e = 0.92, pi/5: k_n = 1.9e4, steady at t = 130 d/V, 177 CPU s for 150 d/V (1.2 CPU s per d/V,
-  # with the flat-wall fixes that are now left out at pi/5: about 40 % of a step); e = 0.7, pi/3: k_n = 1.4e4,
-  # steady at t = 180, 152 CPU s for 200 d/V (0.76 CPU s per d/V). So a steady case costs about
-  # (t_steady + 1000) d/V x 0.7-1.2 s = 15-25 CPU min; a case that never becomes steady (rest starts, e = 0.2)
-  # runs to t_max: ~50-80 CPU min. ranks 2 halves the wall time (SLURM: tasks = 2).
+  # Measured per-case cost at N ~ 3132-3184 (one core, k_n from the f_r tolerance, dt = t_c/50): at pi/5, where
+  # the unreachable flat-wall fixes are left out, 0.56-0.6 CPU s per d/V (default config run: 388 CPU s for
+  # 687 d/V at e = 0.8, 2.7e7 atom-steps/s); at pi/3 (flat walls kept) 0.76 CPU s per d/V (e = 0.7,
+  # benchmarks/dem_steady_time.py). A steady case costs about (t_steady + 1000) d/V x 0.6-0.8 s = 12-20 CPU min;
+  # a case that never becomes steady (rest starts, e = 0.2) runs to t_max: ~40-50 CPU min. ranks 2 halves the
+  # wall time (SLURM: tasks = 2).
   # The thesis averaged over >= 2000 time steps; we average over 1000 d/V (millions of steps).
   t_max: 4000
   t_production: 1000
