@@ -205,17 +205,8 @@ def test_slurm_profile_dry_run(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------
-# end to end (needs the other packages' command lines)
+# end to end: the real command lines of lammps_inputs, granpost and theory
 # ------------------------------------------------------------------------------------------------
-def _have_clis():
-    import importlib.util
-
-    missing = [m for m in ("lammps_inputs.__main__", "granpost.__main__", "theory.__main__")
-               if importlib.util.find_spec(m) is None]
-    return missing
-
-
-needs_clis = pytest.mark.skipif(bool(_have_clis()), reason=f"command lines not landed yet: {_have_clis()}")
 SMOKE_CASES = list(cases.cases(cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))))
 
 
@@ -228,7 +219,6 @@ def smoke_run(tmp_path_factory):
     return wd, r, wall
 
 
-@needs_clis
 def test_smoke_run_produces_every_output(smoke_run):
     wd, r, wall = smoke_run
     assert r.returncode == 0, r.stderr[-5000:]
@@ -271,7 +261,6 @@ def test_smoke_run_produces_every_output(smoke_run):
         assert name in html, name
 
 
-@needs_clis
 def test_failed_case_is_reported_and_others_finish(tmp_path):
     wd = tmp_path
     smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--until", "scene", check=True)
@@ -289,7 +278,6 @@ def test_failed_case_is_reported_and_others_finish(tmp_path):
     assert not (wd / "results" / "smoke" / "summary.csv").exists()
 
 
-@needs_clis
 def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     wd = tmp_path
     cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--cores", "1", "--directory", str(wd), "--configfile",
@@ -333,7 +321,6 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     assert (res / "summary.csv").exists()
 
 
-@needs_clis
 def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
     """e = 0.2 with the corrected slip has no steady solution (perfect slip): the rule records it and succeeds."""
     cfg = tmp_path / "e02.yaml"
