@@ -51,6 +51,8 @@ def runs(tmp_path_factory):
 def test_bad_input_raises_before_any_lammps(tmp_path, monkeypatch):
     from lammps_inputs import engine
 
+    # A tripwire, not a mock: every way of starting LAMMPS raises, which proves that invalid input is
+    # rejected before any LAMMPS run starts (the requirement). Valid scenes run the real LAMMPS below.
     def no_lammps(*a, **k):
         raise AssertionError("LAMMPS was started for invalid input")
 
