@@ -1,7 +1,7 @@
-"""CPU cost of a steady Couette profile: the thesis protocol against the project's choices.
+"""CPU cost of a steady Couette profile: the thesis protocol against the project's choices, with seed replicas.
 
-    ./run python benchmarks/dem_cost.py [--e 0.9 --psi pi/3] [--scale 0.5] [--t-fixed 200] [--t-max 200]
-        [--t-production 50] [--window 60] [--tol 0.15] [--thesis-dump-every 1000] [-o results/bench_cost]
+    ./run python benchmarks/dem_cost.py [--e 0.9 --psi pi/5] [--scale 1] [--seeds 1,2] [--t-fixed 700]
+        [--t-max 1200] [--t-production 200] [--window 100] [--tol 0.1] [--only A|B|C] [-o results/bench_cost]
 
 A (thesis protocol): k_n = 2e5, dt = t_c/50, a fixed-length transient (``--t-fixed`` - ``--t-production``,
    no steady detection; the criterion is evaluated only for the record), then the production window with
@@ -9,11 +9,20 @@ A (thesis protocol): k_n = 2e5, dt = t_c/50, a fixed-length transient (``--t-fix
 B (project): k_n = the softest with 1 - f_r <= 0.01 on the theory's profile (floor k_n/sigma >= 1e5),
    dt = t_c/50, transient ended by the steady criterion (at most ``--t-max`` - ``--t-production``), the same
    production length with dumps every decorrelation time (lammps_inputs.runner).
-Both: the thesis scene (N = 3132, 20 x 10, H = 18) scaled by ``--scale`` in Lx, Lz (same realized nu_bar as the full scene), linear
-initial state, same seed.  Profiles: ``python -m granpost profile RUN --slices S`` (Babic sphere kernel,
-block-averaged errors); the difference of nu, u, T in units of the combined error, z = (A - B)/sqrt(eA^2+eB^2).
-CPU = LAMMPS child-process CPU seconds (run.json) + granpost CPU.  Also printed: A's CPU projected to a
-fixed transient of ``--t-fixed-projection`` d/V at its measured CPU per d/V (flagged as a projection).
+C (optional, ``--with-c``): B's k_n and output interval on A's fixed time window.
+Scene: the thesis's (N = 3132, 20 x 10, H = 18) scaled by ``--scale`` in Lx, Lz (same realized nu_bar), linear
+initial state.  Every protocol is run once per seed in ``--seeds`` (run directory OUT/s<seed>/<label>); the runs
+are independent processes, so two can be started side by side with ``--only`` and ``--seeds``; a last call
+without ``--only`` (nothing left to run) prints the comparison.
+
+Errors.  granpost's block errors of one run miss slow collective modes whose correlation time is comparable
+with the production window (seed replicas of one scene disagree beyond them).  So the errors used here are
+calibrated on the replicas with granpost.replicas (``python -m granpost combine``): per protocol P, the replica
+chi^2 of its R seeds over the slices gives F_P, the factor by which block errors underestimate the run-to-run
+scatter, and the error of the replica mean is the block error / sqrt(R) times max(1, F_P).  Then, per field,
+z = (m_A - m_B) / sqrt(err_A^2 + err_B^2) over the slices, its chi^2 / n_slices and the chance p of a chi^2
+at least that large if the two protocols give the same profile.
+CPU = LAMMPS child-process CPU seconds (run.json) + granpost CPU, summed over seeds.
 """
 from __future__ import annotations
 
@@ -33,7 +42,7 @@ import numpy as np  # noqa: E402
 from lammps_inputs import runner, scene  # noqa: E402
 from benchmarks._scenes import density, parse_psi  # noqa: E402,F401
 
-
+FIELDS = ("nu", "u", "T")
 
 
 def granpost_profile(d: Path, slices: int):
@@ -51,98 +60,142 @@ def granpost_profile(d: Path, slices: int):
     return read_profile(out), (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), time.perf_counter() - t0
 
 
+def run_one(d: Path, params: dict, threads: int, slices: int) -> dict:
+    """Make (once), run (resuming) and profile one run; its summary is kept in d/bench.json."""
+    if (d / "bench.json").exists():
+        return json.loads((d / "bench.json").read_text())
+    if not (d / "scene.json").exists():
+        scene.make_scene(params, d)
+    with open(d / "runner.log", "a") as logf:
+        st = runner.run(d, threads=threads, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+    sc = json.loads((d / "scene.json").read_text())
+    prof, cpu_post, _ = granpost_profile(d, slices)
+    sim_t = st["step"] * sc["dt"]
+    res = {"kn": sc["kn"], "dt": sc["dt"], "N": sc["N"], "status": st["status"],
+           "transient_end": st["transient_end"], "t_total": sim_t, "cpu_lammps": st["cpu_seconds"],
+           "wall_lammps": st["wall_seconds"], "cpu_post": cpu_post, "atom_steps_per_s": st["atom_steps_per_s"],
+           "cpu_per_dV": st["cpu_seconds"] / sim_t, "dumps": st["production"].get("dump_steps"),
+           "dump_every": st["production"]["dump_every"], "reason": st.get("reason"),
+           "T_mean": prof.scalars.get("T_mean"), "T_mean_err": prof.scalars.get("T_mean_err")}
+    res["profile"] = {k: (np.asarray(prof.fields[k]).tolist(), np.asarray(prof.errors.get(k, np.full_like(
+        prof.fields[k], np.nan))).tolist()) for k in ("y",) + FIELDS}
+    (d / "bench.json").write_text(json.dumps(res, indent=2))
+    return res
+
+
+def replica_mean(dirs: list[Path]) -> dict:
+    """Replica mean of each field with block errors calibrated on the seed scatter (granpost.replicas)."""
+    from granpost.replicas import combine_replicas
+    from theory.profiles import read_profile
+
+    profs = [read_profile(d / "profiles.h5") for d in dirs]
+    if len(profs) == 1:   # one seed: block errors only (no calibration possible)
+        p = profs[0]
+        out = {k: {"mean": p.fields[k].tolist(), "block_err": p.errors[k].tolist(), "err": p.errors[k].tolist(),
+                   "F": float("nan"), "replica_chi2": float("nan"), "replica_dof": 0} for k in FIELDS}
+        out["T_mean"] = {"mean": p.scalars["T_mean"], "err": p.scalars["T_mean_err"]}
+        out["R"] = 1
+        return out
+    c = combine_replicas(profs)
+    R = len(profs)
+    block = {k: np.sqrt(np.mean([p.errors[k] ** 2 for p in profs], axis=0) / R) for k in FIELDS}
+    out = {k: {"mean": c.fields[k].tolist(), "block_err": block[k].tolist(), "err": c.errors[k].tolist(),
+               "F": c.attrs["replica_F"][k], "replica_chi2": c.attrs["replica_chi2"][k],
+               "replica_dof": c.attrs["replica_dof"][k]} for k in FIELDS}
+    out["T_mean"] = {"mean": c.scalars["T_mean"], "err": c.scalars["T_mean_err"]}
+    out["R"] = R
+    return out
+
+
+def compare(MA: dict, MB: dict, la: str, lb: str) -> dict:
+    from scipy.stats import chi2 as chi2dist
+
+    print(f"\nprofile difference z = ({la} - {lb}) / sqrt(err_{la}^2 + err_{lb}^2), errors calibrated on seed replicas:")
+    summ = {}
+    for k in FIELDS:
+        va, ea = np.asarray(MA[k]["mean"]), np.asarray(MA[k]["err"])
+        vb, eb = np.asarray(MB[k]["mean"]), np.asarray(MB[k]["err"])
+        z = (va - vb) / np.sqrt(ea ** 2 + eb ** 2)
+        z = z[np.isfinite(z)]
+        c2 = float(np.sum(z ** 2))
+        p = float(chi2dist.sf(c2, len(z)))
+        za = (va - vb) / np.sqrt(np.asarray(MA[k]["block_err"]) ** 2 + np.asarray(MB[k]["block_err"]) ** 2)
+        za = za[np.isfinite(za)]
+        summ[k] = {"max_abs_z": float(np.max(np.abs(z))), "chi2_per_slice": c2 / len(z), "p": p,
+                   "n": len(z), "max_abs_diff": float(np.nanmax(np.abs(va - vb))),
+                   "max_abs_z_block_errors_only": float(np.max(np.abs(za))),
+                   "F": {la: MA[k]["F"], lb: MB[k]["F"]}}
+        print(f"  {k}: chi2/n = {c2 / len(z):.2f} over n = {len(z)} slices (p = {p:.3g}), max|z| = {summ[k]['max_abs_z']:.2f}, "
+              f"max|{la}-{lb}| = {summ[k]['max_abs_diff']:.3g}; replica factor F: {la} {MA[k]['F']:.2f}, {lb} "
+              f"{MB[k]['F']:.2f}; with block errors alone max|z| = {summ[k]['max_abs_z_block_errors_only']:.1f}")
+    return summ
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--e", type=float, default=0.9)
-    ap.add_argument("--psi", default="pi/3")
-    ap.add_argument("--scale", type=float, default=0.5)
-    ap.add_argument("--t-fixed", type=float, default=200.0, help="A: total simulated time (fixed)")
-    ap.add_argument("--t-max", type=float, default=200.0, help="B: maximum simulated time")
-    ap.add_argument("--t-production", type=float, default=50.0)
-    ap.add_argument("--window", type=float, default=60.0)
-    ap.add_argument("--tol", type=float, default=0.15)
+    ap.add_argument("--psi", default="pi/5")
+    ap.add_argument("--scale", type=float, default=1.0)
+    ap.add_argument("--seeds", default="1,2", help="comma-separated seeds (one run per protocol and seed)")
+    ap.add_argument("--t-fixed", type=float, default=700.0, help="A: total simulated time (fixed)")
+    ap.add_argument("--t-max", type=float, default=1200.0, help="B: maximum simulated time")
+    ap.add_argument("--t-production", type=float, default=200.0)
+    ap.add_argument("--window", type=float, default=100.0)
+    ap.add_argument("--tol", type=float, default=0.1)
     ap.add_argument("--thesis-kn", type=float, default=2e5)
     ap.add_argument("--thesis-dump-every", type=int, default=1000)
     ap.add_argument("--t-fixed-projection", type=float, default=1000.0)
     ap.add_argument("--slices", type=int, default=20)
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--only", choices=["A", "B", "C"], default=None)
-    ap.add_argument("--no-c", action="store_true", help="skip run C")
+    ap.add_argument("--with-c", action="store_true", help="also run C")
     ap.add_argument("-o", "--outdir", default="results/bench_cost")
     a = ap.parse_args(argv)
     psi = parse_psi(a.psi)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
-    base = dict(e=a.e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale, **density(psi, a.scale),
-                init="linear", seed=a.seed, t_production=a.t_production, steady_window=a.window, steady_tol=a.tol,
-                threads=a.threads)
-    setups = {
-        "A": dict(base, kn=a.thesis_kn, t_max=a.t_fixed, steady_check=False, dump_every=a.thesis_dump_every),
-        "B": dict(base, kn=None, t_max=a.t_max, steady_check=True, dump_every=None),
-        # C: the project's k_n and output interval on A's fixed time window (isolates the stiffness choice
-        # from the steady detection when the flow is still drifting slowly)
-        "C": dict(base, kn=None, t_max=a.t_fixed, steady_check=False, dump_every=None),
-    }
-    res = {}
-    for lab, params in setups.items():
-        if (a.only and lab != a.only) or (lab == "C" and a.no_c):
-            continue
-        d = out / lab
-        if not (d / "scene.json").exists():
-            scene.make_scene(params, d)
-        logf = open(d / "runner.log", "a")
-        st = runner.run(d, threads=a.threads, log=lambda m: (logf.write(m + "\n"), logf.flush()))
-        logf.close()
-        sc = json.loads((d / "scene.json").read_text())
-        prof, cpu_post, wall_post = granpost_profile(d, a.slices)
-        sim_t = st["step"] * sc["dt"]
-        res[lab] = {"kn": sc["kn"], "dt": sc["dt"], "N": sc["N"], "status": st["status"],
-                    "transient_end": st["transient_end"], "t_total": sim_t, "cpu_lammps": st["cpu_seconds"],
-                    "wall_lammps": st["wall_seconds"], "cpu_post": cpu_post, "atom_steps_per_s": st["atom_steps_per_s"],
-                    "cpu_per_dV": st["cpu_seconds"] / sim_t, "dumps": st["production"].get("dump_steps"),
-                    "dump_every": st["production"]["dump_every"], "reason": st.get("reason"),
-                    "T_mean": prof.scalars.get("T_mean"), "T_mean_err": prof.scalars.get("T_mean_err")}
-        res[lab]["profile"] = {k: (np.asarray(prof.fields[k]).tolist(), np.asarray(prof.errors.get(k, np.full_like(
-            prof.fields[k], np.nan))).tolist()) for k in ("y", "nu", "u", "T")}
-        print(f"{lab}: kn={sc['kn']:.4g} dt={sc['dt']:.4g} N={sc['N']} status={st['status']} transient "
-              f"{st['transient_end']:.1f} d/V, total {sim_t:.1f} d/V; LAMMPS cpu {st['cpu_seconds']:.0f} s "
-              f"({st['cpu_seconds'] / sim_t:.3g} s per d/V), {st['atom_steps_per_s']:.3g} atom-steps/s; dumps every "
-              f"{st['production']['dump_every']} steps ({st['production'].get('dump_steps')}); granpost cpu "
-              f"{cpu_post:.0f} s", flush=True)
-        (out / "results.json").write_text(json.dumps(res, indent=2))
-    def compare(X, Y, lx, ly):
-        print(f"\nprofile difference z = ({lx} - {ly})/sqrt(e{lx}^2 + e{ly}^2) over the slices:")
-        summ = {}
-        for k in ("nu", "u", "T"):
-            va, ea = map(np.asarray, X["profile"][k])
-            vb, eb = map(np.asarray, Y["profile"][k])
-            z = (va - vb) / np.sqrt(ea ** 2 + eb ** 2)
-            z = z[np.isfinite(z)]
-            summ[k] = {"max_abs_z": float(np.max(np.abs(z))), "rms_z": float(np.sqrt(np.mean(z ** 2))),
-                       "frac_abs_z_lt_2": float(np.mean(np.abs(z) < 2)), "max_abs_diff": float(np.nanmax(np.abs(va - vb)))}
-            print(f"  {k}: max|z| = {summ[k]['max_abs_z']:.2f}, rms z = {summ[k]['rms_z']:.2f}, "
-                  f"|z|<2 in {100 * summ[k]['frac_abs_z_lt_2']:.0f} % of slices, max|{lx}-{ly}| = {summ[k]['max_abs_diff']:.3g}")
-        return summ
-
-    if "A" in res and "C" in res:
-        res["summary_AC"] = {"z": compare(res["A"], res["C"], "A", "C")}
-        print(f"T_mean: A {res['A']['T_mean']:.5g} +- {res['A']['T_mean_err']:.2g}, C {res['C']['T_mean']:.5g} +- "
-              f"{res['C']['T_mean_err']:.2g}; CPU A/C = {(res['A']['cpu_lammps'] + res['A']['cpu_post']) / (res['C']['cpu_lammps'] + res['C']['cpu_post']):.2f}")
-        (out / "results.json").write_text(json.dumps(res, indent=2))
-    if "A" in res and "B" in res:
-        A, B = res["A"], res["B"]
-        summ = compare(A, B, "A", "B")
-        cA = A["cpu_lammps"] + A["cpu_post"]
-        cB = B["cpu_lammps"] + B["cpu_post"]
-        proj = A["cpu_per_dV"] * (a.t_fixed_projection + a.t_production) + A["cpu_post"]
-        print(f"\nCPU (LAMMPS + granpost): A {cA:.0f} s, B {cB:.0f} s, ratio A/B = {cA / cB:.2f} (as run)")
-        print(f"projection (not run): A with a fixed {a.t_fixed_projection:g} d/V transient at its measured "
-              f"{A['cpu_per_dV']:.3g} s/d/V: {proj:.0f} s, ratio {proj / cB:.1f}")
-        print(f"T_mean: A {A['T_mean']:.5g} +- {A['T_mean_err']:.2g}, B {B['T_mean']:.5g} +- {B['T_mean_err']:.2g}")
-        res["summary"] = {"z": summ, "cpu_A": cA, "cpu_B": cB, "ratio": cA / cB, "projection_A": proj,
-                          "projection_ratio": proj / cB}
-        (out / "results.json").write_text(json.dumps(res, indent=2))
+    seeds = [int(s) for s in a.seeds.split(",")]
+    labels = [lab for lab in ("A", "B", "C") if (a.only == lab) or (a.only is None and (lab != "C" or a.with_c))]
+    res: dict[str, list[dict]] = {}
+    for lab in labels:
+        for seed in seeds:
+            base = dict(e=a.e, psi=psi, H=18.0, Lx=20.0 * a.scale, Lz=10.0 * a.scale, **density(psi, a.scale),
+                        init="linear", seed=seed, t_production=a.t_production, steady_window=a.window,
+                        steady_tol=a.tol, threads=a.threads)
+            params = {"A": dict(base, kn=a.thesis_kn, t_max=a.t_fixed, steady_check=False, dump_every=a.thesis_dump_every),
+                      "B": dict(base, kn=None, t_max=a.t_max, steady_check=True, dump_every=None),
+                      "C": dict(base, kn=None, t_max=a.t_fixed, steady_check=False, dump_every=None)}[lab]
+            r = run_one(out / f"s{seed}" / lab, params, a.threads, a.slices)
+            res.setdefault(lab, []).append(r)
+            print(f"{lab} seed {seed}: kn={r['kn']:.4g} dt={r['dt']:.4g} N={r['N']} status={r['status']} transient "
+                  f"{r['transient_end']:.1f} d/V, total {r['t_total']:.1f} d/V; LAMMPS cpu {r['cpu_lammps']:.0f} s "
+                  f"({r['cpu_per_dV']:.3g} s per d/V), {r['atom_steps_per_s']:.3g} atom-steps/s; dumps every "
+                  f"{r['dump_every']} steps ({r['dumps']}); granpost cpu {r['cpu_post']:.0f} s; "
+                  f"T_mean {r['T_mean']:.5g} +- {r['T_mean_err']:.2g}", flush=True)
+    if a.only is not None:
+        return
+    summary: dict = {"args": vars(a)}
+    means = {lab: replica_mean([out / f"s{seed}" / lab for seed in seeds]) for lab in res}
+    for lab, M in means.items():
+        print(f"{lab}: {M['R']} replicas; replica factor F (seed scatter / block errors): "
+              + ", ".join(f"{k} {M[k]['F']:.2f} (chi2 {M[k]['replica_chi2']:.1f}/{M[k]['replica_dof']})"
+                          for k in FIELDS))
+        print(f"   T_mean = {M['T_mean']['mean']:.5g} +- {M['T_mean']['err']:.2g} (larger of block and replica error)")
+    summary["means"] = means
+    for la, lb in (("A", "B"), ("A", "C")):
+        if la in res and lb in res:
+            summ = compare(means[la], means[lb], la, lb)
+            cA = sum(r["cpu_lammps"] + r["cpu_post"] for r in res[la])
+            cB = sum(r["cpu_lammps"] + r["cpu_post"] for r in res[lb])
+            print(f"CPU (LAMMPS + granpost, all seeds): {la} {cA:.0f} s, {lb} {cB:.0f} s, ratio {la}/{lb} = {cA / cB:.2f} (as run)")
+            summary[f"{la}{lb}"] = {"z": summ, f"cpu_{la}": cA, f"cpu_{lb}": cB, "ratio": cA / cB}
+            if (la, lb) == ("A", "B"):
+                A = res["A"]
+                proj = sum(r["cpu_per_dV"] * (a.t_fixed_projection + a.t_production) + r["cpu_post"] for r in A)
+                print(f"projection (not run): A with a fixed {a.t_fixed_projection:g} d/V transient at its measured "
+                      f"CPU per d/V: {proj:.0f} s, ratio {proj / cB:.1f}")
+                summary["AB"].update(projection_A=proj, projection_ratio=proj / cB)
+    (out / "results.json").write_text(json.dumps({"runs": res, "summary": summary}, indent=2))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """``python -m granpost profile RUN_DIR -o profiles.h5 [--slices 20] [--kernel sphere|point] [--flux]``
-and ``python -m granpost compare ...`` (dispatched to :func:`granpost.compare.main`)."""
+``python -m granpost compare ...`` (dispatched to :func:`granpost.compare.main`) and
+``python -m granpost combine P1.h5 P2.h5 -o out.h5`` (seed replicas, :mod:`granpost.replicas`)."""
 from __future__ import annotations
 
 import argparse
@@ -12,6 +13,10 @@ def main(argv=None) -> int:
         from granpost.compare import main as compare_main  # lazy: owned by the workflow helper
 
         return int(compare_main(argv[1:]) or 0)
+    if argv and argv[0] == "combine":
+        from granpost.replicas import main as combine_main
+
+        return int(combine_main(argv[1:]) or 0)
     ap = argparse.ArgumentParser(prog="python -m granpost", description="Coarse-grain LAMMPS Couette dumps.")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("profile", help="RUN_DIR -> DEM profile file (theory.profiles schema)")
@@ -23,6 +28,8 @@ def main(argv=None) -> int:
     p.add_argument("--flux", action="store_true", help="also the fluctuating energy flux q (a second pass)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
     sub.add_parser("compare", help="DEM vs theory (see python -m granpost compare --help)")
+    sub.add_parser("combine", help="seed replicas -> one profile with replica-calibrated errors "
+                                   "(see python -m granpost combine --help)")
     args = ap.parse_args(argv)
     if args.cmd == "profile":
         from granpost.dumpio import DumpFormatError
