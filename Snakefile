@@ -80,6 +80,13 @@ rule scene:
         "python -m lammps_inputs scene --params {input} -o {params.rundir} > {log} 2>&1"
 
 
+def _layout(granted):
+    # a dry run (also of the slurm profile) runs no job and shows the configured layout
+    if workflow.local_exec and not workflow.remote_exec and not workflow.dryrun:
+        return _cases.fit_layout(DEM["ranks"], DEM["threads"], granted)
+    return DEM["ranks"], DEM["threads"]
+
+
 rule lammps:
     """Runs LAMMPS until steady + production window; the runner resumes from its last checkpoint,
     so an interrupted or failed job restarts where it stopped."""
@@ -90,8 +97,10 @@ rule lammps:
         done=touch(f"{R}/{{case}}/run.done"),
     params:
         rundir=f"{R}/{{case}}/run",
-        ranks=DEM["ranks"],
-        omp=DEM["threads"],
+        # run here: fitted to the cores snakemake grants (it lowers `threads` to --cores), never
+        # oversubscribed; on a cluster (slurm executor, or inside its job) the configured layout
+        ranks=lambda wc, threads: _layout(threads)[0],
+        omp=lambda wc, threads: _layout(threads)[1],
     threads: DEM["ranks"] * DEM["threads"]
     resources:
         tasks=DEM["ranks"],

@@ -336,3 +336,14 @@ def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
     assert not theory_converged(p) and p.attrs["failure"] == "not_converged"
     assert "perfect slip" in theory_message(p)
     assert theory_converged(read_profile(d / "theory_neutral.h5"))
+
+
+def test_lammps_layout_fits_the_granted_cores():
+    # --cores 2 with ranks 4 x threads 2 requested: the local LAMMPS job must start at most 2 processes x threads
+    # (the Snakefile's _layout applies it to real local runs; a dry run shows the configured layout)
+    assert cases.fit_layout(4, 2, 2) == (2, 1)
+    assert cases.fit_layout(1, 4, 2) == (1, 2)
+    assert cases.fit_layout(2, 2, 8) == (2, 2)
+    assert cases.fit_layout(3, 1, 1) == (1, 1)
+    src = (ROOT / "Snakefile").read_text()
+    assert "_layout(threads)[0]" in src and "_layout(threads)[1]" in src

@@ -186,3 +186,14 @@ def write_case_json(params: dict, path) -> None:
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(params, indent=2, sort_keys=True) + "\n")
     tmp.replace(path)
+
+
+def fit_layout(ranks: int, threads: int, granted: int) -> tuple[int, int]:
+    """(ranks, threads) of a LAMMPS job fitted to the ``granted`` cores: snakemake lowers a job's ``threads``
+    to ``--cores``, and a job must then not start more processes x threads than it was given (an oversubscribed
+    2-core machine runs OpenMP/MPI LAMMPS several times slower, docs/CONTRACTS.md).  Ranks are kept before
+    threads (MPI scales better than OpenMP for this pair style); never below 1 x 1."""
+    ranks, threads, granted = int(ranks), int(threads), max(1, int(granted))
+    r = max(1, min(ranks, granted))
+    t = max(1, min(threads, granted // r))
+    return r, t
