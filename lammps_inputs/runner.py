@@ -10,13 +10,16 @@ state; a finished run (status not "running") is left untouched by a rerun.
 Phases:
 - transient: chunks without dumps; after each, the steady criterion (``lammps_inputs.steady``) is tested
   on the last ``steady_window``; it ends when the criterion holds (status "steady"), when Haff cooling is
-  detected ("haff_cooling"), or when ``t_max - t_production`` is reached ("not_steady");
+  detected ("haff_cooling": ``steady.haff_check`` -- T_mean fallen below 5 % of its maximum with log-log slope
+  -2 +- 0.5 over the last half of the run, and the walls supplying at most 20 % of the dissipated power), or
+  when ``t_max - t_production`` is reached ("not_steady"; a decaying run says in ``reason`` what the Haff check
+  saw: slope, walls' share of the dissipation);
 - production: ``t_production`` more with per-atom and contact dumps every ``dump_every`` steps; unless
   given, ``dump_every`` = the decorrelation time of the slice profiles (integrated autocorrelation time of
   the per-slice counts and mean velocities over the steady window), but at most
   ``t_production / production_samples`` so that the window holds at least ``production_samples`` dumps.
 
-Outputs (besides LAMMPS's own): ``timeseries.csv`` (t, T_mean, wall forces per area, stresses),
+Outputs (besides LAMMPS's own): ``timeseries.csv`` (t, T_mean, wall forces per area, stresses, T_global, E_flow),
 ``production_profile.csv`` (simple slice averages of nu, u, T over the production window, a quick look;
 ``granpost`` does the real coarse-graining), ``run.json``.
 """
@@ -39,6 +42,7 @@ from . import engine
 from . import steady as _steady
 
 SPHERE_MASS = math.pi / 6.0
+TOP_VELOCITY = 1.0          # the deck moves the top glued spheres at V = 1 (lammps_inputs.deck)
 
 
 class LammpsError(RuntimeError):
@@ -86,6 +90,10 @@ def _default(x):
     if isinstance(x, np.ndarray):
         return x.tolist()
     raise TypeError(type(x))
+
+
+def _g(x) -> str:
+    return "n/a" if x is None else f"{x:.3g}"
 
 
 def _numeric_rows(path: Path, ncol: int) -> np.ndarray:
@@ -155,6 +163,12 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
     with np.errstate(invalid="ignore", divide="ignore"):
         Ts = np.where(c > 0, (sl["v2"] - sl["vx"] ** 2 - sl["vy"] ** 2 - sl["vz"] ** 2) / 3.0, 0.0)
     T_mean = (c * Ts).sum(axis=1) / np.maximum(ntot, 1)
+    # kinetic energy of the flow per wall area, and the fluctuation about the *global* mean velocity (what the
+    # thesis's misprinted T-bar formula intends: it counts the mean-flow profile as temperature)
+    E_flow = 0.5 * SPHERE_MASS * (c * sl["v2"]).sum(axis=1) / A
+    n1 = np.maximum(ntot, 1)
+    vmean2 = sum(((c * sl[k]).sum(axis=1) / n1) ** 2 for k in ("vx", "vy", "vz"))
+    T_global = ((c * sl["v2"]).sum(axis=1) / n1 - vmean2) / 3.0
     col = {n: ts[:, i] for i, n in enumerate(_deck.TS_COLUMNS)}
     # force of the flow on each wall = on its glued spheres + on its flat plane (= - force of plane on flow)
     bfx = col["bot_glued_fx"] - col["bot_flat_fx"]
@@ -163,6 +177,7 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
     tfy = col["top_glued_fy"] - col["top_flat_fy"]
     return {
         "step": common, "t": common * dt, "T_mean": T_mean, "T_flow": col["T_flow_lmp"] / SPHERE_MASS,
+        "T_global": T_global, "E_flow": E_flow,
         "bot_fx": bfx / A, "bot_fy": bfy / A, "top_fx": tfx / A, "top_fy": tfy / A,
         # stresses: compression positive, shear positive when transmitted from the moving top wall
         "tau_bottom": bfx / A, "tau_top": -tfx / A, "sigma_bottom": -bfy / A, "sigma_top": tfy / A,
@@ -172,7 +187,7 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
 
 
 TS_CSV = ["t", "step", "T_mean", "T_flow", "bot_fx", "bot_fy", "top_fx", "top_fy",
-          "tau_bottom", "tau_top", "sigma_bottom", "sigma_top", "bot_flat_fy", "top_flat_fy"]
+          "tau_bottom", "tau_top", "sigma_bottom", "sigma_top", "bot_flat_fy", "top_flat_fy", "T_global", "E_flow"]
 
 
 def write_timeseries(path: Path, s: dict, t_production_start: float | None):
@@ -318,7 +333,9 @@ class Runner:
                 ev = _steady.evaluate(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"],
                                       s["sigma_top"], s["count"], s["ux"], H=sc["H"], slice_y=slice_y,
                                       slice_volume=sc["wall_area"] * slice_w, window=window, tol=p["steady_tol"])
-                hf = _steady.haff_check(s["t"], s["T_mean"])
+                # power of the walls on the flow per area: the top wall moves at V = 1, the bottom one is at rest
+                hf = _steady.haff_check(s["t"], s["T_mean"], s["E_flow"], s["tau_top"] * TOP_VELOCITY)
+                hf["rate_theory"] = _steady.haff_rate_theory(sc["e"], sc["nu_bar"])
                 st["last_criterion"] = {k2: ev[k2] for k2 in ("steady", "ready", "measure", "criteria", "window")
                                         if k2 in ev}
                 if ev["ready"]:
@@ -326,6 +343,9 @@ class Runner:
                 st["haff"] = hf
                 msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
                        if ev["ready"] else "steady measure: window not full yet")
+                if hf.get("slope") is not None:
+                    msg += (f"; Haff check: {hf['outcome']} (log-log slope {_g(hf['slope'])} +- {_g(hf['slope_err'])}, "
+                            f"walls' power fraction {_g(hf.get('wall_power_fraction'))})")
                 remaining = (trans_max - st["step"]) * dt + p["t_production"]
                 # frozen: flow at rest and unforced for a full sweep of the top wall (t >= Lx/V) -- the state is
                 # then periodic in time and can never change (no gravity); nothing will ever move
@@ -363,8 +383,10 @@ class Runner:
         if status == "steady":
             st["reason"] = "all steady criteria hold on the last steady_window"
         elif status == "haff_cooling":
-            st["reason"] = (f"Haff cooling: log-log slope of T_mean {st['haff']['slope']:.3g} (Haff -2), T_mean fell to "
-                            f"{st['haff']['T_over_Tmax']:.3g} of its maximum")
+            h = st["haff"]
+            st["reason"] = h["description"] + (f"; T_mean^(-1/2) grows at {_g(h.get('rate'))} +- {_g(h.get('rate_err'))} "
+                                               f"per d/V (kinetic theory at nu_bar, Carnahan-Starling g0: "
+                                               f"{_g(h.get('rate_theory'))})")
         else:
             failing = [k for k, c in (ev or {}).get("criteria", {}).items() if not c["ok"]]
             st["reason"] = ("flow frozen (ended early)" if st.get("frozen") else "t_max - t_production reached") + \
@@ -372,6 +394,8 @@ class Runner:
             if s is not None and len(s["t"]) and float(np.max(np.abs(s["T_mean"]))) == 0.0:
                 st["reason"] += ("; the flow never moved (T_mean = 0 throughout: no flowing sphere within reach of "
                                  "the moving wall at the start)")
+            elif st.get("haff", {}).get("decaying"):
+                st["reason"] += "; " + st["haff"]["description"]
         if ev is not None and ev.get("ready"):
             st["steady_window"] = ev["window"]
             st["criteria"] = ev["criteria"]

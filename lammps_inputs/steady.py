@@ -27,9 +27,28 @@ tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
 ``measure`` is the largest ratio value/threshold over the criteria (``<= 1`` means steady); it is what the
 runner's log shows.
 
-Haff (homogeneous) cooling: ``T_mean`` keeps decreasing, its log-log slope against ``t`` over the last half
-of the run is at most ``-1.5`` (Haff's law gives ``-2``) and it has fallen below ``haff_drop`` (5 %) of its
-maximum; then no steady state will come and the runner reports ``haff_cooling``.
+Haff (homogeneous) cooling, ``haff_check``: with no energy input, ``dT/dt = -(8/sqrt(pi)) (1 - e^2) nu g0 T^(3/2)/d``
+(kinetic theory, ``T = <|V|^2>/3``), i.e. ``T = T0 (1 + t/t_H)^-2``: ``T^(-1/2)`` grows linearly at the rate
+``(4/sqrt(pi)) (1 - e^2) nu g0`` and ``T`` falls with slope -2 on log-log (thesis Fig. 6.3a, ``t >> t_H``).  On the
+last half of the run ``[t_end/2, t_end]`` the check measures the log-log slope of ``T_mean`` against ``t`` (with an
+autocorrelation-corrected error), the drop of ``T_mean`` from its maximum, and the energy balance of the flow:
+the power of the walls on it, ``P_w = tau_top V`` per wall area (the bottom wall is at rest and does no work),
+against the dissipation ``D = P_w - dE/dt`` (``E``: kinetic energy of the flow per wall area).  A falling
+``T_mean`` alone is not Haff cooling: the walls may still feed the flow (measured at e = 0.2, pi/5 from the
+linear start: ``P_w/D ~ 0.7`` for thousands of d/V while the shear relaxes towards a plug and the log-log slope
+steepens through -2 without settling).  ``haff`` holds when ALL of these hold:
+
+``decay``          ``T_mean`` (mean of its last 2 %) has fallen to at most ``drop`` (5 %) of its maximum;
+``slope``          ``|slope + 2| <= slope_tol`` (0.5): a decay much steeper than -2 (exponential, a freezing
+                   cluster) or much slower (a wall-fed relaxation) is not Haff's law;
+``slope_resolved`` the slope's error is at most ``slope_err_max`` (0.25);
+``walls_idle``     the walls supply at most ``wall_fraction_max`` (20 %) of the dissipated power, ``P_w/D``
+                   (the energy dissipated is the energy the flow had, not work of the walls).
+
+``outcome`` names what is seen: ``haff_cooling``; ``wall_fed_decay`` (decaying while the walls supply more than
+``wall_fraction_max`` of the dissipation); ``free_cooling_not_haff`` (walls idle, decaying, but the slope is
+outside the tolerance or unresolved, or the drop not reached); ``not_decaying``.  ``description`` says it in words
+with the numbers; the runner puts it into ``run.json``'s ``reason``.
 """
 from __future__ import annotations
 
@@ -69,20 +88,95 @@ def autocorr_time(x: np.ndarray, dt: float) -> float:
     return float(dt * (0.5 + acf[1:k].sum()))
 
 
-def haff_check(t: np.ndarray, T: np.ndarray, *, t_min: float = 20.0, drop: float = 0.05,
-               slope_max: float = -1.5) -> dict:
-    """Log-log slope of T_mean(t) over the last half of the run and the drop from its maximum."""
+def fit_line(x: np.ndarray, y: np.ndarray, dt: float) -> tuple[float, float, float]:
+    """Least-squares line ``y = a x + b`` of a time series sampled every ``dt``: (a, b, err of a), the error from
+    the residuals with the number of independent samples reduced by their integrated autocorrelation time."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    a, b = np.polyfit(x, y, 1)
+    if len(x) < 3 or np.std(x) == 0:
+        return float(a), float(b), float("inf")
+    resid = y - (a * x + b)
+    tau = autocorr_time(resid, dt)
+    n_eff = max(2.0, len(x) * dt / (2.0 * tau))
+    return float(a), float(b), float(np.std(resid) / (np.std(x) * np.sqrt(n_eff)))
+
+
+def haff_rate_theory(e: float, nu: float) -> float:
+    """Kinetic-theory Haff rate ``d(T^-1/2)/dt = (4/sqrt(pi)) (1 - e^2) nu g0(nu)`` (d = V = 1; Carnahan-Starling
+    g0, no correlation-length correction): the homogeneous cooling of a uniform gas at concentration ``nu``."""
+    g0 = (2.0 - nu) / (2.0 * (1.0 - nu) ** 3)
+    return float(4.0 / np.sqrt(np.pi) * (1.0 - e * e) * nu * g0)
+
+
+def haff_check(t: np.ndarray, T: np.ndarray, E: np.ndarray, P_wall: np.ndarray, *, t_min: float = 20.0,
+               fit_from: float = 0.5, drop: float = 0.05, slope_tol: float = 0.5, slope_err_max: float = 0.25,
+               wall_fraction_max: float = 0.2, n_blocks: int = 8) -> dict:
+    """Haff-cooling check of a run (see the module docstring).
+
+    ``t, T``: samples of the space-averaged temperature; ``E``: kinetic energy of the flow per wall area at the
+    same times; ``P_wall``: power of the walls on the flow per wall area (sample-interval averages).  The fit
+    window is ``t >= fit_from * t[-1]``.  Returns {"haff", "outcome", "description", "slope", "slope_err",
+    "T_over_Tmax", "window", "wall_power", "wall_power_err", "dE_dt", "dE_dt_err", "dissipation",
+    "wall_power_fraction", "wall_power_fraction_err", "rate", "rate_err", "criteria"}.
+    """
     t = np.asarray(t, float)
     T = np.asarray(T, float)
-    out = {"haff": False, "slope": None, "T_over_Tmax": None}
+    out = {"haff": False, "outcome": "not_decaying", "description": "not enough data", "slope": None,
+           "slope_err": None, "T_over_Tmax": None}
     if len(t) < 10 or t[-1] < t_min:
         return out
-    sel = (t >= 0.5 * t[-1]) & (T > 0)
-    if sel.sum() < 5:
+    sel = (t >= fit_from * t[-1]) & (T > 0)
+    if sel.sum() < 2 * n_blocks:
         return out
-    slope = float(np.polyfit(np.log(t[sel]), np.log(T[sel]), 1)[0])
-    ratio = float(T[-max(1, len(T) // 50):].mean() / np.max(T))
-    out.update(slope=slope, T_over_Tmax=ratio, haff=bool(slope <= slope_max and ratio <= drop))
+    tw, Tw = t[sel], T[sel]
+    dts = float(np.mean(np.diff(tw)))
+    slope, _, slope_err = fit_line(np.log(tw), np.log(Tw), dts)
+    ratio = float(T[-max(1, len(T) // 50):].mean() / np.max(T)) if np.max(T) > 0 else float("nan")
+    dE, _, dE_err = fit_line(tw, np.asarray(E, float)[sel], dts)
+    P, P_err = mean_err(np.asarray(P_wall, float)[sel], n_blocks)
+    D = P - dE
+    if D > 0:
+        frac = P / D
+        frac_err = float(np.hypot(dE * P_err, P * dE_err) / D ** 2)
+    else:                                   # the flow gains energy: the walls supply all and more
+        frac, frac_err = float("inf"), float("inf")
+    rate, _, rate_err = fit_line(tw, Tw ** -0.5, dts)
+    crit = {}
+
+    def add(name, value, threshold):
+        crit[name] = {"value": float(value), "threshold": float(threshold),
+                      "ok": bool(np.isfinite(value) and value <= threshold)}
+
+    add("decay", ratio, drop)
+    add("slope", abs(slope + 2.0), slope_tol)
+    add("slope_resolved", slope_err, slope_err_max)
+    add("walls_idle", frac, wall_fraction_max)
+    haff = all(c["ok"] for c in crit.values())
+    decaying = bool(slope + 2.0 * slope_err < 0.0)
+    nums = (f"log-log slope of T_mean over t = [{tw[0]:.4g}, {tw[-1]:.4g}]: {slope:.3g} +- {slope_err:.2g} (Haff -2); "
+            f"T_mean at {ratio:.3g} of its maximum; walls' power {P:.3g} +- {P_err:.2g} per area = "
+            + (f"{frac:.2f} +- {frac_err:.2f} of the dissipation {D:.3g}" if np.isfinite(frac) else
+               f"more than the dissipation {D:.3g} (the flow gains energy)"))
+    if haff:
+        outcome, words = "haff_cooling", "Haff cooling (walls idle, T_mean falls with slope -2)"
+    elif decaying and not crit["walls_idle"]["ok"]:
+        outcome, words = "wall_fed_decay", "decaying, but the walls still do work: not Haff cooling"
+    elif decaying:
+        bad = [k for k in ("decay", "slope", "slope_resolved") if not crit[k]["ok"]]
+        outcome, words = "free_cooling_not_haff", f"walls idle and decaying, but not Haff's law (failing: {', '.join(bad)})"
+    else:
+        outcome, words = "not_decaying", "T_mean not decaying"
+    out.update(haff=bool(haff), outcome=outcome, description=f"{words}: {nums}", slope=slope, slope_err=slope_err,
+               T_over_Tmax=ratio, window=[float(tw[0]), float(tw[-1])], wall_power=P, wall_power_err=P_err,
+               dE_dt=dE, dE_dt_err=dE_err, dissipation=D, wall_power_fraction=frac, wall_power_fraction_err=frac_err,
+               rate=rate, rate_err=rate_err, decaying=decaying, criteria=crit)
+    for k, v in list(out.items()):          # JSON-safe: a non-finite number becomes None
+        if isinstance(v, float) and not np.isfinite(v):
+            out[k] = None
+    for c in crit.values():
+        if not np.isfinite(c["value"]):
+            c["value"] = None
     return out
 
 

@@ -259,7 +259,7 @@ def _synthetic(n=2000, ns=10, seed=0, tau_top=1.0, T_drift=0.0, asym=0.0):
     return t, T, tb, tt, sb, st, counts, ux
 
 
-def test_steady_criterion_and_haff_detector_on_synthetic_series():
+def test_steady_criterion_on_synthetic_series():
     from lammps_inputs import steady
 
     kw = dict(H=9.0, slice_y=np.arange(10.0), slice_volume=100 * math.pi / 6 / 0.4, window=150.0, tol=0.1)
@@ -271,8 +271,4 @@ def test_steady_criterion_and_haff_detector_on_synthetic_series():
     assert not drift["steady"] and "T_trend" in drift["failing"]
     asy = steady.evaluate(*_synthetic(asym=0.2), **kw)
     assert not asy["steady"] and "symmetry" in asy["failing"]
-    # Haff's law T = T0 (1 + t/t0)^-2: slope -2 on log-log, detected; a steady series is not
-    t = np.linspace(0.1, 400.0, 4000)
-    h = steady.haff_check(t, 0.01 / (1 + t / 5.0) ** 2)
-    assert h["haff"] and abs(h["slope"] + 2.0) < 0.1
-    assert not steady.haff_check(*_synthetic()[:2])["haff"]
+    # the Haff-cooling detector: tests/test_haff.py (synthetic series and real LAMMPS runs at e = 0.2)
