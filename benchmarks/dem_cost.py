@@ -83,6 +83,42 @@ def run_one(d: Path, params: dict, threads: int, slices: int) -> dict:
     return res
 
 
+def evolution(d: Path, every: float = 50.0) -> dict:
+    """Slow-mode diagnostics from the runner's per-slice series, in windows of ``every`` d/V: the core
+    concentration contrast (count of the 4 middle slices over the mean count), the slip of both walls
+    (u of the bottom slice, 1 - u of the top one) and T_mean; and their least-squares trends over the
+    production window (per 100 d/V, with standard errors from the window means)."""
+    sc = json.loads((d / "scene.json").read_text())
+    st = json.loads((d / "run.json").read_text())
+    S = runner.load_series(d, len(st["chunks"]), sc)
+    t, c, ux = np.asarray(S["t"]), np.asarray(S["count"], dtype=float), np.asarray(S["ux"])
+    n = c.shape[1]
+    mid = slice(n // 2 - 2, n // 2 + 2)
+    rows = []
+    for t0 in np.arange(0.0, t.max(), every):
+        m = (t >= t0) & (t < t0 + every)
+        if m.sum() < 2:
+            continue
+        rows.append((t0 + every / 2, c[m][:, mid].mean() / c[m].mean(), ux[m][:, 0].mean(),
+                     1.0 - ux[m][:, -1].mean(), np.asarray(S["T_mean"])[m].mean()))
+    rows = np.array(rows)
+    p0 = st["production"].get("t0", st.get("transient_end"))
+    prod = rows[rows[:, 0] >= p0] if p0 is not None else rows[:0]
+    trends = {}
+    for j, k in enumerate(("core_contrast", "slip_bottom", "slip_top", "T_mean_x1e3"), 1):
+        if len(prod) >= 3:
+            if k == "T_mean_x1e3":
+                prod = prod.copy()
+                prod[:, j] *= 1e3
+            A = np.vstack([prod[:, 0] - prod[:, 0].mean(), np.ones(len(prod))]).T
+            coef, res, *_ = np.linalg.lstsq(A, prod[:, j], rcond=None)
+            dof = len(prod) - 2
+            s2 = float(res[0]) / dof if len(res) and dof > 0 else float("nan")
+            se = np.sqrt(s2 / np.sum(A[:, 0] ** 2))
+            trends[k] = (100 * float(coef[0]), 100 * float(se))
+    return {"rows": rows.tolist(), "trends": trends}
+
+
 def replica_mean(dirs: list[Path]) -> dict:
     """Replica mean of each field with block errors calibrated on the seed scatter (granpost.replicas)."""
     from granpost.replicas import combine_replicas
@@ -182,6 +218,17 @@ def main(argv=None):
                           for k in FIELDS))
         print(f"   T_mean = {M['T_mean']['mean']:.5g} +- {M['T_mean']['err']:.2g} (larger of block and replica error)")
     summary["means"] = means
+    print("\nslow mode (runner per-slice series, 50 d/V windows): t: core contrast / bottom slip / top slip / 1e3 T_mean")
+    evo = {}
+    for lab in res:
+        for seed in seeds:
+            ev = evolution(out / f"s{seed}" / lab)
+            evo[f"{lab}_s{seed}"] = ev
+            print(f"  {lab} seed {seed}: " + "  ".join(f"{r[0]:.0f}: {r[1]:.3f}/{r[2]:.3f}/{r[3]:.3f}/{1e3 * r[4]:.3f}"
+                                                     for r in ev["rows"]))
+            print("      trend over the production window, per 100 d/V: " + ", ".join(
+                f"{k} {v[0]:+.4f} +- {v[1]:.4f}" for k, v in ev["trends"].items()))
+    summary["evolution"] = evo
     for la, lb in (("A", "B"), ("A", "C")):
         if la in res and lb in res:
             summ = compare(means[la], means[lb], la, lb)

@@ -343,6 +343,10 @@ class Runner:
                 st["haff"] = hf
                 msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
                        if ev["ready"] else "steady measure: window not full yet")
+                if ev["ready"] and "compaction_z" in ev["values"]:
+                    v = ev["values"]
+                    msg += (f"; core compaction {100 * v['compaction_rate']:+.2g} +- {100 * v['compaction_rate_err']:.1g}"
+                            f" per 100 d/V (z = {v['compaction_z']:+.1f})")
                 if hf.get("slope") is not None:
                     msg += (f"; Haff check: {hf['outcome']} (log-log slope {_g(hf['slope'])} +- {_g(hf['slope_err'])}, "
                             f"walls' power fraction {_g(hf.get('wall_power_fraction'))})")

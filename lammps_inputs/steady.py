@@ -24,6 +24,10 @@ tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
 ``asym_growth``   the concentration asymmetry of the second half exceeds that of the first by at most
                   ``tol/4`` (no growing asymmetry).
 
+Reported, not (yet) a criterion: ``compaction_rate`` (+- ``compaction_rate_err``, ``compaction_z``), the rate of
+change of the mass fraction in the central half of the gap: a dense core that keeps compacting slowly passes
+every criterion above (measured, see the comment in ``evaluate``).
+
 ``measure`` is the largest ratio value/threshold over the criteria (``<= 1`` means steady); it is what the
 runner's log shows.
 
@@ -280,6 +284,23 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     add("asym_growth", asym(nu2) - asym(nu1), tol / 4)
     vals.update(nu_asymmetry=a_nu, u_asymmetry=a_u, nu_profile=nua.tolist(), u_profile=uall.tolist(),
                 slice_y=np.asarray(slice_y).tolist())
+
+    # compaction (reported, not a criterion yet): the mass fraction X in the central half of the gap and its
+    # least-squares rate over the window, with an autocorrelation-corrected error.  Measured on the thesis
+    # scene (e = 0.9, pi/5): X grows by ~0.005 per 100 d/V for at least 700 d/V while T_mean is flat to 2 %
+    # (benchmarks/results/dem_cost.txt); every criterion above passes on such a window.
+    q = ns // 4
+    tot = C.sum(axis=1)
+    if q > 0 and np.all(tot > 0):
+        X = C[:, q:ns - q].sum(axis=1) / tot
+        tt = t_w - t_w[0]
+        coef = np.polyfit(tt, X, 1)
+        resid = X - np.polyval(coef, tt)
+        dts = float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0
+        n_eff = max(2.0, len(tt) * dts / (2.0 * autocorr_time(resid, dts)))
+        err = float(np.std(resid) / (np.std(tt) * np.sqrt(n_eff))) if np.std(tt) > 0 else np.inf
+        vals.update(core_fraction=float(X.mean()), compaction_rate=float(coef[0]), compaction_rate_err=err,
+                    compaction_z=float(coef[0] / err) if err > 0 else float("inf"))
 
     res["criteria"] = crit
     res["values"] = vals

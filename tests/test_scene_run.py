@@ -272,3 +272,29 @@ def test_steady_criterion_on_synthetic_series():
     asy = steady.evaluate(*_synthetic(asym=0.2), **kw)
     assert not asy["steady"] and "symmetry" in asy["failing"]
     # the Haff-cooling detector: tests/test_haff.py (synthetic series and real LAMMPS runs at e = 0.2)
+
+
+def test_compaction_rate_is_measured():
+    """steady.evaluate reports the rate of the central-half mass fraction: a synthetic linear compaction
+    of 0.01 per 100 d/V under noise is recovered within its stated error."""
+    import numpy as np
+
+    from lammps_inputs import steady
+
+    rng = np.random.default_rng(4)
+    t = np.arange(0, 200, 0.5)
+    ns = 20
+    frac = 0.5 + 1e-4 * t                      # central half holds 0.5 -> 0.52
+    C = np.empty((len(t), ns))
+    C[:, 5:15] = (frac[:, None] * 2000 / 10)
+    C[:, :5] = ((1 - frac)[:, None] * 2000 / 10)
+    C[:, 15:] = ((1 - frac)[:, None] * 2000 / 10)
+    C += rng.normal(0, 2.0, C.shape)
+    U = np.tile(np.linspace(0.05, 0.95, ns), (len(t), 1))
+    T = 0.002 + 1e-5 * rng.standard_normal(len(t))
+    tau = 0.01 + 1e-4 * rng.standard_normal(len(t))
+    ev = steady.evaluate(t, T, tau, tau, 2 * tau, 2 * tau, C, U, H=18.0, slice_y=np.linspace(0.45, 17.55, ns),
+                         slice_volume=0.9 * 200, window=100.0)
+    v = ev["values"]
+    assert abs(v["compaction_rate"] - 1e-4) < 3 * v["compaction_rate_err"]
+    assert v["compaction_z"] > 5
