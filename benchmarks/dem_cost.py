@@ -102,7 +102,7 @@ def evolution(d: Path, every: float = 50.0) -> dict:
         rows.append((t0 + every / 2, c[m][:, mid].mean() / c[m].mean(), ux[m][:, 0].mean(),
                      1.0 - ux[m][:, -1].mean(), np.asarray(S["T_mean"])[m].mean()))
     rows = np.array(rows)
-    p0 = st["production"].get("t0", st.get("transient_end"))
+    p0 = st.get("production", {}).get("t0", st.get("transient_end"))
     prod = rows[rows[:, 0] >= p0] if p0 is not None else rows[:0]
     trends = {}
     for j, k in enumerate(("core_contrast", "slip_bottom", "slip_top", "T_mean_x1e3"), 1):

@@ -24,9 +24,10 @@ tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
 ``asym_growth``   the concentration asymmetry of the second half exceeds that of the first by at most
                   ``tol/4`` (no growing asymmetry).
 
-Reported, not (yet) a criterion: ``compaction_rate`` (+- ``compaction_rate_err``, ``compaction_z``), the rate of
-change of the mass fraction in the central half of the gap: a dense core that keeps compacting slowly passes
-every criterion above (measured, see the comment in ``evaluate``).
+``compaction``     the mass fraction in the central half of the gap does not drift detectably: its least-squares
+                  rate over the last ``compaction_window`` (default ``2 window``) is at most twice its
+                  (autocorrelation-corrected) error.  A dense core that keeps compacting slowly passes every
+                  criterion above while ``T_mean`` stays flat (measured, see the comment in ``evaluate``).
 
 ``measure`` is the largest ratio value/threshold over the criteria (``<= 1`` means steady); it is what the
 runner's log shows.
@@ -185,7 +186,8 @@ def haff_check(t: np.ndarray, T: np.ndarray, E: np.ndarray, P_wall: np.ndarray, 
 
 
 def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, slice_y: np.ndarray,
-             slice_volume: float, window: float, tol: float = 0.1, n_blocks: int = 8) -> dict:
+             slice_volume: float, window: float, tol: float = 0.1, n_blocks: int = 8,
+             compaction_window: float | None = None) -> dict:
     """Steady criterion on the last ``window`` of the series (see the module docstring).
 
     ``t, T, tau_*, sig_*``: (n,) samples; ``counts, ux``: (n, n_slices) per-slice sphere counts and mean x
@@ -285,22 +287,31 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     vals.update(nu_asymmetry=a_nu, u_asymmetry=a_u, nu_profile=nua.tolist(), u_profile=uall.tolist(),
                 slice_y=np.asarray(slice_y).tolist())
 
-    # compaction (reported, not a criterion yet): the mass fraction X in the central half of the gap and its
-    # least-squares rate over the window, with an autocorrelation-corrected error.  Measured on the thesis
-    # scene (e = 0.9, pi/5): X grows by ~0.005 per 100 d/V for at least 700 d/V while T_mean is flat to 2 %
-    # (benchmarks/results/dem_cost.txt); every criterion above passes on such a window.
+    # compaction: the mass fraction X in the central half of the gap must not drift detectably over the last
+    # ``compaction_window`` (default 2 x window): |dX/dt| <= 2 err (least squares, autocorrelation-corrected).
+    # Measured on the thesis scene (e = 0.9, pi/5): X grows by ~0.005 per 100 d/V for 700 d/V while T_mean is flat
+    # to 2 % and every other criterion passes; on a 100 d/V window the drift (intermittent) passes this test by
+    # chance at ~1/3 of the windows, on 200 d/V first at t = 800 (benchmarks/results/dem_cost.txt).
+    cwin = 2.0 * window if compaction_window is None else float(compaction_window)
+    Ca = np.asarray(counts, float)
+    tt_all = t - t[0]
     q = ns // 4
-    tot = C.sum(axis=1)
-    if q > 0 and np.all(tot > 0):
-        X = C[:, q:ns - q].sum(axis=1) / tot
-        tt = t_w - t_w[0]
+    if t[-1] - t[0] < cwin * 0.999 or q == 0:
+        add("compaction", np.inf, 1.0)
+        vals["compaction_window"] = cwin
+    else:
+        selc = t >= t[-1] - cwin
+        Cc = Ca[selc]
+        X = Cc[:, q:ns - q].sum(axis=1) / np.maximum(Cc.sum(axis=1), 1e-300)
+        tt = tt_all[selc] - tt_all[selc][0]
         coef = np.polyfit(tt, X, 1)
         resid = X - np.polyval(coef, tt)
-        dts = float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0
+        dts = float(np.mean(np.diff(tt))) if len(tt) > 1 else 1.0
         n_eff = max(2.0, len(tt) * dts / (2.0 * autocorr_time(resid, dts)))
         err = float(np.std(resid) / (np.std(tt) * np.sqrt(n_eff))) if np.std(tt) > 0 else np.inf
+        add("compaction", abs(coef[0]) / (2.0 * err) if err > 0 else np.inf, 1.0)
         vals.update(core_fraction=float(X.mean()), compaction_rate=float(coef[0]), compaction_rate_err=err,
-                    compaction_z=float(coef[0] / err) if err > 0 else float("inf"))
+                    compaction_z=float(coef[0] / err) if err > 0 else float("inf"), compaction_window=cwin)
 
     res["criteria"] = crit
     res["values"] = vals

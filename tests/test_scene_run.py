@@ -244,7 +244,7 @@ def test_lammps_failure_raises_with_log_path(tmp_path):
     assert "log.0.lammps" in str(ei.value) and (d / "chunks" / "log.0.lammps").exists()
 
 
-def _synthetic(n=2000, ns=10, seed=0, tau_top=1.0, T_drift=0.0, asym=0.0):
+def _synthetic(n=3100, ns=10, seed=0, tau_top=1.0, T_drift=0.0, asym=0.0):
     rng = np.random.default_rng(seed)
     t = np.arange(n) * 0.1
     T = 0.01 * (1 + T_drift * t / t[-1]) * (1 + 0.02 * rng.standard_normal(n))
@@ -274,27 +274,39 @@ def test_steady_criterion_on_synthetic_series():
     # the Haff-cooling detector: tests/test_haff.py (synthetic series and real LAMMPS runs at e = 0.2)
 
 
-def test_compaction_rate_is_measured():
-    """steady.evaluate reports the rate of the central-half mass fraction: a synthetic linear compaction
-    of 0.01 per 100 d/V under noise is recovered within its stated error."""
+def test_compaction_criterion():
+    """steady.evaluate measures the drift of the central-half mass fraction over 2 windows: a linear
+    compaction of 0.01 per 100 d/V under noise is recovered within its error and makes the run unsteady;
+    the same series without the drift passes."""
     import numpy as np
 
     from lammps_inputs import steady
 
-    rng = np.random.default_rng(4)
-    t = np.arange(0, 200, 0.5)
-    ns = 20
-    frac = 0.5 + 1e-4 * t                      # central half holds 0.5 -> 0.52
-    C = np.empty((len(t), ns))
-    C[:, 5:15] = (frac[:, None] * 2000 / 10)
-    C[:, :5] = ((1 - frac)[:, None] * 2000 / 10)
-    C[:, 15:] = ((1 - frac)[:, None] * 2000 / 10)
-    C += rng.normal(0, 2.0, C.shape)
-    U = np.tile(np.linspace(0.05, 0.95, ns), (len(t), 1))
-    T = 0.002 + 1e-5 * rng.standard_normal(len(t))
-    tau = 0.01 + 1e-4 * rng.standard_normal(len(t))
-    ev = steady.evaluate(t, T, tau, tau, 2 * tau, 2 * tau, C, U, H=18.0, slice_y=np.linspace(0.45, 17.55, ns),
-                         slice_volume=0.9 * 200, window=100.0)
+    def series(rate, seed):
+        rng = np.random.default_rng(seed)
+        t = np.arange(0, 250, 0.5)
+        ns = 20
+        frac = 0.5 + rate * t
+        C = np.empty((len(t), ns))
+        C[:, 5:15] = frac[:, None] * 2000 / 10
+        C[:, :5] = (1 - frac)[:, None] * 2000 / 10
+        C[:, 15:] = (1 - frac)[:, None] * 2000 / 10
+        C += rng.normal(0, 2.0, C.shape)
+        U = np.tile(np.linspace(0.05, 0.95, ns), (len(t), 1))
+        T = 0.002 + 1e-5 * rng.standard_normal(len(t))
+        tau = 0.01 + 1e-4 * rng.standard_normal(len(t))
+        return steady.evaluate(t, T, tau, tau, 2 * tau, 2 * tau, C, U, H=18.0, slice_y=np.linspace(0.45, 17.55, ns),
+                               slice_volume=0.9 * 200, window=100.0)
+
+    ev = series(1e-4, 4)
     v = ev["values"]
+    assert v["compaction_window"] == 200.0
     assert abs(v["compaction_rate"] - 1e-4) < 3 * v["compaction_rate_err"]
-    assert v["compaction_z"] > 5
+    assert v["compaction_z"] > 5 and not ev["criteria"]["compaction"]["ok"] and "compaction" in ev["failing"]
+    ev0 = series(0.0, 5)
+    assert ev0["criteria"]["compaction"]["ok"]
+    # shorter than the compaction window: not steady yet
+    short = steady.evaluate(np.arange(0, 150, 0.5), *(np.full(300, 0.002),) * 5, np.ones((300, 20)),
+                            np.ones((300, 20)) * 0.5, H=18.0, slice_y=np.linspace(0.45, 17.55, 20),
+                            slice_volume=180.0, window=100.0)
+    assert not short["criteria"]["compaction"]["ok"]
