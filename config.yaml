@@ -1,9 +1,10 @@
 # Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95) at psi = pi/5 in the thesis's
 # scene: H = 18, 20 x 10 box (realized 19.98 x 10.18 after the lattice fit), nu_bar = 0.45 (3184 spheres).
-# Measured from a fresh clone: 14 min 46 s wall on this 2-core machine, all three steady at t = 119-287 d/V
-# (e = 0.7 was still drifting at t = 800 in a narrower box, so it is not in the default: the slip-correction
-# fit needs three steady cases to have a residual). A narrower box was tried and is NOT the default:
-# benchmarks/box_size.py could not show its profiles unchanged within errors (benchmarks/results/box_size.txt).
+# Measured from a fresh clone: 31 min 30 s wall on this 2-core machine while other benchmarks shared it
+# (LAMMPS 0.5-0.6 CPU s per d/V); e = 0.95 steady at t = 366 d/V, e = 0.9 at t = 630, e = 0.8 NOT steady by
+# t = 800 (its dense core still compacts; reported not_steady, README "Slow core compaction"). Raise dem.t_max
+# to give e = 0.8 time. A narrower box was tried and is NOT the default: benchmarks/box_size.py could not show
+# its profiles unchanged within errors (benchmarks/results/box_size.txt).
 #
 # Every key, its allowed range and its default are in workflow/schemas/config.schema.yaml (the ONE place
 # where defaults live; the schema's defaults are the thesis's values). This file only overrides.
@@ -18,7 +19,7 @@ scene:
   N: null
 dem:
   # Measured (3184 flowing spheres, dt = t_c/50, k_n = 2.0e4-3.0e4 from the f_r tolerance): 2.7-2.8e7
-  # atom-steps/s per core, 330-390 LAMMPS CPU s per case. The runner stops the transient as soon as the
+  # atom-steps/s per core on a free core, 480-620 LAMMPS CPU s per case. The runner stops the transient as soon as the
   # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never
   # silently averaged as steady).
   t_max: 1200
