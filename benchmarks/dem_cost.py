@@ -10,6 +10,7 @@ B (project): k_n = the softest with 1 - f_r <= 0.01 on the theory's profile (flo
    dt = t_c/50, transient ended by the steady criterion (at most ``--t-max`` - ``--t-production``), the same
    production length with dumps every decorrelation time (lammps_inputs.runner).
 C (optional, ``--with-c``): B's k_n and output interval on A's fixed time window.
+D (optional, ``--with-d``): as C with a looser f_r tolerance ``--d-fr-tol`` (softer k_n): how soft may it be?
 Scene: the thesis's (N = 3132, 20 x 10, H = 18) scaled by ``--scale`` in Lx, Lz (same realized nu_bar), linear
 initial state.  Every protocol is run once per seed in ``--seeds`` (run directory OUT/s<seed>/<label>); the runs
 are independent processes, so two can be started side by side with ``--only`` and ``--seeds``; a last call
@@ -183,15 +184,18 @@ def main(argv=None):
     ap.add_argument("--t-fixed-projection", type=float, default=1000.0)
     ap.add_argument("--slices", type=int, default=20)
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--only", choices=["A", "B", "C"], default=None)
+    ap.add_argument("--only", choices=["A", "B", "C", "D"], default=None)
     ap.add_argument("--with-c", action="store_true", help="also run C")
+    ap.add_argument("--with-d", action="store_true", help="also run D")
+    ap.add_argument("--d-fr-tol", type=float, default=0.04, help="D: tolerance on 1 - f_r")
     ap.add_argument("-o", "--outdir", default="results/bench_cost")
     a = ap.parse_args(argv)
     psi = parse_psi(a.psi)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
     seeds = [int(s) for s in a.seeds.split(",")]
-    labels = [lab for lab in ("A", "B", "C") if (a.only == lab) or (a.only is None and (lab != "C" or a.with_c))]
+    labels = [lab for lab in ("A", "B", "C", "D") if (a.only == lab) or (a.only is None and (
+        lab in "AB" or (lab == "C" and a.with_c) or (lab == "D" and a.with_d)))]
     res: dict[str, list[dict]] = {}
     for lab in labels:
         for seed in seeds:
@@ -200,7 +204,9 @@ def main(argv=None):
                         steady_tol=a.tol, threads=a.threads)
             params = {"A": dict(base, kn=a.thesis_kn, t_max=a.t_fixed, steady_check=False, dump_every=a.thesis_dump_every),
                       "B": dict(base, kn=None, t_max=a.t_max, steady_check=True, dump_every=None),
-                      "C": dict(base, kn=None, t_max=a.t_fixed, steady_check=False, dump_every=None)}[lab]
+                      "C": dict(base, kn=None, t_max=a.t_fixed, steady_check=False, dump_every=None),
+                      "D": dict(base, kn=None, fr_tol=a.d_fr_tol, t_max=a.t_fixed, steady_check=False,
+                                dump_every=None)}[lab]
             r = run_one(out / f"s{seed}" / lab, params, a.threads, a.slices)
             res.setdefault(lab, []).append(r)
             print(f"{lab} seed {seed}: kn={r['kn']:.4g} dt={r['dt']:.4g} N={r['N']} status={r['status']} transient "
@@ -229,7 +235,7 @@ def main(argv=None):
             print("      trend over the production window, per 100 d/V: " + ", ".join(
                 f"{k} {v[0]:+.4f} +- {v[1]:.4f}" for k, v in ev["trends"].items()))
     summary["evolution"] = evo
-    for la, lb in (("A", "B"), ("A", "C")):
+    for la, lb in (("A", "B"), ("A", "C"), ("A", "D")):
         if la in res and lb in res:
             summ = compare(means[la], means[lb], la, lb)
             cA = sum(r["cpu_lammps"] + r["cpu_post"] for r in res[la])
