@@ -263,14 +263,8 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     rates, errs = [], []
     for half_sel in (lower, upper):
         P = m * (C[:, half_sel] * U[:, half_sel]).sum(axis=1) / area          # x-momentum per wall area
-        tt = t_w - t_w[0]
-        coef = np.polyfit(tt, P, 1)
-        resid = P - np.polyval(coef, tt)
-        dts = float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0
-        tau_int = autocorr_time(resid, dts)
-        n_eff = max(2.0, len(tt) * dts / (2.0 * tau_int))
-        err = float(np.std(resid) / (np.std(tt) * np.sqrt(n_eff))) if np.std(tt) > 0 else np.inf
-        rates.append(float(coef[0]))
+        rate, _, err = fit_line(t_w - t_w[0], P, float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0)
+        rates.append(rate)
         errs.append(err)
     k = int(np.argmax(np.abs(rates)))
     add("momentum_drift", max(abs(rates[k]) / (tol * tau_scale + 2 * errs[k]), max(errs) / (tol * tau_scale)), 1.0)
@@ -304,14 +298,10 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
         Cc = Ca[selc]
         X = Cc[:, q:ns - q].sum(axis=1) / np.maximum(Cc.sum(axis=1), 1e-300)
         tt = tt_all[selc] - tt_all[selc][0]
-        coef = np.polyfit(tt, X, 1)
-        resid = X - np.polyval(coef, tt)
-        dts = float(np.mean(np.diff(tt))) if len(tt) > 1 else 1.0
-        n_eff = max(2.0, len(tt) * dts / (2.0 * autocorr_time(resid, dts)))
-        err = float(np.std(resid) / (np.std(tt) * np.sqrt(n_eff))) if np.std(tt) > 0 else np.inf
-        add("compaction", abs(coef[0]) / (2.0 * err) if err > 0 else np.inf, 1.0)
-        vals.update(core_fraction=float(X.mean()), compaction_rate=float(coef[0]), compaction_rate_err=err,
-                    compaction_z=float(coef[0] / err) if err > 0 else float("inf"), compaction_window=cwin)
+        rate, _, err = fit_line(tt, X, float(np.mean(np.diff(tt))) if len(tt) > 1 else 1.0)
+        add("compaction", abs(rate) / (2.0 * err) if err > 0 else np.inf, 1.0)
+        vals.update(core_fraction=float(X.mean()), compaction_rate=rate, compaction_rate_err=err,
+                    compaction_z=rate / err if err > 0 else float("inf"), compaction_window=cwin)
 
     res["criteria"] = crit
     res["values"] = vals
