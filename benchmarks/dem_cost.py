@@ -78,8 +78,6 @@ def run_one(d: Path, params: dict, threads: int, slices: int) -> dict:
            "cpu_per_dV": st["cpu_seconds"] / sim_t, "dumps": st["production"].get("dump_steps"),
            "dump_every": st["production"]["dump_every"], "reason": st.get("reason"),
            "T_mean": prof.scalars.get("T_mean"), "T_mean_err": prof.scalars.get("T_mean_err")}
-    res["profile"] = {k: (np.asarray(prof.fields[k]).tolist(), np.asarray(prof.errors.get(k, np.full_like(
-        prof.fields[k], np.nan))).tolist()) for k in ("y",) + FIELDS}
     (d / "bench.json").write_text(json.dumps(res, indent=2))
     return res
 
@@ -87,7 +85,7 @@ def run_one(d: Path, params: dict, threads: int, slices: int) -> dict:
 def evolution(d: Path, every: float = 50.0) -> dict:
     """Slow-mode diagnostics from the runner's per-slice series, in windows of ``every`` d/V: the core
     concentration contrast (count of the 4 middle slices over the mean count), the slip of both walls
-    (u of the bottom slice, 1 - u of the top one) and T_mean; and their least-squares trends over the
+    (u of the bottom slice, 1 - u of the top one) and 1e3 T_mean; and their least-squares trends over the
     production window (per 100 d/V, with standard errors from the window means)."""
     sc = json.loads((d / "scene.json").read_text())
     st = json.loads((d / "run.json").read_text())
@@ -101,16 +99,13 @@ def evolution(d: Path, every: float = 50.0) -> dict:
         if m.sum() < 2:
             continue
         rows.append((t0 + every / 2, c[m][:, mid].mean() / c[m].mean(), ux[m][:, 0].mean(),
-                     1.0 - ux[m][:, -1].mean(), np.asarray(S["T_mean"])[m].mean()))
+                     1.0 - ux[m][:, -1].mean(), 1e3 * np.asarray(S["T_mean"])[m].mean()))
     rows = np.array(rows)
     p0 = st.get("production", {}).get("t0", st.get("transient_end"))
     prod = rows[rows[:, 0] >= p0] if p0 is not None else rows[:0]
     trends = {}
     for j, k in enumerate(("core_contrast", "slip_bottom", "slip_top", "T_mean_x1e3"), 1):
         if len(prod) >= 3:
-            if k == "T_mean_x1e3":
-                prod = prod.copy()
-                prod[:, j] *= 1e3
             A = np.vstack([prod[:, 0] - prod[:, 0].mean(), np.ones(len(prod))]).T
             coef, res, *_ = np.linalg.lstsq(A, prod[:, j], rcond=None)
             dof = len(prod) - 2
@@ -230,7 +225,7 @@ def main(argv=None):
         for seed in seeds:
             ev = evolution(out / f"s{seed}" / lab)
             evo[f"{lab}_s{seed}"] = ev
-            print(f"  {lab} seed {seed}: " + "  ".join(f"{r[0]:.0f}: {r[1]:.3f}/{r[2]:.3f}/{r[3]:.3f}/{1e3 * r[4]:.3f}"
+            print(f"  {lab} seed {seed}: " + "  ".join(f"{r[0]:.0f}: {r[1]:.3f}/{r[2]:.3f}/{r[3]:.3f}/{r[4]:.3f}"
                                                      for r in ev["rows"]))
             print("      trend over the production window, per 100 d/V: " + ", ".join(
                 f"{k} {v[0]:+.4f} +- {v[1]:.4f}" for k, v in ev["trends"].items()))

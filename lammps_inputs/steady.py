@@ -110,7 +110,9 @@ def fit_line(x: np.ndarray, y: np.ndarray, dt: float) -> tuple[float, float, flo
 def haff_rate_theory(e: float, nu: float) -> float:
     """Kinetic-theory Haff rate ``d(T^-1/2)/dt = (4/sqrt(pi)) (1 - e^2) nu g0(nu)`` (d = V = 1; Carnahan-Starling
     g0, no correlation-length correction): the homogeneous cooling of a uniform gas at concentration ``nu``."""
-    g0 = (2.0 - nu) / (2.0 * (1.0 - nu) ** 3)
+    from theory.kinetic import g0_carnahan_starling
+
+    g0 = float(g0_carnahan_starling(nu)[0])
     return float(4.0 / np.sqrt(np.pi) * (1.0 - e * e) * nu * g0)
 
 
@@ -288,7 +290,6 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     # chance at ~1/3 of the windows, on 200 d/V first at t = 800 (benchmarks/results/dem_cost.txt).
     cwin = 2.0 * window if compaction_window is None else float(compaction_window)
     Ca = np.asarray(counts, float)
-    tt_all = t - t[0]
     q = ns // 4
     if t[-1] - t[0] < cwin * 0.999 or q == 0:
         add("compaction", np.inf, 1.0)
@@ -297,7 +298,7 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
         selc = t >= t[-1] - cwin
         Cc = Ca[selc]
         X = Cc[:, q:ns - q].sum(axis=1) / np.maximum(Cc.sum(axis=1), 1e-300)
-        tt = tt_all[selc] - tt_all[selc][0]
+        tt = t[selc] - t[selc][0]
         rate, _, err = fit_line(tt, X, float(np.mean(np.diff(tt))) if len(tt) > 1 else 1.0)
         add("compaction", abs(rate) / (2.0 * err) if err > 0 else np.inf, 1.0)
         vals.update(core_fraction=float(X.mean()), compaction_rate=rate, compaction_rate_err=err,
