@@ -15,10 +15,11 @@ import numpy as np
 from scipy.integrate import solve_bvp
 
 from theory.couette import Kinetics, checks_pass, homogeneous, physical_checks
+from theory.packing import NU_RCP
 from theory.walls import Wall
 
 
-def baseline(e, psi, nu_bar, H, wall, tol=1e-6, max_nodes=5000, n0=51, nu_s=0.636):
+def baseline(e, psi, nu_bar, H, wall, tol=1e-6, max_nodes=5000, n0=51, nu_s=NU_RCP):
     """Returns dict(status: 'converged'|'failed', passes: bool, message, checks, time)."""
     t0 = time.perf_counter()
     kin = Kinetics(e, nu_s=nu_s)

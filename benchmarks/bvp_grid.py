@@ -24,6 +24,7 @@ import multiprocessing as mp
 import os
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -40,8 +41,13 @@ LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "ma
 def run_case(case):
     from benchmarks._baseline import baseline
     from theory import couette
+    from theory.packing import NU_RCP
+    from theory.walls import SlipFitWarning
 
     e, (pname, psi), nb, H, wall = case
+    # the grid uses the thesis's pi/5 slip fit of the corrected wall at every psi on purpose (robustness, not
+    # physics): its SlipFitWarning is silenced here
+    warnings.simplefilter("ignore", SlipFitWarning)
     t0, c0 = time.perf_counter(), time.process_time()
     try:
         s = couette.solve(e, psi, nb, H, wall)
@@ -55,7 +61,7 @@ def run_case(case):
     elif s.converged:
         c = s.checks
         ok = all(c[k] <= lim for k, lim in LIMITS.items())
-        ok = ok and bool(np.all(s.nu > 0) and np.all(s.nu < 0.636)) and bool(np.all(s.T > 0))
+        ok = ok and bool(np.all(s.nu > 0) and np.all(s.nu < NU_RCP)) and bool(np.all(s.T > 0))
         ok = ok and bool(np.all(np.isfinite(s.u)) and np.isfinite(s.sigma) and s.sigma > 0)
         rec.update(solver="converged" if ok else "garbage", message=s.message, sigma=s.sigma, tau=s.tau,
                    u_w=s.u_w, nu_0=s.nu_0, nu_max=float(np.max(s.nu)), mesh_error=c.get("mesh_error"),

@@ -52,6 +52,8 @@ from typing import Callable, Mapping
 import numpy as np
 from scipy.optimize import brentq
 
+from theory.packing import NU_RCP
+
 __all__ = [
     "MASS", "GROUPS", "Contact", "gamma_from_e", "contact_duration", "replica_restitution",
     "collision_restitution", "fr_from_profile", "choose_kn", "contact_model",
@@ -152,7 +154,7 @@ class Contact:
         return d
 
 
-def fr_from_profile(profile: Mapping, g0: str = "thesis", nu_s: float = 0.636) -> Callable[[float], float]:
+def fr_from_profile(profile: Mapping, g0: str = "thesis", nu_s: float = NU_RCP) -> Callable[[float], float]:
     """``kn -> max_y (1 - f_r)`` on a theory profile with ``nu`` and ``T`` (dimensionless, Eqs. 4.23-4.24)."""
     from theory.kinetic import f_r_temperature
 

@@ -73,13 +73,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
+from theory.packing import NU_RCP
+
 __all__ = ["Geometry", "build_geometry", "hex_lattice", "hex_cell", "fit_box", "pocket_depth", "hex_pocket_depth",
            "centre_pocket_depth", "hex_centre_pocket_depth", "nu_bar_of",
            "PSI_MIN", "PSI_MAX", "NU_MAX"]
 
 PSI_MIN = math.pi / 6.0
 PSI_MAX = math.pi / 3.0
-NU_MAX = 0.636            # random close packing: nu_bar must be below
+NU_MAX = NU_RCP           # random close packing: nu_bar must be below
 SPHERE_VOL = math.pi / 6.0
 _TOL = 1e-9
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from theory import couette, kinetic
+from theory.packing import NU_RCP
 from theory.walls import SQRT_PI_2, Wall, richman_h
 
 PI5 = math.pi / 5
@@ -72,7 +73,7 @@ def test_solution_satisfies_odes_conditions_mass_symmetry(fixture, request):
     assert c["ode_residual"] <= 1e-6 and c["bc_residual"] <= 1e-6
     assert c["mass_error"] <= 1e-8 and c["symmetry_error"] <= 1e-6
     assert c["mesh_error"] <= 1e-6
-    assert 0 < s.nu.min() and s.nu.max() < 0.636 and np.all(s.T > 0)
+    assert 0 < s.nu.min() and s.nu.max() < NU_RCP and np.all(s.T > 0)
     assert c["nu_monotone_half_gap"]  # the physical branch: nu rises monotonically from each wall to mid-gap
     H, nu_bar = 18.0, 0.45
     # mass, independently: trapezoid on a fine resampling of the delivered solution

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from theory import kinetic as k
+from theory.packing import NU_RCP
 from theory.materials import steel_1mm, glass, frictionless, table_4_1, Material
 
 NU = np.array([0.02, 0.1, 0.25, 0.39, 0.41, 0.5, 0.58, 0.61])
@@ -14,11 +15,11 @@ def test_g0_hand_values():
     g, dg = k.g0_carnahan_starling(0.3)
     assert g == pytest.approx(1.7 / 0.686, rel=1e-14)
     assert dg == pytest.approx(4.4 / (2 * 0.7 ** 4), rel=1e-14)
-    # Torquato above 0.49 with nu_s = 0.636, at nu = 0.55: 1.51*0.146/(2*0.51^3*0.086)
-    g, _ = k.g0_torquato(0.55, 0.636)
+    # Torquato above 0.49 with nu_s = NU_RCP, at nu = 0.55: 1.51*0.146/(2*0.51^3*0.086)
+    g, _ = k.g0_torquato(0.55, NU_RCP)
     assert g == pytest.approx(1.51 * 0.146 / (2 * 0.51 ** 3 * 0.086), rel=1e-12)
     # continuity of Torquato at 0.49
-    assert k.g0_torquato(0.49 - 1e-12, 0.636)[0] == pytest.approx(k.g0_torquato(0.49, 0.636)[0], rel=1e-9)
+    assert k.g0_torquato(0.49 - 1e-12, NU_RCP)[0] == pytest.approx(k.g0_torquato(0.49, NU_RCP)[0], rel=1e-9)
     # thesis form at nu = 0.5, nu_s = 0.619, nu_m = 0.4: f = 1 - 0.1^2/0.219^2
     f = 1 - 0.01 / 0.219 ** 2
     gcs = 1.5 / (2 * 0.5 ** 3)
@@ -56,7 +57,7 @@ def test_df1_vs_finite_difference():
 
 # ---------------------------------------------------------------- f1..f5
 def test_dilute_elastic_limits():
-    fn = k.functions(np.array([1e-7]), 1.0, 0.636)
+    fn = k.functions(np.array([1e-7]), 1.0, NU_RCP)
     assert fn["f2"][0] == pytest.approx(5 * np.sqrt(np.pi) / 96, rel=1e-5)
     assert fn["f4"][0] == pytest.approx(25 * np.sqrt(np.pi) / 128, rel=1e-5)
     assert fn["f1"][0] == pytest.approx(1e-7, rel=1e-5)   # ideal gas: sigma = rho T
@@ -67,7 +68,7 @@ def test_dilute_elastic_limits():
 def test_enskog_dense_elastic_structure():
     # for e = 1, eta* = (1 + 8/5 nu g0)^2/g0 + 768/(25 pi) nu^2 g0 (Enskog structure of Appendix A)
     nu = np.array([0.1, 0.3, 0.5])
-    fn = k.functions(nu, 1.0, 0.636, g0="carnahan_starling")
+    fn = k.functions(nu, 1.0, NU_RCP, g0="carnahan_starling")
     g = fn["g0"]
     eta = (1 + 1.6 * nu * g) ** 2 / g + 768 / (25 * np.pi) * nu ** 2 * g
     assert np.allclose(fn["eta_star"], eta, rtol=1e-12)
@@ -91,7 +92,7 @@ def test_f_consistency_with_appendix_a():
 def test_mu_star_uses_logarithmic_derivative():
     # mu_k* from Appendix A with nu g0'/g0; a version using nu g0' would differ at moderate density
     nu, e = np.array([0.3]), 0.6
-    fn = k.functions(nu, e, 0.636, g0="carnahan_starling")
+    fn = k.functions(nu, e, NU_RCP, g0="carnahan_starling")
     g, dg = fn["g0"], fn["dg0"]
     A = k.appendix_a(nu, g, dg, e)
     assert A["mu_k_star"] == pytest.approx(fn["mu_k_star"])
@@ -119,8 +120,8 @@ def test_correlation_length_shear():
     # below the freezing point L = d
     assert np.all(k.correlation_length_shear(np.array([0.1, 0.3, 0.48]), e) == 1.0)
     # above: hand evaluation of (5.4) at nu = 0.55
-    gt = k.g0_thesis(0.55, 0.636)[0]
-    gtf = k.g0_thesis(0.49, 0.636)[0]
+    gt = k.g0_thesis(0.55, NU_RCP)[0]
+    gtf = k.g0_thesis(0.49, NU_RCP)[0]
     assert k.correlation_length_shear(0.55, e) == pytest.approx(2 * 0.3 / 15 * (gt - gtf) + 1)
     # elastic: L = d
     assert k.correlation_length_shear(0.6, 1.0) == 1.0

@@ -178,12 +178,13 @@ def _profile():
 
 def test_kn_is_softest_within_fr_tolerance():
     from theory.kinetic import radial_distribution
+    from theory.packing import NU_M, NU_RCP
 
     prof = _profile()
     tol = 0.01
     c = contact_model(0.7, fr_tol=tol, profile=prof)
     # independent: 1 - f_r = x/(1+x), x = 6 G (pi T/kn)^(1/2)  =>  kn >= pi T (6 G (1 - tol)/tol)^2
-    g, _ = radial_distribution(prof["nu"], 0.636, 0.4, "thesis")
+    g, _ = radial_distribution(prof["nu"], NU_RCP, NU_M, "thesis")
     G = prof["nu"] * g
     kn_exact = float(np.max(np.pi * prof["T"] * (6 * G * (1 - tol) / tol) ** 2))
     assert c.kn == pytest.approx(kn_exact, rel=1e-6)

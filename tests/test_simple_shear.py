@@ -4,6 +4,7 @@ import pytest
 
 from theory import kinetic as kin
 from theory import simple_shear as ss
+from theory.packing import NU_RCP
 from theory.materials import steel_1mm as steel, frictionless
 
 
@@ -18,7 +19,7 @@ def test_published_steel_numbers():
 
 def test_stress_ratio_collisional_definition():
     nu = np.array([0.1, 0.3, 0.5, 0.6])
-    e, nus = 0.7, 0.636
+    e, nus = 0.7, NU_RCP
     fn = kin.functions(nu, e, nus)
     L = kin.correlation_length_shear(nu, e)
     expect = fn["f2"] / (fn["f1"] * np.sqrt(L * fn["f2"] / fn["f3"]))

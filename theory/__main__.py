@@ -18,6 +18,7 @@ import sys
 
 def _couette(argv) -> int:
     from theory import couette
+    from theory.packing import NU_RCP
     from theory.walls import SQRT_PI_2, WALL_MODELS
 
     ap = argparse.ArgumentParser(prog="python -m theory couette",
@@ -27,12 +28,12 @@ def _couette(argv) -> int:
     ap.add_argument("--nu-bar", type=float, required=True, help="mean concentration, (0, nu_s)")
     ap.add_argument("--H", type=float, default=18.0, help="gap in particle diameters (default 18)")
     ap.add_argument("--wall", choices=WALL_MODELS, default="richman")
-    ap.add_argument("--slip-a", type=float, default=7.3, help="a of (6.29) (corrected wall)")
-    ap.add_argument("--slip-b", type=float, default=8.6, help="b of (6.29) (corrected wall)")
+    ap.add_argument("--slip-a", type=float, default=None, help="a of (6.29) (corrected wall; default the pi/5 fit 7.3)")
+    ap.add_argument("--slip-b", type=float, default=None, help="b of (6.29) (corrected wall; default the pi/5 fit 8.6)")
     ap.add_argument("--dissipation-prefactor", type=float, default=SQRT_PI_2,
                     help="prefactor of the wall dissipation in (6.19) (printed sqrt(pi/2))")
     ap.add_argument("--g0", default="thesis", help="radial distribution function: thesis|carnahan_starling|torquato")
-    ap.add_argument("--nu-s", type=float, default=0.636)
+    ap.add_argument("--nu-s", type=float, default=NU_RCP)
     ap.add_argument("--tol", type=float, default=1e-7)
     ap.add_argument("-o", "--output", required=True, help="output HDF5 profile")
     ap.add_argument("--quiet", action="store_true")

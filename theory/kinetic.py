@@ -29,13 +29,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .materials import NU_FREEZE, NU_M, NU_RCP
+from .packing import NU_FREEZE, NU_M, NU_RCP
 
 __all__ = [
     "G0_FORMS", "check_e", "check_nu",
-    "g0_carnahan_starling", "g0_torquato", "g0_thesis", "radial_distribution", "g0_tilde",
+    "g0_carnahan_starling", "g0_torquato", "g0_torquato_branch", "g0_thesis", "radial_distribution", "g0_tilde",
+    "functions_of_g0",
     "c_star", "appendix_a", "functions",
-    "L_star", "correlation_length", "correlation_length_shear", "f6_shear",
+    "L_bracket", "L_star", "correlation_length", "correlation_length_shear", "f6_shear",
     "effective_restitution",
     "f_r_temperature", "f_r_stress", "f_r_shear", "f_r_inertial",
     "f0", "sigma_qs", "tau_qs",
@@ -99,7 +100,20 @@ def g0_torquato(nu, nu_s=NU_RCP, nu_f=NU_FREEZE):
     return np.where(dense, gt, gcs), np.where(dense, dgt, dgcs)
 
 
-def g0_thesis(nu, nu_s=0.636, nu_m=NU_M):
+def g0_torquato_branch(nu, branch, nu_s=NU_RCP, nu_f=NU_FREEZE):
+    """One smooth branch of Torquato's g0 (4.27) on all nu: ``"dilute"`` = Carnahan-Starling (4.26),
+    ``"dense"`` = (2-nu_f)(nu_s-nu_f)/(2(1-nu_f)^3(nu_s-nu)); (4.27) is the dilute one below nu_f, the dense above."""
+    nu = np.asarray(nu, dtype=float)
+    if branch == "dilute":
+        return g0_carnahan_starling(nu)
+    if branch != "dense":
+        raise ValueError(f"branch={branch!r}: allowed 'dilute', 'dense'")
+    C = (2.0 - nu_f) * (nu_s - nu_f) / (2.0 * (1.0 - nu_f) ** 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return C / (nu_s - nu), C / (nu_s - nu) ** 2
+
+
+def g0_thesis(nu, nu_s=NU_RCP, nu_m=NU_M):
     """Thesis g0 = f g0_cs + (1-f) 2/(nu_s-nu), f quadratic above nu_m (Eqs. 4.28-4.29), and d g0/d nu.
 
     For nu >= nu_m, (4.29) is f = 1 - (nu-nu_m)^2/(nu_s-nu_m)^2 (same polynomial, factored), so that
@@ -121,7 +135,7 @@ def g0_thesis(nu, nu_s=0.636, nu_m=NU_M):
     return g, dg
 
 
-def radial_distribution(nu, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def radial_distribution(nu, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """Selected g0 form (4.26 / 4.27 / 4.28-4.29) and its derivative; checks 0 < nu < its divergence."""
     form = _g0_form(g0)
     if form == "carnahan_starling":
@@ -186,7 +200,7 @@ def appendix_a(nu, g, dg, e):
                 F=F, J=J, M=M, N=N, Q=Q)
 
 
-def functions(nu, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def functions(nu, e, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """Kinetic functions f1..f5 (Eqs. 4.46-4.50), g0, dg0 and the Appendix A coefficients, arrays like nu.
 
     Keys: ``g0, dg0, G, f1, df1, f2, f3, f4, f5, c_star`` plus every entry of :func:`appendix_a`.
@@ -196,6 +210,18 @@ def functions(nu, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
     e = float(check_e(e))
     nu = np.asarray(nu, dtype=float)
     g, dg = radial_distribution(nu, nu_s, nu_m, g0)
+    out = functions_of_g0(nu, e, g, dg)
+    out.update(nu_s=nu_s, nu_m=nu_m, g0_form=_g0_form(g0))
+    return out
+
+
+def functions_of_g0(nu, e, g, dg):
+    """f1..f5 (Eqs. 4.46-4.50) and Appendix A for given g0 = ``g`` and g0' = ``dg`` at ``nu`` (no range checks).
+
+    Used by :func:`functions` and by solvers that evaluate one smooth branch of a piecewise g0 (Torquato's
+    (4.27) beyond its switch, :func:`g0_torquato_branch`)."""
+    e = float(e)
+    nu = np.asarray(nu, dtype=float)
     A = appendix_a(nu, g, dg, e)
     G = A["G"]
     c = A["c_star"]
@@ -206,15 +232,14 @@ def functions(nu, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
     f5 = 25.0 / 128.0 * SQRT_PI * A["N"] / nu
     df1 = 1.0 + 2.0 * (1.0 + e) * (2.0 * nu * g + nu ** 2 * dg)
     out = dict(A)
-    out.update(g0=g, dg0=dg, f1=f1, df1=df1, f2=f2, f3=f3, f4=f4, f5=f5, e=e, nu_s=nu_s, nu_m=nu_m,
-               g0_form=_g0_form(g0))
+    out.update(g0=g, dg0=dg, f1=f1, df1=df1, f2=f2, f3=f3, f4=f4, f5=f5, e=e)
     return out
 
 
 # --------------------------------------------------------------------------------------------
 # correlation length
 # --------------------------------------------------------------------------------------------
-def _L_bracket(nu, e, nu_m=NU_M):
+def L_bracket(nu, e, nu_m=NU_M):
     """[2(1-e)/15 (g~0 - g~0,f) + 1], the bracket of Eqs. 4.30/4.53/5.4 (g~0 of Eq. 4.31)."""
     check_nu(nu, NU_RCP, upper_name="nu_rcp")
     gt, _ = g0_tilde(nu, nu_m)
@@ -222,16 +247,16 @@ def _L_bracket(nu, e, nu_m=NU_M):
     return 2.0 * (1.0 - e) / 15.0 * (gt - gtf) + 1.0
 
 
-def L_star(nu, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def L_star(nu, e, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """L* = (f2/f3)^(1/2) [2(1-e)/15 (g~0 - g~0,f) + 1]^(3/2) (Eq. 4.30 = 4.53); inf for e = 1."""
     e = float(check_e(e))
     fn = functions(nu, e, nu_s, nu_m, g0)
-    B = _L_bracket(nu, e, nu_m)
+    B = L_bracket(nu, e, nu_m)
     with np.errstate(divide="ignore"):
         return np.sqrt(fn["f2"] / fn["f3"]) * np.abs(B) ** 1.5 * np.sign(B)
 
 
-def correlation_length(nu, T, du_dy, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def correlation_length(nu, T, du_dy, e, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """L/d = max(1, L* d |u'|/T^(1/2)) in shearing flows (Eq. 4.52), dimensionless (T in (d u')^2 units)."""
     Ls = L_star(nu, e, nu_s, nu_m, g0)
     T = np.asarray(T, dtype=float)
@@ -245,10 +270,10 @@ def correlation_length(nu, T, du_dy, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
 def correlation_length_shear(nu, e, nu_m=NU_M):
     """L/d in steady homogeneous shear: max[1, 2(1-e)/15 (g~0 - g~0,f) + 1] (Eq. 5.4)."""
     e = float(check_e(e))
-    return np.maximum(1.0, _L_bracket(nu, e, nu_m))
+    return np.maximum(1.0, L_bracket(nu, e, nu_m))
 
 
-def f6_shear(nu, e, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def f6_shear(nu, e, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """f6 = (L/d) f2/f3 = T/(d u')^2 in homogeneous shear (Eqs. 5.2-5.3), L/d from (5.4); inf for e = 1."""
     fn = functions(nu, e, nu_s, nu_m, g0)
     with np.errstate(divide="ignore"):
@@ -287,7 +312,7 @@ def effective_restitution(e_n, e_t, mu):
 # --------------------------------------------------------------------------------------------
 # particle stiffness
 # --------------------------------------------------------------------------------------------
-def f_r_temperature(nu, T, K, d, rho_p, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def f_r_temperature(nu, T, K, d, rho_p, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """f_r = [1 + 2(d/s)(rho_p T/E)^(1/2)]^-1, s = sqrt(2) d/(12 G), E = 8K/(pi d) (Eqs. 4.23-4.24, 4.55).
 
     Equivalent form used: f_r = [1 + 6 G (pi rho_p d T / K)^(1/2)]^-1 (SI or consistent units).
@@ -297,12 +322,16 @@ def f_r_temperature(nu, T, K, d, rho_p, nu_s=0.636, nu_m=NU_M, g0="thesis"):
     return 1.0 / (1.0 + 6.0 * G * np.sqrt(np.pi * rho_p * d * np.asarray(T, dtype=float) / K))
 
 
-def f_r_stress(nu, sigma_d_over_K, e, nu_s=0.636, nu_rlp=None, a=0.0, nu_m=NU_M, g0="thesis", f1=None):
+def f_r_stress(nu, sigma_d_over_K, e, nu_s=NU_RCP, nu_rlp=None, a=None, nu_m=NU_M, g0="thesis", f1=None):
     """f_r = 2/(2 + A + sqrt(A^2 + 4A)), A = 36 pi G^2/f1 (sigma d/K - f0) (Eqs. 4.61-4.62).
 
-    ``sigma_d_over_K`` is the total normal stress over K/d; f0 from (4.56) if ``nu_rlp`` is given (else 0).
+    ``sigma_d_over_K`` is the total normal stress over K/d; f0 from (4.56) if ``nu_rlp`` is given, which then
+    needs its coefficient ``a`` >= 0 (ValueError otherwise); without ``nu_rlp`` f0 = 0.
     A < 0 (sigma below the quasi-static stress) has no steady state: f_r is NaN there.
     """
+    if nu_rlp is not None and (a is None or not np.isfinite(a) or a < 0):
+        raise ValueError(f"a={a!r}: f_r_stress with nu_rlp={nu_rlp!r} needs the coefficient a of f0 (4.56), "
+                         "allowed range [0, inf)")
     fn = functions(nu, e, nu_s, nu_m, g0)
     f1 = fn["f1"] if f1 is None else f1
     qs = 0.0 if nu_rlp is None else f0(nu, nu_rlp, nu_s, a)
@@ -312,14 +341,14 @@ def f_r_stress(nu, sigma_d_over_K, e, nu_s=0.636, nu_rlp=None, a=0.0, nu_m=NU_M,
                         np.nan)
 
 
-def f_r_shear(nu, rho_d3_gdot2_over_K, f6, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def f_r_shear(nu, rho_d3_gdot2_over_K, f6, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """f_r = [1 + 6 G (pi f6 rho_p d^3 gdot^2 / K)^(1/2)]^-1 in homogeneous shear (Eq. 5.6)."""
     g, _ = radial_distribution(nu, nu_s, nu_m, g0)
     G = np.asarray(nu) * g
     return 1.0 / (1.0 + 6.0 * G * np.sqrt(np.pi * f6 * np.asarray(rho_d3_gdot2_over_K, dtype=float)))
 
 
-def f_r_inertial(nu, I, sigma_d_over_K, f6, nu_s=0.636, nu_m=NU_M, g0="thesis"):
+def f_r_inertial(nu, I, sigma_d_over_K, f6, nu_s=NU_RCP, nu_m=NU_M, g0="thesis"):
     """f_r = [1 + 2(pi/8)^(1/2) (d/s) nu^(-1/2) f6^(1/2) I (sigma d/K)^(1/2)]^-1, d/s = 6 sqrt(2) G (Eq. 5.28)."""
     nu = np.asarray(nu, dtype=float)
     g, _ = radial_distribution(nu, nu_s, nu_m, g0)

@@ -24,21 +24,18 @@ from typing import Optional
 
 import numpy as np
 
+from .kinetic import effective_restitution
+from .packing import NU_FREEZE, NU_M, NU_RCP
+
 __all__ = ["Material", "steel_1mm", "glass", "frictionless", "TABLE_4_1", "table_4_1",
            "NU_RCP", "NU_FREEZE", "NU_M"]
 
-#: random close packing concentration (Section 4.2.1)
-NU_RCP = 0.636
-#: freezing-point concentration used in g~0,f (Eq. 4.30)
-NU_FREEZE = 0.49
-#: lower limit nu_m of the thesis's radial distribution function (Eq. 4.29)
-NU_M = 0.4
 
 #: Table 4.1 (Chialvo et al. nu_s and tan(phi), Silbert nu_rlp) vs interparticle friction mu;
 #: NaN where the thesis prints a dash.
 TABLE_4_1 = {
     "mu": np.array([0.0, 0.001, 0.01, 0.1, 0.2, 0.3, 0.5, 1.0, 10.0]),
-    "nu_s": np.array([0.636, np.nan, np.nan, 0.613, np.nan, 0.596, 0.598, 0.581, np.nan]),
+    "nu_s": np.array([NU_RCP, np.nan, np.nan, 0.613, np.nan, 0.596, 0.598, 0.581, np.nan]),
     "nu_rlp": np.array([0.639, 0.638, 0.634, 0.614, 0.595, np.nan, 0.574, 0.556, 0.544]),
     "tan_phi": np.array([0.105, np.nan, np.nan, 0.268, np.nan, 0.357, 0.382, 0.405, np.nan]),
 }
@@ -93,7 +90,6 @@ class Material:
         """Effective restitution used in all kinetic functions (Eq. 3.45, or the imposed value)."""
         if self.e_override is not None:
             return float(self.e_override)
-        from .kinetic import effective_restitution
         return float(effective_restitution(self.e_n, self.e_t, self.mu))
 
     def with_(self, **changes) -> "Material":

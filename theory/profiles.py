@@ -24,6 +24,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from theory.io import jsonable
+
 SCHEMA = "granular-profile"
 SCHEMA_VERSION = 1
 
@@ -80,14 +82,8 @@ class Profile:
                 raise ValueError(f"DEM profile needs standard errors for {lack}")
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, Path):
-        return str(x)
-    raise TypeError(f"not JSON serializable: {type(x)}")
+#: kept as an alias of :func:`theory.io.jsonable` until granpost imports the public name
+_jsonable = jsonable
 
 
 def _set_attr(obj, key: str, value: Any) -> None:
@@ -96,7 +92,7 @@ def _set_attr(obj, key: str, value: Any) -> None:
     if isinstance(value, (dict, list, tuple)) and not (
         isinstance(value, (list, tuple)) and all(isinstance(v, (int, float, np.number)) for v in value)
     ):
-        value = json.dumps(value, default=_jsonable)
+        value = json.dumps(value, default=jsonable)
     obj.attrs[key] = value
 
 
@@ -114,7 +110,7 @@ def write_profile(path: str | os.PathLike, profile: Profile) -> Path:
             f.attrs["schema"] = SCHEMA
             f.attrs["schema_version"] = SCHEMA_VERSION
             f.attrs["source"] = profile.source
-            f.attrs["provenance"] = json.dumps(profile.provenance, default=_jsonable)
+            f.attrs["provenance"] = json.dumps(profile.provenance, default=jsonable)
             for k, v in profile.attrs.items():
                 _set_attr(f, k, v)
             for name, arr in profile.fields.items():

@@ -17,7 +17,8 @@ Models
 ``richman``    S = sqrt(pi/2) h(nu_0)  (6.15-6.16), D_w from (6.19).  Richman's conditions for nearly
                elastic spheres at a wall of glued hemispheres.
 ``corrected``  S = h(nu_0) exp(a - b e)  (6.29, fitted by the thesis on DEM at psi = pi/5,
-               a = 7.3, b = 8.6), D_w from (6.19).
+               a = 7.3, b = 8.6: the default, with a SlipFitWarning at any other psi; pass a, b fitted
+               at that psi), D_w from (6.19).
 ``neutral``    S = 0, D_w = 0: u_w = q_w = 0 (large bumpiness, Sec. 6.3.2); collapses to the
                homogeneous simple-shear solution.
 
@@ -43,12 +44,32 @@ parameter.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 WALL_MODELS = ("richman", "corrected", "neutral")
 SQRT_PI_2 = float(np.sqrt(np.pi / 2))
+#: the thesis's fit of (6.29) on its DEM, valid at the bumpiness it was fitted at (psi = pi/5)
+THESIS_SLIP_FIT = {"psi": np.pi / 5, "slip_a": 7.3, "slip_b": 8.6}
+
+
+class SlipFitWarning(UserWarning):
+    """The corrected wall (6.29) is used away from the bumpiness its slip fit was made at."""
+
+
+def slip_fit(model, psi, slip_a=None, slip_b=None):
+    """(a, b) of (6.29): the ones passed (a fit at this psi, e.g. the workflow's Fig. 6.7b fit), else the thesis's
+    pi/5 fit, with a :class:`SlipFitWarning` if the corrected wall is used at another psi."""
+    if slip_a is not None and slip_b is not None:
+        return float(slip_a), float(slip_b)
+    if model == "corrected" and abs(float(psi) - THESIS_SLIP_FIT["psi"]) > 1e-3:
+        warnings.warn(f"corrected wall at psi = {float(psi):.4g}: the slip fit (6.29) a = 7.3, b = 8.6 was made at "
+                      "psi = pi/5; pass slip_a, slip_b fitted at this psi", SlipFitWarning, stacklevel=3)
+    a = THESIS_SLIP_FIT["slip_a"] if slip_a is None else float(slip_a)
+    b = THESIS_SLIP_FIT["slip_b"] if slip_b is None else float(slip_b)
+    return a, b
 
 
 def richman_h(nu0, e, psi, f2, g0):
@@ -77,14 +98,15 @@ class Wall:
     model: str
     e: float
     psi: float
-    slip_a: float = 7.3
-    slip_b: float = 8.6
+    slip_a: float | None = None
+    slip_b: float | None = None
     dissipation_prefactor: float = SQRT_PI_2
     params: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.model not in WALL_MODELS:
             raise ValueError(f"wall must be one of {WALL_MODELS}, got {self.model!r}")
+        self.slip_a, self.slip_b = slip_fit(self.model, self.psi, self.slip_a, self.slip_b)
         self.params = {
             "wall": self.model,
             "slip_a": float(self.slip_a),
