@@ -19,10 +19,10 @@ from theory.packing import NU_RCP
 from theory.walls import Wall
 
 
-def baseline(e, psi, nu_bar, H, wall, tol=1e-6, max_nodes=5000, n0=51, nu_s=NU_RCP):
+def baseline(e, psi, nu_bar, H, wall, tol=1e-6, max_nodes=5000, n0=51, nu_s=NU_RCP, g0="thesis"):
     """Returns dict(status: 'converged'|'failed', passes: bool, message, checks, time)."""
     t0 = time.perf_counter()
-    kin = Kinetics(e, nu_s=nu_s)
+    kin = Kinetics(e, nu_s=nu_s, g0=g0)
     w = Wall(wall, e, psi)
 
     def fun(y, Y, p):
@@ -47,7 +47,7 @@ def baseline(e, psi, nu_bar, H, wall, tol=1e-6, max_nodes=5000, n0=51, nu_s=NU_R
         qwb = w.energy_flux(Yb[1:2], Tb, tau, sigma, kb["f2"], kb["g0"])[0]
         return np.array([Ya[3], Yb[3] - nu_bar * H, Ya[0] - uwa, Yb[0] - (1.0 - uwb), Ya[2] - qwa, Yb[2] + qwb])
 
-    h = homogeneous(e, nu_bar, H, nu_s=nu_s)
+    h = homogeneous(e, nu_bar, H, nu_s=nu_s, g0=g0)
     y = np.linspace(0.0, H, n0)
     Y = np.vstack([y / H, np.full_like(y, nu_bar), np.zeros_like(y), nu_bar * y])
     out = {"status": "failed", "passes": False, "checks": {}, "message": ""}

@@ -1,18 +1,21 @@
 """Robustness benchmark of theory.couette.solve on a parameter grid, side by side with a plain solve_bvp.
 
-Grid: e in {0.5,0.6,0.7,0.8,0.9,0.95,0.98,0.99} x psi in {pi/6,pi/5,pi/4,pi/3} x nu_bar in
-{0.2,0.3,0.45,0.55,0.6} x H in {10,18,40} x wall in {richman, corrected}  (960 cases).
+Grid: g0 in {thesis, carnahan_starling, torquato} x e in {0.5,0.6,0.7,0.8,0.9,0.95,0.98,0.99} x psi in
+{pi/6,pi/5,pi/4,pi/3} x nu_bar in {0.2,0.3,0.45,0.55,0.6} x H in {10,18,40} x wall in {richman, corrected}
+(3 x 960 cases; ``--g0 thesis`` gives the original 960).
 
 For every case:
 * the solver either converges with its own checks passing (ODE and condition residuals <= 1e-6 relative,
   symmetry <= 1e-6, mass <= 1e-8, 0 < nu < nu_s) -- re-verified here from the returned checks and arrays --
   or refuses with a reason;
-* the baseline (benchmarks/_baseline.py: physical variables, uniform guess, one solve_bvp call) is run on
-  the same case and its solution, if any, is checked with the same physical_checks.
-Printed: counts for both, the number of cases the solver refused although the baseline converged (must be 0),
-agreement of sigma, tau between the two where both converged, refusal reasons, solver timing.
+* the baseline (benchmarks/_baseline.py: physical variables, uniform guess, one solve_bvp call, same g0) is
+  run on the same case and its solution, if any, is checked with the same physical_checks.
+Printed per g0 and wall: counts for both, the number of cases the solver refused although the baseline
+converged / passed its checks (must be 0), agreement of sigma, tau where both converged, refusal reasons,
+timing (wall and CPU, solver and baseline, same run, with the load average).
+``--compare A.json B.json``: do two runs' outcomes agree case by case (status, message, solves, sigma)?
 
-Usage: ./run python benchmarks/bvp_grid.py [--workers 2] [--quick] [--json out.json]
+Usage: /work/wt/wrun python benchmarks/bvp_grid.py [--workers 2] [--g0 thesis] [--quick] [--json out.json]
 """
 from __future__ import annotations
 
@@ -35,6 +38,7 @@ PSI = (("pi/6", np.pi / 6), ("pi/5", np.pi / 5), ("pi/4", np.pi / 4), ("pi/3", n
 NU = (0.2, 0.3, 0.45, 0.55, 0.6)
 HS = (10.0, 18.0, 40.0)
 WALLS = ("richman", "corrected")
+G0S = ("thesis", "carnahan_starling", "torquato")
 LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
 
 
@@ -44,18 +48,19 @@ def run_case(case):
     from theory.packing import NU_RCP
     from theory.walls import SlipFitWarning
 
-    e, (pname, psi), nb, H, wall = case
+    g0, e, (pname, psi), nb, H, wall = case
     # the grid uses the thesis's pi/5 slip fit of the corrected wall at every psi on purpose (robustness, not
     # physics): its SlipFitWarning is silenced here
     warnings.simplefilter("ignore", SlipFitWarning)
     t0, c0 = time.perf_counter(), time.process_time()
     try:
-        s = couette.solve(e, psi, nb, H, wall)
+        s = couette.solve(e, psi, nb, H, wall, g0=g0)
         err = None
     except Exception as exc:  # noqa: BLE001 - an exception is a failure of the solver, record it
         s, err = None, repr(exc)
     t_solver, c_solver = time.perf_counter() - t0, time.process_time() - c0
-    rec = {"e": e, "psi": pname, "nu_bar": nb, "H": H, "wall": wall, "t_solver": t_solver, "cpu_solver": c_solver}
+    rec = {"g0": g0, "e": e, "psi": pname, "nu_bar": nb, "H": H, "wall": wall, "t_solver": t_solver,
+           "cpu_solver": c_solver}
     if s is None:
         rec.update(solver="exception", message=err)
     elif s.converged:
@@ -64,12 +69,13 @@ def run_case(case):
         ok = ok and bool(np.all(s.nu > 0) and np.all(s.nu < NU_RCP)) and bool(np.all(s.T > 0))
         ok = ok and bool(np.all(np.isfinite(s.u)) and np.isfinite(s.sigma) and s.sigma > 0)
         rec.update(solver="converged" if ok else "garbage", message=s.message, sigma=s.sigma, tau=s.tau,
+                   solves=s.iterations, n_nodes=c.get("n_nodes"), n_pieces=c.get("n_pieces"),
                    u_w=s.u_w, nu_0=s.nu_0, nu_max=float(np.max(s.nu)), mesh_error=c.get("mesh_error"),
                    ode=c["ode_residual"], bc=c["bc_residual"], mass=c["mass_error"], sym=c["symmetry_error"])
     else:
-        rec.update(solver="refused", message=s.message)
+        rec.update(solver="refused", message=s.message, solves=s.iterations)
     c0 = time.process_time()
-    b = baseline(e, psi, nb, H, wall, tol=1e-7)
+    b = baseline(e, psi, nb, H, wall, tol=1e-7, g0=g0)
     rec["cpu_base"] = time.process_time() - c0
     rec.update(base=b["status"], base_passes=b["passes"], base_time=b["time"], base_message=b["message"][:200],
                base_failed_checks=b.get("failed_checks"), base_sigma=b.get("sigma"), base_tau=b.get("tau"))
@@ -77,47 +83,53 @@ def run_case(case):
 
 
 def reason_class(msg):
-    for key in ("perfect slip", "dense core", "wall layer empties", "self-checks failed", "no physical cause",
-                "elastic"):
+    for key in ("physical failure", "numerical failure", "self-checks failed"):
         if key in msg:
-            return key
+            return key + ": " + msg.split(": ", 2)[1][:70]
     return msg[:60]
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--quick", action="store_true", help="a 1-in-8 subsample of the grid")
-    ap.add_argument("--json", default=None, help="write per-case records here")
-    a = ap.parse_args(argv)
-    workers = max(1, min(2, a.workers))
-    cases = list(itertools.product(E, PSI, NU, HS, WALLS))
-    if a.quick:
-        cases = cases[::7]
-    t0 = time.perf_counter()
-    with mp.get_context("fork").Pool(workers) as pool:
-        recs = pool.map(run_case, cases, chunksize=1)
-    wall_clock = time.perf_counter() - t0
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(recs, fh, indent=1, default=float)
+def outcome(r):
+    """What must not depend on the machine's load: status, message, collocation solves, sigma."""
+    return (r["solver"], r["message"], r.get("solves"), r.get("sigma"))
 
-    print(f"Couette BVP grid: {len(cases)} cases, {workers} workers, {wall_clock:.0f} s wall clock")
-    hdr = f"{'wall':10s} {'cases':>5s} | {'solver: conv':>12s} {'refused':>7s} {'garbage':>7s} {'exc':>4s} | " \
-          f"{'baseline: conv':>14s} {'passes checks':>13s} {'failed':>6s} | {'refused&base conv':>17s}"
+
+def compare_runs(pa, pb):
+    with open(pa) as fa, open(pb) as fb:
+        A, B = json.load(fa), json.load(fb)
+    key = lambda r: (r["g0"], r["e"], r["psi"], r["nu_bar"], r["H"], r["wall"])  # noqa: E731
+    A, B = {key(r): r for r in A}, {key(r): r for r in B}
+    diff = [k for k in A if k not in B or outcome(A[k]) != outcome(B[k])]
+    print(f"outcomes compared case by case (status, message, collocation solves, sigma): {len(A)} cases, "
+          f"{len(diff)} differ")
+    for k in diff[:10]:
+        print("   ", k, outcome(A[k]), outcome(B.get(k, {"solver": "missing", "message": ""})))
+    return 0 if not diff and len(A) == len(B) else 1
+
+
+def table(recs):
+    hdr = f"{'g0':18s} {'wall':10s} {'cases':>5s} | {'solver: conv':>12s} {'refused':>7s} {'garbage':>7s} {'exc':>4s} | " \
+          f"{'baseline: conv':>14s} {'passes':>6s} | {'refused&base conv':>17s} {'refused&base passes':>19s} | " \
+          f"{'solver ms wall/cpu':>18s} {'base ms wall/cpu':>16s}"
     print(hdr)
     print("-" * len(hdr))
-    tot = collections.Counter()
-    for wall in WALLS + ("all",):
-        rr = [r for r in recs if wall in ("all", r["wall"])]
+    groups = [(g, w) for g in G0S for w in WALLS + ("all",)] + [("all", "all")]
+    for g0, wall in groups:
+        rr = [r for r in recs if g0 in ("all", r["g0"]) and wall in ("all", r["wall"])]
+        if not rr:
+            continue
         c = collections.Counter(r["solver"] for r in rr)
         bc = sum(r["base"] == "converged" for r in rr)
         bp = sum(bool(r["base_passes"]) for r in rr)
         bad = sum(r["solver"] != "converged" and r["base"] == "converged" for r in rr)
-        print(f"{wall:10s} {len(rr):5d} | {c['converged']:12d} {c['refused']:7d} {c['garbage']:7d} "
-              f"{c['exception']:4d} | {bc:14d} {bp:13d} {len(rr) - bc:6d} | {bad:17d}")
-        if wall == "all":
-            tot = c
+        badp = sum(r["solver"] != "converged" and bool(r["base_passes"]) for r in rr)
+        ms = lambda k: np.median([r[k] for r in rr]) * 1e3  # noqa: E731
+        print(f"{g0:18s} {wall:10s} {len(rr):5d} | {c['converged']:12d} {c['refused']:7d} {c['garbage']:7d} "
+              f"{c['exception']:4d} | {bc:14d} {bp:6d} | {bad:17d} {badp:19d} | "
+              f"{ms('t_solver'):8.0f} /{ms('cpu_solver'):7.0f} {ms('base_time'):7.0f} /{ms('cpu_base'):6.0f}")
+
+
+def details(recs):
     both = [r for r in recs if r["solver"] == "converged" and r["base"] == "converged"]
     if both:
         ds = max(abs(r["sigma"] / r["base_sigma"] - 1) for r in both)
@@ -127,7 +139,7 @@ def main(argv=None):
     bad = [r for r in recs if r["solver"] != "converged" and r["base"] == "converged"]
     print(f"cases refused by the solver on which the baseline converged: {len(bad)} (must be 0)")
     for r in bad[:20]:
-        print("   ", {k: r[k] for k in ("e", "psi", "nu_bar", "H", "wall")}, r["message"][:150])
+        print("   ", {k: r[k] for k in ("g0", "e", "psi", "nu_bar", "H", "wall")}, r["message"][:150])
     print("baseline failures by cause:")
     bcause = collections.Counter()
     for r in recs:
@@ -142,31 +154,62 @@ def main(argv=None):
     for k, v in collections.Counter(reason_class(r["message"]) for r in recs
                                     if r["solver"] != "converged").most_common():
         print(f"   {v:5d}  {k}")
-    for key in ("perfect slip", "no physical cause", "dense core", "self-checks failed"):
-        ex = [r for r in recs if r["solver"] != "converged" and key in r["message"]]
-        if ex:
-            r = ex[0]
-            print(f"   example ({key}): e={r['e']} psi={r['psi']} nu_bar={r['nu_bar']} H={r['H']} {r['wall']}: "
-                  f"{r['message'][:400]}")
-    ts = np.array([r["t_solver"] for r in recs])
-    tc = np.array([r["t_solver"] for r in recs if r["solver"] == "converged"])
-    tb = np.array([r["base_time"] for r in recs])
-    print(f"solver time per case: median {np.median(ts) * 1e3:.0f} ms, 90% {np.percentile(ts, 90) * 1e3:.0f} ms, "
-          f"max {ts.max():.2f} s (converged only: median {np.median(tc) * 1e3 if tc.size else float('nan'):.0f} ms); "
-          f"baseline median {np.median(tb) * 1e3:.0f} ms, max {tb.max():.2f} s")
-    cs, cb = np.array([r["cpu_solver"] for r in recs]), np.array([r["cpu_base"] for r in recs])
-    print(f"solver CPU time per case: median {np.median(cs) * 1e3:.0f} ms, 90% {np.percentile(cs, 90) * 1e3:.0f} ms, "
-          f"max {cs.max():.2f} s; baseline CPU median {np.median(cb) * 1e3:.0f} ms, max {cb.max():.2f} s; "
-          f"load average at the end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print("messages:", dict(collections.Counter(r["message"] for r in recs if r["solver"] == "converged")))
-    if tc.size:
-        me = np.array([r["mesh_error"] for r in recs if r["solver"] == "converged"])
-        print(f"mesh-refinement error estimate (converged): median {np.median(me):.1e}, max {me.max():.1e}")
-    print(f"by nu_bar (solver converged / baseline converged):")
+    print("messages:", dict(collections.Counter(r["message"].split(";")[0] for r in recs if r["solver"] == "converged")))
+    me = np.array([r["mesh_error"] for r in recs if r["solver"] == "converged"])
+    if me.size:
+        print(f"mesh-refinement error estimate (converged): median {me.size and np.median(me):.1e}, max {me.max():.1e}")
+    tq = [r for r in recs if r["solver"] == "converged" and r.get("n_pieces", 1) > 1]
+    if tq:
+        print(f"solutions crossing nu_f = 0.49 with Torquato's g0, solved as a multipoint problem: {len(tq)}; "
+              f"their mesh-refinement error estimate: max {max(r['mesh_error'] for r in tq):.1e}")
+    print("by nu_bar (solver converged / baseline converged):")
     for nb in NU:
         rr = [r for r in recs if r["nu_bar"] == nb]
         print(f"   nu_bar={nb}: {sum(r['solver'] == 'converged' for r in rr)}/{len(rr)}   "
               f"{sum(r['base'] == 'converged' for r in rr)}/{len(rr)}")
+
+
+def timing(recs):
+    for g0 in G0S + ("all",):
+        rr = [r for r in recs if g0 in ("all", r["g0"])]
+        if not rr:
+            continue
+        ts, cs = np.array([r["t_solver"] for r in rr]), np.array([r["cpu_solver"] for r in rr])
+        tb, cb = np.array([r["base_time"] for r in rr]), np.array([r["cpu_base"] for r in rr])
+        print(f"time per case, g0 = {g0} ({len(rr)} cases): solver median {np.median(ts) * 1e3:.0f} ms wall / "
+              f"{np.median(cs) * 1e3:.0f} ms CPU, 90% {np.percentile(ts, 90) * 1e3:.0f} / "
+              f"{np.percentile(cs, 90) * 1e3:.0f} ms, max {ts.max():.2f} / {cs.max():.2f} s; baseline median "
+              f"{np.median(tb) * 1e3:.0f} ms wall / {np.median(cb) * 1e3:.0f} ms CPU, max {tb.max():.2f} / {cb.max():.2f} s")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--g0", choices=G0S, action="append", help="restrict the g0 axis (repeatable)")
+    ap.add_argument("--quick", action="store_true", help="a 1-in-7 subsample of the grid")
+    ap.add_argument("--json", default=None, help="write per-case records here")
+    ap.add_argument("--compare", nargs=2, metavar=("A", "B"), help="compare two --json outputs and exit")
+    a = ap.parse_args(argv)
+    if a.compare:
+        return compare_runs(*a.compare)
+    workers = max(1, min(2, a.workers))
+    cases = list(itertools.product(tuple(a.g0 or G0S), E, PSI, NU, HS, WALLS))
+    if a.quick:
+        cases = cases[::7]
+    t0, l0 = time.perf_counter(), os.getloadavg()[0]
+    with mp.get_context("fork").Pool(workers) as pool:
+        recs = pool.map(run_case, cases, chunksize=1)
+    wall_clock = time.perf_counter() - t0
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(recs, fh, indent=1, default=float)
+    print(f"Couette BVP grid: {len(cases)} cases, {workers} workers, {wall_clock:.0f} s wall clock; load average "
+          f"{l0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end on {os.cpu_count()} cores (shared machine)")
+    table(recs)
+    details(recs)
+    timing(recs)
+    tot = collections.Counter(r["solver"] for r in recs)
+    bad = sum(r["solver"] != "converged" and r["base"] == "converged" for r in recs)
     return 0 if (tot["garbage"] == 0 and tot["exception"] == 0 and not bad) else 1
 
 

@@ -38,12 +38,12 @@ def test_neutral_walls_give_the_homogeneous_solution(e, nu_bar, H):
     # balance tau u' = Gamma with L from kinetic.correlation_length (4.52), an independent code path
     k = kinetic.functions(np.array([nu_bar]), e)
     T = s.T[0]
-    assert s.sigma == pytest.approx(k["f1"][0] * T, rel=1e-10)
+    assert s.sigma == pytest.approx(k["f1"][0] * T, rel=1e-8)
     assert s.tau == pytest.approx(k["f2"][0] * math.sqrt(T) / H, rel=1e-8)
     L = kinetic.correlation_length(np.array([nu_bar]), np.array([T]), np.array([1.0 / H]), e)[0]
     assert s.tau / H == pytest.approx(k["f3"][0] * T ** 1.5 / L, rel=1e-8)
-    h = couette.homogeneous(e, nu_bar, H)
-    assert s.sigma == pytest.approx(h["sigma"], rel=1e-10) and s.tau == pytest.approx(h["tau"], rel=1e-10)
+    h = couette.homogeneous(e, nu_bar, H)  # (the solve's spline table of the kinetic functions: ~1e-9 relative)
+    assert s.sigma == pytest.approx(h["sigma"], rel=1e-8) and s.tau == pytest.approx(h["tau"], rel=1e-8)
 
 
 def test_nearly_elastic_limit_scaling():
@@ -99,12 +99,21 @@ def test_solution_satisfies_odes_conditions_mass_symmetry(fixture, request):
 
 
 def test_full_gap_solution_is_symmetric_and_equals_the_half_gap_one(thesis_corrected):
+    """The full gap solved with all six conditions (no symmetry imposed): its own values at y and H - y obey
+    nu(y) = nu(H-y), T(y) = T(H-y), u(y) = 1 - u(H-y), q(y) = -q(H-y) (each evaluated from the interpolant)."""
     s = couette.solve(0.7, PI5, 0.45, 18.0, "corrected", symmetric=False)
     assert s.converged, s.message
-    assert s.checks["symmetry_error"] <= 1e-6
+    y = np.random.default_rng(3).uniform(0.0, 18.0, 200)  # not a mirrored node set
+    a, b = s.sample(y), s.sample(18.0 - y)
+    assert np.max(np.abs(a["nu"] - b["nu"])) <= 1e-6 * np.max(a["nu"])
+    assert np.max(np.abs(a["T"] - b["T"])) <= 1e-6 * np.max(a["T"])
+    assert np.max(np.abs(a["u"] - (1.0 - b["u"]))) <= 1e-6
+    assert np.max(np.abs(a["q"] + b["q"])) <= 1e-6 * np.max(np.abs(a["q"]))
+    # the two walls' slip velocities are computed separately, each from its own nu and T
+    assert s.u_slip_bottom == pytest.approx(s.u_slip_top, rel=1e-6)
     assert s.sigma == pytest.approx(thesis_corrected.sigma, rel=1e-6)
-    y = np.linspace(0, 18, 101)
-    a, b = s.sample(y), thesis_corrected.sample(y)
+    yy = np.linspace(0, 18, 101)
+    a, b = s.sample(yy), thesis_corrected.sample(yy)
     for key in ("nu", "u", "T"):
         assert np.max(np.abs(a[key] - b[key])) <= 1e-5 * np.max(np.abs(b[key]))
 
@@ -117,16 +126,47 @@ def test_thesis_physics_small_bumpiness(thesis_corrected, thesis_richman):
     assert thesis_corrected.u_w > thesis_richman.u_w
 
 
-# ------------------------------------------------------------------------------------------- refusals
-def test_perfect_slip_is_refused_with_a_physical_reason():
-    # thesis: at psi = pi/5 and e = 0.2 the DEM never reaches a steady state (Haff cooling); with the corrected
-    # slip (6.29) the slip velocity reaches 1/2 (the bulk keeps < 1% of the wall speed)
+# ------------------------------------------------------------------------------------------- near perfect slip
+def test_near_perfect_slip_is_returned_with_its_flag_and_stability():
+    """thesis: at psi = pi/5 and e = 0.2 the DEM never reaches a steady state; the corrected slip (6.29) has a steady
+    solution with u_w -> 1/2: returned (no threshold refusal), flagged, satisfying its equations, with its growth
+    rate; the richman wall at the same e is far from slip and not flagged."""
     s = couette.solve(0.2, PI5, 0.45, 18.0, "corrected")
-    assert not s.converged
-    assert "perfect slip" in s.message and "homogeneous cooling" in s.message
-    assert s.nu is None and s.y is None
+    assert s.converged and s.status == "converged", s.message
+    assert s.near_perfect_slip and 0 < s.bulk_shear < 0.01 and "near perfect slip" in s.message
+    assert s.bulk_shear == pytest.approx(1.0 - 2.0 * s.u_w, abs=1e-9)
+    c = s.checks
+    assert c["ode_residual"] <= 1e-6 and c["bc_residual"] <= 1e-6 and c["mass_error"] <= 1e-8
+    assert np.isfinite(s.growth_rate) and s.stability["nodes"] > s.stability["nodes_coarse"]
+    r = couette.solve(0.2, PI5, 0.45, 18.0, "richman", stability=False)
+    assert r.converged and not r.near_perfect_slip and r.bulk_shear > 0.5 and np.isnan(r.growth_rate)
+
+
+def test_failures_say_their_kind():
+    s = couette.solve(1.0, PI5, 0.45, 18.0, "richman")
+    assert not s.converged and s.failure_kind == "physical" and s.status == "elastic"
+    assert s.message.startswith("physical failure: ") and s.nu is None and s.y is None
     with pytest.raises(ValueError):
         s.to_profile()
+    # a numerical failure: no continuation and a mesh budget too small for the direct solve
+    n = couette.solve(0.7, PI5, 0.45, 18.0, "corrected", continuation=False, max_nodes=70)
+    assert not n.converged and n.failure_kind == "numerical" and n.message.startswith("numerical failure: ")
+    assert n.status in couette.TERMINATION_MESSAGES and couette.FAILURE_KINDS[n.status] == "numerical"
+
+
+def test_outcome_does_not_depend_on_the_clock(monkeypatch):
+    """Budgets are collocation solves and nodes: a clock that jumps 100 s per reading changes nothing."""
+    ref = couette.solve(0.5, PI5, 0.45, 18.0, "corrected", error_estimate=False)
+    t = [0.0]
+
+    def jumpy():
+        t[0] += 100.0
+        return t[0]
+
+    monkeypatch.setattr(couette.time, "perf_counter", jumpy)
+    s = couette.solve(0.5, PI5, 0.45, 18.0, "corrected", error_estimate=False)
+    assert s.converged == ref.converged and s.message == ref.message and s.iterations == ref.iterations
+    assert s.sigma == ref.sigma
 
 
 @pytest.mark.parametrize("kw,name", [
@@ -234,3 +274,77 @@ def test_wide_gap_by_continuation_in_H():
     assert s.u_w < s40.u_w
     mid = s.sample(np.linspace(60, 140, 9))["nu"]
     assert np.ptp(mid) < 0.01  # a nearly uniform core
+
+
+# ------------------------------------------------------------------------------------------- walls, same e
+def test_corrected_vs_richman_at_the_same_e():
+    """(6.29) vs (6.15): S_corr / S_rich = exp(a - b e) / sqrt(pi/2), so the corrected wall slips more below
+    e* = (a - ln sqrt(pi/2)) / b = 0.8226 and less above it; at e* both walls are the same wall."""
+    e_star = (7.3 - math.log(SQRT_PI_2)) / 8.6
+    for e, more in ((0.7, True), (0.92, False)):
+        c, r = (couette.solve(e, PI5, 0.45, 18.0, w, stability=False) for w in ("corrected", "richman"))
+        assert c.converged and r.converged
+        assert (c.u_w > r.u_w) == more
+    c, r = (couette.solve(e_star, PI5, 0.45, 18.0, w, stability=False) for w in ("corrected", "richman"))
+    assert c.sigma == pytest.approx(r.sigma, rel=1e-9) and c.u_w == pytest.approx(r.u_w, rel=1e-9)
+
+
+def test_corrected_wall_away_from_pi5_warns_or_takes_its_fit():
+    from theory.walls import SlipFitWarning
+
+    with pytest.warns(SlipFitWarning, match="pi/5"):
+        s = couette.solve(0.8, math.pi / 3, 0.45, 18.0, "corrected", stability=False)
+    assert s.parameters["slip_a"] == 7.3 and s.parameters["slip_b"] == 8.6
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SlipFitWarning)
+        f = couette.solve(0.8, math.pi / 3, 0.45, 18.0, "corrected", slip_a=3.0, slip_b=4.0, stability=False)
+        couette.solve(0.8, PI5, 0.45, 18.0, "corrected", stability=False)  # the fit's own psi: no warning
+    assert f.converged and f.parameters["slip_a"] == 3.0
+    w = Wall("corrected", 0.8, math.pi / 3, slip_a=3.0, slip_b=4.0)
+    k = kinetic.functions(np.array([f.nu_0]), 0.8)
+    S = w.slip_coefficient(np.array([f.nu_0]), k["f2"], k["g0"])[0]
+    assert f.u_w == pytest.approx(S * f.tau / f.sigma * math.sqrt(f.T_0), rel=1e-8)  # the fit passed is used
+
+
+# ------------------------------------------------------------------------------------------- Torquato g0
+def test_torquato_g0_across_its_kink():
+    """(4.27): g0' jumps at nu_f = 0.49; the thesis case crosses it and is solved as a two-piece problem with the
+    crossing height an unknown: nu = nu_f there, both pieces' equations hold, the mesh error is small."""
+    s = couette.solve(0.7, PI5, 0.45, 18.0, "richman", g0="torquato", stability=False)
+    assert s.converged, s.message
+    c = s.checks
+    assert c["n_pieces"] == 2 and c["mesh_error"] <= 1e-8 and c["ode_residual"] <= 1e-6 and c["bc_residual"] <= 1e-6
+    yc = float(s._sol.c[1])
+    assert s.sample(np.array([yc]))["nu"][0] == pytest.approx(0.49, abs=1e-9)
+    d = s.sample(np.array([yc - 1e-6, yc + 1e-6]))
+    assert d["nu"][0] < 0.49 < d["nu"][1]
+    # nu' jumps at the crossing as (6.8) says: nu' = q/(T^1.5 D) with D from each side's g0'
+    k = s._sampler(np.array([yc - 1e-9, yc + 1e-9]))
+    assert k["dnu"][1] / k["dnu"][0] != pytest.approx(1.0, abs=1e-3)
+    assert k["q"][0] == pytest.approx(k["q"][1], rel=1e-7) and k["u"][0] == pytest.approx(k["u"][1], abs=1e-9)
+
+
+# ------------------------------------------------------------------------------------------- linear stability
+@pytest.mark.parametrize("nu_bar", [0.3, 0.58])
+def test_stability_operator_has_the_homogeneous_cooling_mode(nu_bar):
+    """Neutral walls, homogeneous shear: a uniform temperature perturbation is an exact mode of the linearized
+    equations with 3/2 nu lambda = d(tau u' - Gamma)/dT = (1/2 - 3/2) Gamma/T (L = 1) or (1/2 - 2) Gamma/T
+    (L = L* u'/T^(1/2) > 1)."""
+    from theory import stability
+
+    s = couette.solve(0.7, PI5, nu_bar, 18.0, "neutral")
+    h = couette.homogeneous(0.7, nu_bar, 18.0)
+    k = kinetic.functions(np.array([nu_bar]), 0.7)
+    T, L = h["T"], h["L"]
+    Gamma = k["f3"][0] * T ** 1.5 / L
+    lam_hand = (-1.0 if L > 1.0 else -2.0 / 3.0) * Gamma / (nu_bar * T)
+    J, B, y, res = stability.discrete_operator(s, 61)
+    assert res < 1e-8  # the homogeneous state solves the discrete equations
+    import scipy.linalg
+
+    lam = scipy.linalg.eig(J, B, right=False)
+    lam = lam[np.isfinite(lam)]
+    assert np.min(np.abs(lam - lam_hand)) <= 1e-6 * abs(lam_hand)
+    assert (L > 1.0) == (nu_bar == 0.58)  # both branches of (4.52) are exercised

@@ -137,12 +137,35 @@ def test_L_from_4_52_reduces_to_5_4_in_homogeneous_shear():
 
 
 # ---------------------------------------------------------------- friction
-@pytest.mark.parametrize("args,published", [((0.95, 0.32, 0.1), 0.83), ((0.7, 1.0, 0.1), 0.58),
+@pytest.mark.parametrize("args,published", [((0.95, 0.32, 0.1), 0.83), ((0.8, 1.0, 0.1), 0.68),
                                             ((0.7, 1.0, 0.5), 0.41), ((0.99, 1.0, 0.5), 0.69),
                                             ((0.99, 1.0, 0.1), 0.87)])
 def test_effective_restitution_published(args, published):
-    # printed with two digits; (0.7, 1, 0.1) gives 0.5852 (printed 0.58), so allow half a unit + 2e-4
-    assert abs(k.effective_restitution(*args) - published) <= 0.0052
+    """(3.45)-(3.47) as printed give the thesis's values rounded to its two printed digits."""
+    assert round(float(k.effective_restitution(*args)), 2) == published
+
+
+def test_effective_restitution_058_reading():
+    """The thesis prints e = 0.58 for (e_n, e_t, mu) = (0.7, 1, 0.1) (Sec. 5.3.2).  (3.45)-(3.47) as printed give
+    0.5852 (0.59 at two digits), while with the factor (1 - mu/mu0) instead of (1 - 2 mu/mu0) in (3.46a) they give
+    0.576 and 0.676: 0.58 and 0.68 at two digits, and also 0.83 and 0.87 -- but 0.33 and 0.62 instead of the
+    thesis's 0.41 and 0.69 for mu = 0.5.  No one reading gives all six printed values (searched over variants of
+    every factor of (3.46)-(3.47)); the code keeps the printed formula, which gives five of six."""
+    assert float(k.effective_restitution(0.7, 1.0, 0.1)) == pytest.approx(0.58519, abs=1e-5)
+
+    def other_reading(en, et, mu):  # (3.46a) with (1 - mu/mu0)
+        m0 = 7 * (1 + en) * mu / (2 * (1 + et))
+        r = mu / m0
+        q = 1 - 2 / np.pi * np.arctan(m0)
+        a1 = r * (np.pi * m0 * q + 2 * m0 ** 2 / (1 + m0 ** 2) * (1 - r))
+        a2 = 2.5 * r * (0.5 * np.pi * m0 * q + (m0 ** 2 - m0 ** 4) / (1 + m0 ** 2) ** 2)
+        b1 = r ** 2 * m0 ** 2 / (1 + m0 ** 2)
+        b2 = 0.5 * r * (0.5 * np.pi * m0 * q + m0 ** 2 / (1 + m0 ** 2))
+        return en - 0.5 * a1 + 0.5 * a2 * b1 / b2
+
+    assert [round(other_reading(*a), 2) for a in ((0.7, 1, 0.1), (0.8, 1, 0.1), (0.95, 0.32, 0.1), (0.99, 1, 0.1))] \
+        == [0.58, 0.68, 0.83, 0.87]
+    assert round(other_reading(0.7, 1, 0.5), 2) != 0.41 and round(other_reading(0.99, 1, 0.5), 2) != 0.69
 
 
 def test_effective_restitution_limits():
@@ -214,3 +237,18 @@ def test_bad_input_messages():
         k.functions(0.3, 0.8, g0="foo")
     with pytest.raises(ValueError, match="e_t"):
         k.effective_restitution(0.9, -1.0, 0.1)
+
+
+def test_f_r_stress_needs_a_with_nu_rlp():
+    with pytest.raises(ValueError, match="needs the coefficient a"):
+        k.f_r_stress(np.array([0.6]), 1e-6, 0.7, 0.62, nu_rlp=0.598)
+    a = k.f_r_stress(np.array([0.61]), 1e-6, 0.7, 0.62, nu_rlp=0.598, a=1.8e-6)
+    b = k.f_r_stress(np.array([0.61]), 1e-6, 0.7, 0.62)
+    assert a[0] != b[0]  # f0 is used when a is given
+
+
+def test_homogeneous_refuses_elastic_spheres():
+    from theory import couette
+
+    with pytest.raises(ValueError, match="e = 1"):
+        couette.homogeneous(1.0, 0.45, 18.0)

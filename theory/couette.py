@@ -86,7 +86,8 @@ NEAR_SLIP_BULK_SHEAR = 1e-2
 #: strategy settings: start of the e-path, first relative steps, path tolerance and node caps, budgets in
 #: collocation solves per path (work, not seconds), the gap the H-path starts from
 _TUNE = {"e_start": 0.99, "step0_e": 0.5, "step0_lam": 0.1, "step0_H": 0.25, "tol_path": 1e-4,
-         "path_nodes": 500, "direct_nodes": 300, "max_solves": 120, "H0": 40.0, "tabulate": True}
+         "path_nodes": 500, "direct_nodes": 300, "max_solves": 120, "H0": 40.0, "tabulate": True,
+         "table_nodes": 1001}
 
 #: why a solve ended: status key -> message (the way scipy's _bvp.py reports TERMINATION_MESSAGES)
 TERMINATION_MESSAGES = {
@@ -261,10 +262,12 @@ class _Case:
     continuation: bool
     prob: Problem = None
     fast: Problem = None
+    accurate: Problem = None
 
     def __post_init__(self):
         self.prob = self.problem_at(self.params["e"], tabulated=False)
         self.fast = self.problem_at(self.params["e"], tabulated=_TUNE["tabulate"])
+        self.accurate = self.problem_at(self.params["e"], tabulated="spline") if self.torquato else self.fast
 
     def problem_at(self, e, H=None, tabulated=True) -> Problem:
         """The scaled problem at restitution ``e`` (and gap ``H``), with the case's other parameters."""
@@ -273,7 +276,15 @@ class _Case:
         w = Wall(p["wall"], e, p["psi"], slip_a=p["slip_a"], slip_b=p["slip_b"],
                  dissipation_prefactor=p["dissipation_prefactor"])
         pr = Problem(kin, w, p["nu_bar"], p["H"] if H is None else H, p["symmetric"])
-        return pr.tabulate() if tabulated else pr
+        if not tabulated:
+            return pr
+        # Torquato's g0 jumps in g0' at nu_f: the search (direct solve, continuation) uses the linear table, which
+        # smooths that jump over one table step; the polish uses splines on each side (or on each branch)
+        return pr.tabulate(_TUNE["table_nodes"], spline=tabulated == "spline" or not self.torquato)
+
+    @property
+    def torquato(self) -> bool:
+        return str(self.params["g0"]).lower() in ("torquato", "t")
 
     @property
     def tol(self) -> float:
@@ -398,9 +409,14 @@ def polish(case: _Case, found: Attempt):
     Returns (Attempt with ``tol`` set, assembled CouetteSolution or None)."""
     sol, solves = _tighten_on_table(case, found)
     pr, at_tol, raw = case.prob, found.at_tol, sol
-    split = Segmented.from_solution(case.prob, sol) if case.params["g0"] in ("torquato", "t") else None
+    if case.accurate.table is not None:
+        pr = case.accurate  # the spline table (relative error ~1e-9); the checks use the exact functions
+    split = Segmented.from_solution(case.prob, sol) if case.torquato else None
     if split is not None:
         pr, mesh, Y, p = split
+        if case.fast.table is not None:
+            for part in pr.parts:
+                part.tabulate(_TUNE["table_nodes"], spline=True)
         at_tol, raw = False, None
     else:
         mesh = remesh(pr, sol, 100)
@@ -434,12 +450,13 @@ def polish(case: _Case, found: Attempt):
 def _fields(prob: Problem, sol, sigma):
     """Sampler y -> physical fields and derivatives (mirrored onto the full gap in the symmetric mode)."""
     H, nu_bar, nu_s, s = prob.H, prob.nu_bar, prob.nu_s, np.sqrt(sigma)
+    kinetics = getattr(sol, "kinetics", None)  # a segmented solution: each piece with its own g0 branch
 
     def half(yh):
         Yv, dY = sol.sol(yh), sol.sol(yh, 1)
         sg = expit(np.clip(Yv[0], -ZCLIP, ZCLIP))
         nu = nu_s * sg
-        k = prob.kin(nu)
+        k = prob.kin(nu) if kinetics is None else kinetics(yh, nu)
         return dict(nu=nu, dnu=nu_s * sg * (1 - sg) * dY[0], u=s * Yv[3], du=s * dY[3], q=sigma ** 1.5 * Yv[1],
                     dq=sigma ** 1.5 * dY[1], M=Yv[2], dM=dY[2], T=sigma / k["f1"], k=k)
 
@@ -561,17 +578,21 @@ def _finish(case: _Case, out, found: Attempt, solves, t0, near_slip, stability) 
     if bad:
         return _failure(case, "checks_failed", "; ".join(bad), solves, t0, out.path)
     out.near_perfect_slip = bool(out.bulk_shear < near_slip)
+    out.converged, out.status = True, "converged"
     if stability is True or (stability == "auto" and out.near_perfect_slip):
         from theory.stability import growth_rate
 
-        out.stability = growth_rate(out)
-        out.growth_rate = float(out.stability["growth_rate"])
+        try:
+            out.stability = growth_rate(out)
+            out.growth_rate = float(out.stability["growth_rate"])
+        except (ValueError, np.linalg.LinAlgError) as exc:  # the steady solution stands; say why no rate
+            out.stability = {"error": f"{type(exc).__name__}: {exc}"}
     how = {"direct": " (direct solve)"}.get(found.strategy, f" (via continuation in {found.strategy[9:]})")
     note = ""
     if out.near_perfect_slip:
         note = (f"; near perfect slip: u_w = {out.u_w:.5f}, bulk shear 1 - 2 u_w = {out.bulk_shear:.3g} < "
-                f"{near_slip:g}" + (f", growth rate {out.growth_rate:.3g} V/d" if out.stability else ""))
-    out.converged, out.status, out.message = True, "converged", "converged" + how + note
+                f"{near_slip:g}" + (f", growth rate {out.growth_rate:.3g} V/d" if np.isfinite(out.growth_rate) else ""))
+    out.message = "converged" + how + note
     return out
 
 

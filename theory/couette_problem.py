@@ -23,7 +23,7 @@ from theory.walls import Wall
 
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
 #: initial-mesh size of a direct solve
-N0 = 61
+N0 = 41
 
 
 class Kinetics:
@@ -64,11 +64,25 @@ class Problem:
         self.njev = 0
         self.table = None
 
-    def tabulate(self, n=8001, zlim=14.0):
-        """Switch to a tabulated RHS: the nu-only factors on a uniform grid in z = logit(nu/nu_s), linearly
-        interpolated (relative error ~1e-6).  Used only to find the solution quickly (direct solve and
-        continuation); every final solve, check and error estimate uses the exact kinetic functions."""
+    def _breaks(self):
+        """z where a nu-only factor has a derivative jump: nu_m (g0 of (4.28)-(4.29) and g~0 of L* (4.53) are
+        only C^1 there) and, for Torquato's g0 on its own (not one branch), nu_f = 0.49."""
+        nus = [self.kin.nu_m]
+        if self.kin.branch is None and str(self.kin.g0).lower() in ("torquato", "t"):
+            nus.append(NU_FREEZE)
+        return sorted(float(self.z_of(v)) for v in nus if 0.0 < v < self.nu_s)
+
+    def tabulate(self, n=8001, zlim=14.0, spline=False):
+        """Switch to a tabulated RHS: the nu-only factors on a uniform grid in z = logit(nu/nu_s).
+
+        ``spline=False``: linear interpolation (relative error ~1e-6), used only to find the solution quickly
+        (direct solve and continuation).  ``spline=True``: cubic splines on each side of the derivative jumps
+        (:meth:`_breaks`, which are table nodes), relative error ~1e-11 (test_couette), used by the polish and
+        the error estimate; the self-checks always substitute the solution into the exact kinetic functions.
+        Outside |z| <= zlim the exact functions are used."""
         zg = np.linspace(-zlim, zlim, n)
+        brk = [b for b in self._breaks() if -zlim < b < zlim] if spline else []
+        zg = np.unique(np.concatenate([zg, brk]))
         nu = self.nu_s * expit(zg)
         k = self.kin(nu)
         f1, f2, f3 = k["f1"], k["f2"], k["f3"]
@@ -82,11 +96,30 @@ class Problem:
             logs = [np.log(c) for c in cols]
         S = self.wall.slip_coefficient(nu, f2, k["g0"])
         self.table = (zg, logs, S)
+        self.splines = None
+        if spline:
+            from scipy.interpolate import CubicSpline
+
+            data = np.column_stack(logs + [S])
+            edges = [-zlim] + brk + [zlim]
+            # a break node belongs to the piece above it (nu >= nu_f in (4.27)); the piece below ends one node
+            # before it and extrapolates over less than one table step
+            masks = [(zg >= lo) & ((zg < hi) if hi < zlim else (zg <= hi)) for lo, hi in zip(edges[:-1], edges[1:])]
+            self.splines = (np.array(brk), [CubicSpline(zg[m], data[m]) for m in masks])
         return self
 
     def _interp(self, z):
-        zg, logs, S = self.table
-        return [np.exp(np.interp(z, zg, c)) for c in logs], np.interp(z, zg, S)
+        if getattr(self, "splines", None) is None:
+            zg, logs, S = self.table
+            return [np.exp(np.interp(z, zg, c)) for c in logs], np.interp(z, zg, S)
+        brk, pieces = self.splines
+        z = np.atleast_1d(z)
+        j = np.searchsorted(brk, z, side="right")  # a break belongs to the piece above it (as nu >= nu_f in (4.27))
+        out = np.empty((z.size, 6))
+        for jj in np.unique(j):
+            m = j == jj
+            out[m] = pieces[jj](z[m])
+        return [np.exp(out[:, i]) for i in range(5)], out[:, 5]
 
     def _tab_ok(self, z):
         return self.table is not None and np.all(np.abs(z) <= self.table[0][-1])
@@ -514,13 +547,36 @@ class SegmentedSolution:
         self.y = self.sol(self.x)
         self.status, self.message = raw.status, raw.message
 
-    def sol(self, y, nu=0):
-        y = np.atleast_1d(np.asarray(y, float))
-        c, ell, br = self.c, self.ell, self.seg.branches
+    def piece(self, y):
+        """Index of the piece each height belongs to."""
+        c, br = self.c, self.seg.branches
         j = np.clip(np.searchsorted(c[1:-1], y, side="right"), 0, self.seg.K - 1)
         for k in range(1, self.seg.K):  # y == c_k belongs to piece k (right); move it left if that one is dense
             if br[k - 1] == "dense":
                 j[y == c[k]] = k - 1
+        return j
+
+    def kinetics(self, y, nu):
+        """Kinetic functions at heights ``y`` with each piece's own g0 branch (so a point on a piece is never
+        evaluated with the other branch because nu = nu_f holds there only to the collocation tolerance)."""
+        y, nu = np.atleast_1d(y), np.atleast_1d(nu)
+        j = self.piece(y)
+        ds = {jj: self.seg.parts[jj].kin(nu[j == jj]) for jj in np.unique(j)}
+        out = {}
+        for key, v0 in next(iter(ds.values())).items():
+            if np.ndim(v0) == 0 or np.shape(v0) != np.shape(nu[j == next(iter(ds))]):
+                out[key] = v0
+                continue
+            arr = np.empty(nu.shape)
+            for jj, d in ds.items():
+                arr[j == jj] = d[key]
+            out[key] = arr
+        return out
+
+    def sol(self, y, nu=0):
+        y = np.atleast_1d(np.asarray(y, float))
+        c, ell = self.c, self.ell
+        j = self.piece(y)
         out = np.empty((4, y.size))
         for jj in np.unique(j):
             m = j == jj
