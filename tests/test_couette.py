@@ -340,11 +340,26 @@ def test_stability_operator_has_the_homogeneous_cooling_mode(nu_bar):
     T, L = h["T"], h["L"]
     Gamma = k["f3"][0] * T ** 1.5 / L
     lam_hand = (-1.0 if L > 1.0 else -2.0 / 3.0) * Gamma / (nu_bar * T)
-    J, B, y, res = stability.discrete_operator(s, 61)
+    J, B, y, res = stability.discrete_operator(s)
     assert res < 1e-8  # the homogeneous state solves the discrete equations
     import scipy.linalg
 
-    lam = scipy.linalg.eig(J, B, right=False)
+    lam = scipy.linalg.eig(J.toarray(), B.toarray(), right=False)
     lam = lam[np.isfinite(lam)]
     assert np.min(np.abs(lam - lam_hand)) <= 1e-6 * abs(lam_hand)
     assert (L > 1.0) == (nu_bar == 0.58)  # both branches of (4.52) are exercised
+    # the shift-invert Arnoldi used by growth_rate finds the same rightmost eigenvalue as the dense solve
+    g = stability.growth_rate(s)
+    assert g["growth_rate_coarse"] == pytest.approx(float(np.max(lam.real)), rel=1e-6, abs=1e-12)
+
+
+def test_cli_writes_a_near_slip_solution_with_its_flags(tmp_path):
+    from theory.__main__ import main
+    from theory.profiles import read_profile
+
+    out = tmp_path / "slip.h5"
+    assert main(["couette", "--e", "0.2", "--psi", "0.6283185307179586", "--nu-bar", "0.45", "--wall", "corrected",
+                 "--quiet", "-o", str(out)]) == 0
+    p = read_profile(out)
+    assert bool(p.attrs["near_perfect_slip"]) and 0 < float(p.attrs["bulk_shear"]) < 0.01
+    assert np.isfinite(float(p.attrs["growth_rate"])) and p.attrs["status"] == "converged"

@@ -4,9 +4,12 @@
         [--slip-a 7.3 --slip-b 8.6 --dissipation-prefactor X --g0 thesis --tol 1e-7] -o theory.h5
     python -m theory figures -o DIR        (chapter-5 figures; dispatches to theory.figures.main)
 
-``couette`` writes the solution as a theory profile (theory.profiles schema) only when the solver
-converged with its self-checks passing; otherwise it writes nothing, prints the solver's message to stderr
-and exits with status 2 (invalid input: status 1 with the ValueError text).
+``couette`` writes the solution as a theory profile (theory.profiles schema) whenever the solver returns a
+steady solution with its self-checks passing -- also one near perfect slip, exit status 0; the profile's
+attributes ``near_perfect_slip`` (bool), ``bulk_shear`` (1 - 2 u_w), ``growth_rate`` (largest linear-stability
+growth rate in V/d, computed for near-slip solutions, NaN otherwise) and ``status`` say which.  Without a
+solution it writes nothing, prints the solver's message ("numerical failure: ..." or "physical failure: ...")
+to stderr and exits with status 2 (invalid input: status 1 with the ValueError text).
 """
 from __future__ import annotations
 
@@ -51,7 +54,9 @@ def _couette(argv) -> int:
     if not a.quiet:
         c = {k: v for k, v in s.checks.items() if isinstance(v, (int, float)) and math.isfinite(v)}
         print(json.dumps({"output": a.output, "message": s.message, "sigma": s.sigma, "tau": s.tau,
-                          "u_slip": s.u_w, "nu_0": s.nu_0, "T_0": s.T_0, "checks": c}, indent=1))
+                          "u_slip": s.u_w, "nu_0": s.nu_0, "T_0": s.T_0, "bulk_shear": s.bulk_shear,
+                          "near_perfect_slip": s.near_perfect_slip, "growth_rate": s.growth_rate, "checks": c},
+                         indent=1))
     return 0
 
 

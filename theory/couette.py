@@ -340,7 +340,7 @@ def continue_e(case: _Case) -> Attempt | None:
     if not p["e"] < e0 or p["wall"] == "neutral":
         return None
     pr0 = case.problem_at(e0)
-    s0, m0 = _direct_solve(pr0, max(case.tol, 1e-5), _TUNE["direct_nodes"] if pr0.table is not None else 1000)
+    s0, _ = _direct_solve(pr0, max(case.tol, 1e-5), _TUNE["direct_nodes"] if pr0.table is not None else 1000)
     solves, path = 1, []
     if s0 is None:
         a0 = _lambda_path(case, pr0, "continue_e")

@@ -152,7 +152,7 @@ class Problem:
 
     def fun(self, y, Y, p):
         self.nfev += 1
-        z, s, nu, r = self._split(Y, p)
+        _, s, nu, r = self._split(Y, p)
         A, B1, B2, X = self._heavy(nu, r)
         L = np.maximum(1.0, X * r)
         nz = self.nu_s * s * (1.0 - s)
@@ -161,7 +161,7 @@ class Problem:
     def fun_jac(self, y, Y, p):
         """Jacobian: analytic in Q, r and the logit; d/dnu of the kinetic factors by a forward difference."""
         self.njev += 1
-        z, s, nu, r = self._split(Y, p)
+        _, s, nu, r = self._split(Y, p)
         dn = 1e-7 * np.minimum(nu, self.nu_s - nu)
         m = y.size
         HH = self._heavy(np.concatenate([nu, nu + dn]), r)  # one kinetic call for value and difference

@@ -33,21 +33,11 @@ mode with lambda = -(2/3) Gamma/(nu T) (L = 1) or -Gamma/(nu T) (L > 1), from
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from theory.couette_problem import Kinetics
 from theory.walls import Wall
 
-__all__ = ["growth_rate", "discrete_operator", "stability_grid"]
-
-
-def stability_grid(y_nodes, n_max: int):
-    """At most ``n_max`` of the collocation nodes (every k-th, both walls kept), ascending."""
-    y = np.unique(np.asarray(y_nodes, float))
-    if y.size <= n_max:
-        return y
-    idx = np.unique(np.round(np.linspace(0, y.size - 1, n_max)).astype(int))
-    return y[idx]
+__all__ = ["growth_rate", "discrete_operator"]
 
 
 def _deriv3(f, y):
@@ -121,48 +111,95 @@ class _Equations:
         return np.diag(b)
 
 
-def discrete_operator(sol, n_max: int = 121):
-    """(J, B, y, steady residual) of the equations linearized about the converged Couette solution ``sol``;
-    unknowns (nu, u, T at the nodes y; v at the faces).  The steady residual is max |F| of the steady
-    solution on this grid relative to sigma/H (y-momentum), tau/H (x-momentum) and max(tau u' + Gamma)
+def _jacobian(eq, X0, h):
+    """Sparse central-difference Jacobian of ``eq.F`` at X0: a row at node i depends on nodes i-2..i+2 only,
+    so every 5th node of one field is perturbed at once (20 groups); the replaced mass row is exact (dV)."""
+    import scipy.sparse as sp
+
+    n = eq.n
+    field_len = [n, n, n, n - 1]
+    starts = np.cumsum([0] + field_len[:-1])
+    node_of_row = np.concatenate([np.arange(n)] * 3 + [np.arange(n - 1)])
+    rows, cols, vals = [], [], []
+    groups = [(f, c) for f in range(4) for c in range(5)]
+    E = np.zeros((X0.size, len(groups)))
+    for g, (f, c) in enumerate(groups):
+        idx = starts[f] + np.arange(c, field_len[f], 5)
+        E[idx, g] = h[idx]
+    D = (eq.F(X0[:, None] + E) - eq.F(X0[:, None] - E)) / 2.0
+    mass_row = n // 2
+    for g, (f, c) in enumerate(groups):
+        nz = np.nonzero(D[:, g])[0]
+        nz = nz[nz != mass_row]
+        # the perturbed node of this group next to each row's node (|i - j| <= 2, j = c mod 5)
+        i = node_of_row[nz]
+        j = i - ((i - c) % 5)
+        j = np.where(i - j > 2, j + 5, j)
+        ok = (j >= 0) & (j < field_len[f])
+        col = starts[f] + j[ok]
+        rows.append(nz[ok])
+        cols.append(col)
+        vals.append(D[nz[ok], g] / h[col])
+    rows.append(np.full(n, mass_row))
+    cols.append(np.arange(n))
+    vals.append(eq.dV[:, 0])
+    N = X0.size
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(N, N))
+
+
+def discrete_operator(sol, refine: int = 1):
+    """(J, B, y, steady residual) of the equations linearized about the converged Couette solution ``sol``
+    (sparse matrices); unknowns (nu, u, T at the nodes y; v at the faces).  The grid is the solution's own
+    collocation mesh, with ``refine - 1`` extra nodes per interval.  The steady residual is max |F| of the
+    steady solution on this grid relative to sigma/H (y-momentum), tau/H (x-momentum) and max(tau u' + Gamma)
     (energy): how well the grid carries the steady solution (second order in the node spacing)."""
+    import scipy.sparse as sp
+
     if not getattr(sol, "converged", False):
         raise ValueError("linear stability needs a converged steady solution")
-    eq = _Equations(sol.parameters, stability_grid(sol.y, n_max))
+    y = np.unique(np.asarray(sol.y, float))
+    if refine > 1:
+        t = np.arange(1, refine) / refine
+        y = np.unique(np.concatenate([y, (y[:-1, None] + t[None, :] * np.diff(y)[:, None]).ravel()]))
+    eq = _Equations(sol.parameters, y)
     n = eq.n
     f = sol.sample(eq.y)
     X0 = np.concatenate([f["nu"], f["u"], f["T"], np.zeros(n - 1)])
     Tf = 0.5 * (f["T"][1:] + f["T"][:-1])
-    h = 1e-6 * np.concatenate([f["nu"], np.ones(n), f["T"], np.sqrt(Tf)])
-    E = np.diag(h)
-    J = (eq.F(X0[:, None] + E) - eq.F(X0[:, None] - E)) / (2.0 * h[None, :])
-    F0 = eq.F(X0[:, None])[:, 0]
-    _, Fu, FT, Fv = eq.split(F0)
+    J = _jacobian(eq, X0, 1e-6 * np.concatenate([f["nu"], np.ones(n), f["T"], np.sqrt(Tf)]))
+    _, Fu, FT, Fv = eq.split(eq.F(X0[:, None])[:, 0])
     H, tau, sigma = float(sol.parameters["H"]), sol.tau, sol.sigma
     k = eq.kin(f["nu"])
     L = np.maximum(1.0, k["Lstar"] * np.abs(f["du_dy"]) / np.sqrt(f["T"]))
     scale_T = float(np.max(f["du_dy"] * tau + k["f3"] * f["T"] ** 1.5 / L))
     res = max(np.max(np.abs(Fv)) / (sigma / H), np.max(np.abs(Fu[1:-1])) / (tau / H),
               np.max(np.abs(FT[1:-1])) / scale_T)
-    return J, eq.B(f["nu"]), eq.y, float(res)
+    return J, sp.diags(np.diag(eq.B(f["nu"]))).tocsc(), eq.y, float(res)
 
 
-def _spectrum(sol, n_max):
-    """Finite eigenvalues of J x = lambda B x, rightmost first, and the steady residual on the grid."""
-    J, B, y, res = discrete_operator(sol, n_max)
-    lam = scipy.linalg.eig(J, B, right=False)
-    lam = lam[np.isfinite(lam) & (np.abs(lam) < 1e8)]
+def _spectrum(sol, refine, k=16):
+    """The k eigenvalues of J x = lambda B x nearest the shift sigma0 = 0.02/H (shift-invert Arnoldi on
+    (J - sigma0 B)^-1 B; the algebraic rows give mu = 0, i.e. infinite lambda, and drop out), rightmost first;
+    the steady residual and the number of nodes."""
+    import scipy.sparse.linalg as sla
+
+    J, B, y, res = discrete_operator(sol, refine)
+    s0 = 0.02 / float(sol.parameters["H"])
+    lu = sla.splu((J - s0 * B).tocsc())
+    op = sla.LinearOperator(J.shape, matvec=lambda x: lu.solve(B @ x), dtype=float)
+    mu = sla.eigs(op, k=min(k, J.shape[0] - 2), which="LM", return_eigenvectors=False, tol=1e-10, maxiter=5000)
+    mu = mu[np.abs(mu) > 1e-12]
+    lam = s0 + 1.0 / mu
     return lam[np.argsort(-lam.real)], res, y.size
 
 
-def growth_rate(sol, n_max: int = 81) -> dict:
-    """Largest growth rate (real part of the rightmost eigenvalue, in V/d) of the linearized time-dependent
-    equations about the steady solution ``sol``, on at most ``n_max`` and at most 2 n_max - 1 of its
-    collocation nodes (the change is the discretisation error); > 0: the steady solution is linearly
-    unstable."""
-    lam, _, n1 = _spectrum(sol, n_max)
-    lam2, res2, n2 = _spectrum(sol, 2 * n_max - 1)
+def growth_rate(sol, k: int = 16) -> dict:
+    """Largest growth rate (real part of the rightmost of the ``k`` eigenvalues nearest a small positive shift,
+    in V/d) of the linearized time-dependent equations about the steady solution ``sol``, on its collocation
+    nodes and on twice as many (the change is the discretisation error); > 0: linearly unstable."""
+    lam, res1, n1 = _spectrum(sol, 1, k)
+    lam2, res2, n2 = _spectrum(sol, 2, k)
     g, g2 = float(lam[0].real), float(lam2[0].real)
     return {"growth_rate": g2, "growth_rate_coarse": g, "resolution_change": abs(g2 - g), "nodes": n2,
             "nodes_coarse": n1, "frequency": float(lam2[0].imag), "leading": [complex(z) for z in lam2[:5]],
-            "steady_residual": res2, "stable": bool(g2 < 0)}
+            "steady_residual": res2, "steady_residual_coarse": res1, "stable": bool(g2 < 0)}
