@@ -291,8 +291,17 @@ class TheoryFile:
 
 
 def theory_files(case_dir) -> list[TheoryFile]:
+    """The theory files of a case folder, found by name (the workflow passes its declared files instead:
+    :func:`theory_files_from`)."""
+    return theory_files_from(sorted(Path(case_dir).glob("theory_*.h5")))
+
+
+def theory_files_from(paths) -> list[TheoryFile]:
+    """TheoryFile records of the given ``theory_<label>.h5`` paths, in the order given."""
     out = []
-    for f in sorted(Path(case_dir).glob("theory_*.h5")):
+    for f in map(Path, paths):
+        if not (f.name.startswith("theory_") and f.suffix == ".h5"):
+            raise ValueError(f"theory file {f}: name must be theory_<wall>[{NUDEM_SUFFIX}].h5")
         label = f.stem[len("theory_"):]
         src = "dem" if label.endswith(NUDEM_SUFFIX) else "scene"
         wall = label[: -len(NUDEM_SUFFIX)] if src == "dem" else label
@@ -315,16 +324,20 @@ def cpu_seconds(run: dict) -> float:
     return float("nan")
 
 
-def compare_case(case_dir, g0: str = "thesis") -> dict:
-    """Everything the summary and the plots need about one case (JSON-serialisable)."""
+def compare_case(case_dir, g0: str = "thesis", *, dem=None, scene=None, run=None, params=None,
+                 theory=None) -> dict:
+    """Everything the summary and the plots need about one case (JSON-serialisable).
+
+    Each input file defaults to its place in ``case_dir`` (``theory``: every ``theory_*.h5`` there); the
+    workflow passes each one explicitly, so that only its declared inputs are read."""
     case_dir = Path(case_dir)
-    params = _json_or_empty(case_dir / "case.json")
-    scene = _json_or_empty(case_dir / "run" / "scene.json")
-    run = _json_or_empty(case_dir / "run" / "run.json")
+    params = _json_or_empty(params or case_dir / "case.json")
+    scene = _json_or_empty(scene or case_dir / "run" / "scene.json")
+    run = _json_or_empty(run or case_dir / "run" / "run.json")
     e = float(scene.get("e", params.get("e")))
     psi = float(scene.get("psi", params.get("psi")))
     H = float(scene.get("H", params.get("H")))
-    dem = read_profile(case_dir / "profiles.h5")
+    dem = read_profile(dem or case_dir / "profiles.h5")
     q = dem_wall_quantities(dem, H)
     R, R_err, h = slip_correction_ratio(q, e, psi, g0)
     q.update(slip_ratio=R, slip_ratio_err=R_err, h=h)
@@ -334,7 +347,7 @@ def compare_case(case_dir, g0: str = "thesis") -> dict:
                N=scene.get("N"), status=run.get("status", "unknown"), run_reason=str(run.get("reason", "")), cpu_seconds=cpu_seconds(run), dem=q,
                theory={})
     yd = np.asarray(dem["y"], float)[m]
-    for tf in theory_files(case_dir):
+    for tf in (theory_files(case_dir) if theory is None else theory_files_from(theory)):
         p = read_profile(tf.path)
         rec = dict(label=tf.label, wall=tf.wall, nu_bar_source=tf.nu_bar_source, converged=theory_converged(p),
                    message=theory_message(p))
@@ -431,25 +444,71 @@ def _dump(obj, path):
     tmp.replace(path)
 
 
+def solve_theory_case(scene_path, wall: str, out, log, *, dem=None, slip_a=7.3, slip_b=8.6,
+                      dissipation_prefactor=None, g0: str = "thesis") -> Path:
+    """Theory of one case at the scene's realized e, psi, H (scene.json): at the scene's nu_bar, or, given the DEM
+    profile ``dem``, at its mean concentration over the gap. Runs ``python -m theory couette`` (its output to
+    ``log``); a failure (no steady solution, solver error) is recorded by :func:`record_theory_failure`."""
+    import subprocess
+
+    sc = json.loads(Path(scene_path).read_text())
+    nu_bar, source = (float(sc["nu_bar"]), "scene") if dem is None else (dem_mean_nu(dem, float(sc["H"])), "dem")
+    argv = [sys.executable, "-m", "theory", "couette", "--e", repr(float(sc["e"])), "--psi", repr(float(sc["psi"])),
+            "--nu-bar", repr(nu_bar), "--H", repr(float(sc["H"])), "--wall", wall]
+    if wall == "corrected":
+        argv += ["--slip-a", repr(float(slip_a)), "--slip-b", repr(float(slip_b))]
+    if dissipation_prefactor is not None:
+        argv += ["--dissipation-prefactor", repr(float(dissipation_prefactor))]
+    argv += ["--g0", g0, "-o", str(out)]
+    cmd = " ".join(argv[1:])
+    with open(log, "w") as fh:
+        rc = subprocess.run(argv, stdout=fh, stderr=subprocess.STDOUT).returncode
+    if rc != 0:
+        record_theory_failure(out, log, "python " + cmd, returncode=rc, wall=wall, nu_bar=nu_bar,
+                              nu_bar_source=source)
+    return Path(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m granpost.compare", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    a = sub.add_parser("case", help="compare one case folder -> compare.json")
-    a.add_argument("case_dir")
+    a = sub.add_parser("case", help="compare one case -> compare.json (every input file named on the command line)")
+    a.add_argument("case_dir", help="the case folder (its name is the case; files not given below are read from it)")
     a.add_argument("-o", "--output", required=True)
     a.add_argument("--g0", default="thesis", help="radial distribution function used for Richman's h")
+    a.add_argument("--dem", help="DEM profile (default CASE_DIR/profiles.h5)")
+    a.add_argument("--scene", help="scene.json (default CASE_DIR/run/scene.json)")
+    a.add_argument("--run", help="run.json of the LAMMPS run (default CASE_DIR/run/run.json)")
+    a.add_argument("--case-params", help="case.json (default CASE_DIR/case.json)")
+    a.add_argument("--theory", nargs="*", default=None,
+                   help="theory_<label>.h5 files to compare (default: every theory_*.h5 in CASE_DIR)")
     b = sub.add_parser("summary", help="compare.json files -> summary.csv")
     b.add_argument("inputs", nargs="+")
     b.add_argument("-o", "--output", required=True)
     c = sub.add_parser("nu-mean", help="print the mean concentration of a DEM profile over the gap")
     c.add_argument("profile")
+    t = sub.add_parser("theory", help="theory of a case at the scene's (or the DEM profile's) nu_bar -> theory.h5; "
+                                      "a failure is recorded, not raised")
+    t.add_argument("--scene", required=True, help="scene.json: realized e, psi, H and nu_bar")
+    t.add_argument("--dem", help="DEM profile: solve at its mean concentration instead of the scene's nu_bar")
+    t.add_argument("--wall", required=True, choices=("richman", "corrected", "neutral"))
+    t.add_argument("--slip-a", type=float, default=7.3)
+    t.add_argument("--slip-b", type=float, default=8.6)
+    t.add_argument("--dissipation-prefactor", type=float, default=None)
+    t.add_argument("--g0", default="thesis")
+    t.add_argument("--log", required=True, help="log of the theory command (its last line is the failure reason)")
+    t.add_argument("-o", "--output", required=True)
     args = ap.parse_args(argv)
     if args.cmd == "case":
-        _dump(compare_case(args.case_dir, g0=args.g0), args.output)
+        _dump(compare_case(args.case_dir, g0=args.g0, dem=args.dem, scene=args.scene, run=args.run,
+                           params=args.case_params, theory=args.theory), args.output)
     elif args.cmd == "summary":
         write_summary([json.loads(Path(f).read_text()) for f in args.inputs], args.output)
     elif args.cmd == "nu-mean":
         print(repr(dem_mean_nu(args.profile)))
+    elif args.cmd == "theory":
+        solve_theory_case(args.scene, args.wall, args.output, args.log, dem=args.dem, slip_a=args.slip_a,
+                          slip_b=args.slip_b, dissipation_prefactor=args.dissipation_prefactor, g0=args.g0)
     return 0
 
 

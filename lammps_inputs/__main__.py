@@ -1,7 +1,10 @@
 """Command lines of the Couette DEM package.
 
     python -m lammps_inputs scene --params case.json -o RUN_DIR
-    python -m lammps_inputs run RUN_DIR [--ranks R] [--threads T] [--t-max T]
+    python -m lammps_inputs run RUN_DIR [--control run_control.json] [--ranks R] [--threads T] [--cores C]
+                                        [--mpi LAUNCHER] [--t-max T]
+    python -m lammps_inputs status RESULTS_DIR [--json]
+    python -m lammps_inputs write-json --json '{...}' -o FILE      (the workflow's case.json / run_control.json)
 """
 from __future__ import annotations
 
@@ -11,7 +14,7 @@ import sys
 from pathlib import Path
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m lammps_inputs", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -20,30 +23,79 @@ def main(argv=None) -> int:
     a.add_argument("-o", "--outdir", required=True, help="run directory to create")
     b = sub.add_parser("run", help="run (or resume) LAMMPS to a steady state and through production")
     b.add_argument("rundir")
+    b.add_argument("--control", help="run_control.json: t_max, t_production, steady_window, steady_tol, dump_every "
+                                     "(default: the values recorded in scene.json); a change resumes the run")
     b.add_argument("--ranks", type=int, default=None, help="MPI ranks (default: the case's 'ranks')")
     b.add_argument("--threads", type=int, default=None, help="OpenMP threads per rank (default: the case's)")
-    b.add_argument("--t-max", type=float, default=None, help="maximum simulated time in d/V (default: the case's)")
-    args = ap.parse_args(argv)
+    b.add_argument("--cores", type=int, default=None,
+                   help="cores granted to this run: ranks x threads are fitted to them (never oversubscribed; "
+                        "ignored with --mpi srun, where SLURM's allocation is the layout)")
+    b.add_argument("--mpi", default=None, help="MPI launcher, e.g. 'srun' in a SLURM job (default: the wheel's mpiexec)")
+    b.add_argument("--t-max", type=float, default=None, help="maximum simulated time in d/V (default: the control's)")
+    c = sub.add_parser("status", help="progress of every case under a results folder (phase, t, failing steady "
+                                      "criteria, CPU so far, ETA)")
+    c.add_argument("results", nargs="?", default="results")
+    c.add_argument("--json", action="store_true", help="print the table as JSON")
+    w = sub.add_parser("write-json", help="write a JSON object given on the command line to a file")
+    w.add_argument("--json", required=True, dest="text")
+    w.add_argument("-o", "--output", required=True)
+    return ap
+
+
+def _scene(args) -> None:
+    from .scene import make_scene
+
+    try:
+        params = json.loads(Path(args.params).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"--params {args.params}: cannot read a JSON object ({exc})") from None
+    sc = make_scene(params, args.outdir)
+    print(f"scene written to {args.outdir}: N = {sc['N']}, glued {sc['n_glued_bottom']} + "
+          f"{sc['n_glued_top']}, box {sc['Lx']:.6g} x {sc['H'] + 2:.6g} x {sc['Lz']:.6g}, psi = "
+          f"{sc['psi']:.6g}, nu_bar = {sc['nu_bar']:.4g}, k_n = {sc['kn']:.4g} ({sc['stiffness']['source']}), "
+          f"dt = {sc['dt']:.4g}")
+    for n in sc.get("notes", []):
+        print("note:", n)
+
+
+def _run(args) -> None:
+    from .cases import fit_layout
+    from .runcontrol import read_control
+    from .runner import run
+
+    control = read_control(args.control) if args.control else None
+    ranks, threads = args.ranks, args.threads
+    srun = bool(args.mpi) and Path(args.mpi.split()[0]).name == "srun"
+    if args.cores is not None and not srun:
+        ranks, threads = fit_layout(ranks or 1, threads or 1, args.cores)
+        if (ranks, threads) != (args.ranks or 1, args.threads or 1):
+            print(f"[runner] layout fitted to the {args.cores} granted cores: ranks {ranks} x threads {threads} "
+                  f"(asked {args.ranks or 1} x {args.threads or 1})", flush=True)
+    st = run(args.rundir, ranks=ranks, threads=threads, t_max=args.t_max, control=control,
+             launcher=args.mpi if (srun or (ranks or 1) > 1) else None)
+    print(f"status: {st['status']}")
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
     try:
         if args.cmd == "scene":
-            from .scene import make_scene
+            _scene(args)
+        elif args.cmd == "run":
+            _run(args)
+        elif args.cmd == "status":
+            from .status import main as status_main
 
-            try:
-                params = json.loads(Path(args.params).read_text())
-            except (OSError, json.JSONDecodeError) as exc:
-                raise ValueError(f"--params {args.params}: cannot read a JSON object ({exc})") from None
-            sc = make_scene(params, args.outdir)
-            print(f"scene written to {args.outdir}: N = {sc['N']}, glued {sc['n_glued_bottom']} + "
-                  f"{sc['n_glued_top']}, box {sc['Lx']:.6g} x {sc['H'] + 2:.6g} x {sc['Lz']:.6g}, psi = "
-                  f"{sc['psi']:.6g}, nu_bar = {sc['nu_bar']:.4g}, k_n = {sc['kn']:.4g} ({sc['stiffness']['source']}), "
-                  f"dt = {sc['dt']:.4g}")
-            for n in sc.get("notes", []):
-                print("note:", n)
+            return status_main(args.results, as_json=args.json)
         else:
-            from .runner import run
-
-            st = run(args.rundir, ranks=args.ranks, threads=args.threads, t_max=args.t_max)
-            print(f"status: {st['status']}")
+            obj = json.loads(args.text)
+            if not isinstance(obj, dict):
+                raise ValueError("--json: not a JSON object")
+            out = Path(args.output)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.with_suffix(out.suffix + ".tmp")
+            tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
+            tmp.replace(out)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -10,6 +10,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
+import shlex
 import shutil
 import sys
 from pathlib import Path
@@ -58,14 +59,22 @@ def lammps_env(threads: int = 1) -> dict[str, str]:
     return env
 
 
-def lmp_command(ranks: int = 1, threads: int = 1) -> list[str]:
-    """argv prefix that runs the wheel's ``lmp`` with ``ranks`` MPI ranks and ``threads`` OpenMP threads."""
+def lmp_command(ranks: int = 1, threads: int = 1, launcher: str | None = None) -> list[str]:
+    """argv prefix that runs the wheel's ``lmp`` with ``ranks`` MPI ranks and ``threads`` OpenMP threads.
+
+    ``launcher``: the MPI launcher command (Snakemake's ``mpi`` resource), e.g. ``srun`` inside a SLURM job
+    (then ``srun -n R --cpus-per-task T lmp ...``: the job's tasks and cpus per task); None or ``mpiexec``:
+    the wheel's mpiexec (``mpiexec -n R lmp ...``)."""
     if ranks < 1 or threads < 1:
         raise ValueError(f"ranks and threads must be >= 1 (got ranks={ranks}, threads={threads})")
     bindir = Path(sys.executable).parent
     lmp = shutil.which("lmp", path=str(bindir)) or shutil.which("lmp")
     cmd = [lmp] if lmp else [sys.executable, "-c", "import sys; from lammps.executable import lmp; sys.exit(lmp())"]
-    if ranks > 1:
+    if launcher and Path(shlex.split(launcher)[0]).name == "srun":
+        cmd = shlex.split(launcher) + ["-n", str(int(ranks)), "--cpus-per-task", str(int(threads))] + cmd
+    elif launcher and Path(shlex.split(launcher)[0]).name != "mpiexec":
+        cmd = shlex.split(launcher) + ["-n", str(int(ranks))] + cmd
+    elif ranks > 1:
         mpiexec = shutil.which("mpiexec", path=str(bindir)) or shutil.which("mpiexec")
         if mpiexec is None:
             raise RuntimeError("ranks > 1 needs mpiexec (pip install 'lammps[mpi]' provides it)")

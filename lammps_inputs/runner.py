@@ -39,6 +39,7 @@ import numpy as np
 
 from . import deck as _deck
 from . import engine
+from . import runcontrol as _control
 from . import steady as _steady
 
 SPHERE_MASS = math.pi / 6.0
@@ -218,14 +219,16 @@ def production_profile(s: dict, scene: dict, t0: float) -> dict:
 
 class Runner:
     def __init__(self, rundir, ranks: int | None = None, threads: int | None = None, t_max: float | None = None,
-                 log=None):
+                 log=None, control: dict | None = None, launcher: str | None = None):
         self.dir = Path(rundir).resolve()
         sj = self.dir / "scene.json"
         if not sj.exists():
             raise FileNotFoundError(f"{sj} not found: make the scene first (python -m lammps_inputs scene)")
         self.scene = json.loads(sj.read_text())
-        p = self.scene["params"]
+        # run length and criterion: the run control (run_control.json) over the scene's recorded values
+        p = _control.effective_params(self.scene["params"], control)
         self.p = p
+        self.launcher = launcher
         self.ranks = int(ranks or p.get("ranks") or 1)
         self.threads = int(threads or p.get("threads") or 1)
         if self.ranks < 1 or self.threads < 1:
@@ -234,17 +237,27 @@ class Runner:
         if not self.t_max > p["t_production"]:
             raise ValueError(f"t_max = {self.t_max} must exceed t_production = {p['t_production']}")
         self.log = log or (lambda msg: print(msg, flush=True))
-        self.state_path = self.dir / "run.json"
+        self.state_path = self.dir / _control.STATE_FILE       # the state; run.json is its copy (the product)
+        p["t_max"] = self.t_max
+        # checkpoint interval: the scene's, at most a quarter of the steady window (tested after every chunk)
+        sample = int(self.scene["deck"]["sample_every"])
+        quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
+        self.chunk_steps = max(sample, min(int(self.scene["deck"]["chunk_steps"]), quarter or sample))
 
     # ------------------------------------------------------------------ state
     def _load_state(self) -> dict:
-        if self.state_path.exists():
-            return json.loads(self.state_path.read_text())
+        for f in (self.state_path, self.dir / "run.json"):     # run.json alone: a run of an older version
+            if f.exists():
+                st = json.loads(f.read_text())
+                return _control.reconcile(st, self.p, self.dir, self.scene["dt"], self.log)
         return {"status": "running", "phase": "transient", "chunks": [], "step": 0, "finished": False,
-                "t_max": self.t_max, "cpu_seconds": 0.0, "wall_seconds": 0.0, "atom_steps": 0}
+                "t_max": self.t_max, "cpu_seconds": 0.0, "wall_seconds": 0.0, "atom_steps": 0,
+                "control": _control.control_of(self.p)}
 
     def _save(self, st):
+        st["t_max"] = self.t_max
         _write_json(self.state_path, st)
+        _write_json(self.dir / "run.json", st)
 
     # ------------------------------------------------------------------ one chunk
     def _run_chunk(self, k: int, nsteps: int, dump_every: int) -> dict:
@@ -255,7 +268,7 @@ class Runner:
         if k > 0 and not (rd / restart_in).exists():
             raise LammpsError(f"checkpoint {rd / restart_in} missing: cannot resume chunk {k}")
         logf = rd / "chunks" / f"log.{k}.lammps"
-        cmd = _real_lmp(engine.lmp_command(self.ranks, self.threads)) + [
+        cmd = _real_lmp(engine.lmp_command(self.ranks, self.threads, launcher=self.launcher)) + [
             "-in", "in.couette", "-log", str(logf.relative_to(rd)), "-screen", "none", "-nocite",
             "-var", "chunk", str(k), "-var", "prev", str(k - 1), "-var", "nsteps", str(int(nsteps)),
             "-var", "dump_every", str(int(dump_every))]
@@ -284,7 +297,7 @@ class Runner:
         sc, p = self.scene, self.p
         dt = sc["dt"]
         n_atoms = sc["atoms"]["n_atoms"]
-        chunk = int(sc["deck"]["chunk_steps"])
+        chunk = self.chunk_steps
         sample = int(sc["deck"]["sample_every"])
         prod_steps = int(math.ceil(p["t_production"] / dt / sample)) * sample
         trans_max = int(math.floor((self.t_max - p["t_production"]) / dt / sample)) * sample
@@ -464,6 +477,8 @@ class Runner:
         return st
 
 
-def run(rundir, ranks=None, threads=None, t_max=None, log=None) -> dict:
-    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content."""
-    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log).run()
+def run(rundir, ranks=None, threads=None, t_max=None, log=None, control=None, launcher=None) -> dict:
+    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content. ``control``: the
+    run-control keys (``lammps_inputs.runcontrol``) over the scene's; ``launcher``: MPI launcher (e.g. srun)."""
+    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log, control=control,
+                  launcher=launcher).run()

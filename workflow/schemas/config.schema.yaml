@@ -62,11 +62,21 @@ properties:
         default: 10
         description: "box width along z, in d, >= 2 (fitted to the lattice)"
       nu_bar:
-        type: [number, "null"]
-        exclusiveMinimum: 0
-        maximum: 0.6
+        description: >-
+          mean concentration of the flow, 0 < nu_bar <= 0.6: one number for every psi, or a mapping psi -> nu_bar
+          with one entry per psi (e.g. {"pi/5": 0.45, "pi/3": 0.44}); give exactly one of nu_bar and N (set the other to null)
+        anyOf:
+          - type: "null"
+          - type: number
+            exclusiveMinimum: 0
+            maximum: 0.6
+          - type: object
+            minProperties: 1
+            additionalProperties:
+              type: number
+              exclusiveMinimum: 0
+              maximum: 0.6
         default: null
-        description: "mean concentration of the flow, 0 < nu_bar <= 0.6; give exactly one of nu_bar and N (set the other to null)"
       N:
         type: [integer, "null"]
         minimum: 1
@@ -118,7 +128,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 3000
-        description: "maximum simulated time in d/V (> 0), including the production window"
+        description: "maximum simulated time in d/V (> 0), including the production window; run control: a change resumes the LAMMPS run (never rebuilds the scene)"
       t_production:
         type: number
         exclusiveMinimum: 0
@@ -139,19 +149,19 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 200
-        description: "length (d/V, > 0) of the window on which the steady criterion is tested"
+        description: "length (d/V, > 0) of the window on which the steady criterion is tested, steady_window <= t_max - t_production; run control"
       ranks:
         type: integer
         minimum: 1
         maximum: 4096
         default: 1
-        description: "MPI ranks per LAMMPS run, 1..4096"
+        description: "MPI ranks per LAMMPS run, 1..4096 (SLURM: tasks; launched through the mpi resource with srun)"
       threads:
         type: integer
         minimum: 1
         maximum: 256
         default: 1
-        description: "OpenMP threads per rank, 1..256"
+        description: "OpenMP threads per rank, 1..256 (SLURM: cpus_per_task)"
   cg:
     type: object
     additionalProperties: false

@@ -1,8 +1,17 @@
-"""Configuration handling of the Snakefile: validation messages, psi parsing, the case table.
+"""The workflow's configuration as DEM cases: validation messages, psi parsing, the case table.
 
-No physics here: this module turns the validated config into the list of cases and the per-case
-parameter JSON that ``python -m lammps_inputs scene --params`` reads (contract: docs/CONTRACTS.md).
-It is imported by the Snakefile and by tests/test_workflow.py.
+No physics here: this module turns the validated config into the list of cases and, per case, two files
+(contract: docs/CONTRACTS.md):
+
+- ``case.json``: the keys that define the scene (``SCENE_CONFIG_KEYS``: geometry, N or nu_bar, wall, init,
+  seed, contact model), read by ``python -m lammps_inputs scene --params``. Only a change here rebuilds a
+  scene (and throws its LAMMPS run away);
+- ``run_control.json``: how long and by which criterion the run goes on (``RUN_CONTROL_KEYS``), read by
+  ``python -m lammps_inputs run --control``; a change here resumes the run from its last checkpoint
+  (``lammps_inputs.runcontrol``).
+
+``ranks``/``threads`` are in neither file: they reach the runner as command-line flags (Snakefile resources).
+Imported by the Snakefile (workflow/rules/common.smk) and by tests/test_workflow.py.
 """
 from __future__ import annotations
 
@@ -12,7 +21,15 @@ import math
 import re
 from pathlib import Path
 
-SCHEMA = Path(__file__).resolve().parent / "schemas" / "config.schema.yaml"
+SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
+
+#: config keys (section, key) that define a scene -> case.json (with e, psi, seed per case)
+SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init"),
+                     "dem": ("kn", "fr_tol", "kn_over_sigma_min", "nc")}
+#: config keys of section ``dem`` that control the run, not the scene -> run_control.json
+RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "dump_every")
+#: config keys of section ``dem`` passed as command-line flags of the LAMMPS job (its MPI/OpenMP layout)
+LAYOUT_KEYS = ("ranks", "threads")
 
 _PSI_RE = re.compile(r"^\s*(?:([0-9]+(?:\.[0-9]*)?)\s*\*?\s*)?pi\s*(?:/\s*([0-9]+(?:\.[0-9]*)?))?\s*$")
 PSI_MIN, PSI_MAX = math.pi / 6, math.pi / 3
@@ -138,6 +155,8 @@ def _cross_checks(config: dict) -> None:
     if len(set(labels)) != len(labels) or len({round(parse_psi(p), 9) for p in config["psi"]}) != len(labels):
         raise ConfigError(f"config key psi: duplicate bumpiness values {config['psi']!r}")
     sc = config["scene"]
+    if isinstance(sc["nu_bar"], dict):
+        _check_nu_bar_map(sc["nu_bar"], config["psi"])
     if (sc["nu_bar"] is None) == (sc["N"] is None):
         raise ConfigError(
             "config keys scene.nu_bar / scene.N: give exactly one of them and set the other to null "
@@ -148,10 +167,45 @@ def _cross_checks(config: dict) -> None:
         raise ConfigError(
             f"config key dem.t_production: {dem['t_production']!r} must be smaller than dem.t_max = {dem['t_max']!r}"
         )
-    if not dem["steady_window"] < dem["t_max"]:
+    if not dem["steady_window"] <= dem["t_max"] - dem["t_production"]:
         raise ConfigError(
-            f"config key dem.steady_window: {dem['steady_window']!r} must be smaller than dem.t_max = {dem['t_max']!r}"
+            f"config key dem.steady_window: {dem['steady_window']!r} must fit in dem.t_max - dem.t_production = "
+            f"{dem['t_max'] - dem['t_production']!r} (the transient)"
         )
+
+
+def _check_nu_bar_map(mapping: dict, psis: list) -> None:
+    """scene.nu_bar given per psi: every key a psi string/number, every configured psi covered."""
+    have = {}
+    for k in mapping:
+        try:
+            have[round(parse_psi(_psi_key(k), key=f"scene.nu_bar[{k!r}]"), 9)] = k
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} (the keys of scene.nu_bar are psi values like \"pi/5\")") from None
+    missing = [p for p in psis if round(parse_psi(p), 9) not in have]
+    if missing:
+        raise ConfigError(f"config key scene.nu_bar: no entry for psi {missing!r}; given per psi for "
+                          f"{sorted(map(str, mapping))!r} (give a number for all psi, or one entry per psi)")
+
+
+def _psi_key(k):
+    """A key of the nu_bar mapping as parse_psi reads it (YAML keys may be strings of numbers)."""
+    try:
+        return float(k)
+    except (TypeError, ValueError):
+        return k
+
+
+def nu_bar_for(config: dict, psi_entry):
+    """scene.nu_bar of the case at bumpiness ``psi_entry``: the number, the mapping's entry, or None."""
+    nb = config["scene"]["nu_bar"]
+    if isinstance(nb, dict):
+        want = round(parse_psi(psi_entry), 9)
+        for k, v in nb.items():
+            if round(parse_psi(_psi_key(k)), 9) == want:
+                return float(v)
+        raise ConfigError(f"config key scene.nu_bar: no entry for psi {psi_entry!r}")
+    return nb
 
 
 def case_name(e: float, psi_entry, seed: int) -> str:
@@ -159,18 +213,21 @@ def case_name(e: float, psi_entry, seed: int) -> str:
 
 
 def cases(config: dict) -> dict[str, dict]:
-    """Ordered mapping case name -> parameters (the JSON given to the scene generator)."""
+    """Ordered mapping case name -> scene parameters (case.json, read by the scene generator): the scene-defining
+    keys only, so that a run-control or coarse-graining key never rebuilds a scene."""
     out: dict[str, dict] = {}
     for e, p, seed in itertools.product(config["e"], config["psi"], config["scene"]["seeds"]):
         name = case_name(e, p, seed)
-        sc = {k: v for k, v in config["scene"].items() if k != "seeds"}
-        sc.update(e=float(e), psi=parse_psi(p), psi_label=str(p), seed=int(seed))
-        params = dict(sc)
-        params.update(config["dem"])
-        params["slices"] = config["cg"]["slices"]
-        params["case"] = name
+        params = {k: config[sec][k] for sec, keys in SCENE_CONFIG_KEYS.items() for k in keys}
+        params.update(e=float(e), psi=parse_psi(p), psi_label=str(p), seed=int(seed), case=name,
+                      nu_bar=nu_bar_for(config, p))
         out[name] = params
     return out
+
+
+def run_control(config: dict) -> dict:
+    """The run-control keys of every case (run_control.json): run length, production, steady criterion, dumps."""
+    return {k: config["dem"][k] for k in RUN_CONTROL_KEYS}
 
 
 def dissipation_prefactor(value) -> float:
@@ -178,6 +235,20 @@ def dissipation_prefactor(value) -> float:
     if isinstance(value, str):
         return {"sqrt(pi/2)": math.sqrt(math.pi / 2), "sqrt(2/pi)": math.sqrt(2 / math.pi)}[value]
     return float(value)
+
+
+def write_json_if_changed(params: dict, path) -> bool:
+    """Write ``params`` as JSON to ``path`` unless it already holds the same content (mtime kept then).
+    Returns whether it wrote."""
+    path = Path(path)
+    text = json.dumps(params, indent=2, sort_keys=True) + "\n"
+    if path.exists() and path.read_text() == text:
+        return False
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+    return True
 
 
 def write_case_json(params: dict, path) -> None:
