@@ -1,11 +1,9 @@
 """Shared pieces of the DEM benchmarks: the thesis scene's density and psi parsing."""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
-from cases import parse_psi  # noqa: E402,F401  (the workflow's parser: 'pi/5', '2*pi/7' or rad)
+from lammps_inputs.cases import parse_psi  # noqa: E402,F401  (the workflow's parser: 'pi/5', '2*pi/7' or rad)
 
 
 def density(psi: float, scale: float) -> dict:

@@ -6,7 +6,7 @@
 
 config.yaml runs H = 18, nu_bar = 0.45 in a 10 x 5 box (Lx x Lz, fitted to the lattice) instead of the thesis's
 20 x 10. This runs ONE case of config.yaml (e, psi, H, nu_bar, init, seed and every dem key taken from
-config.yaml merged over the schema defaults, exactly as the Snakefile builds case.json via workflow/cases.py)
+config.yaml merged over the schema defaults, exactly as the Snakefile builds case.json via lammps_inputs/cases.py)
 twice, in the narrow box and in the thesis box, both at the same nu_bar, with the project's command lines
 (docs/CONTRACTS.md): ``python -m lammps_inputs scene`` / ``run --ranks 1 --threads 1`` (steady detection, then
 the production window; the two runs go in parallel), ``python -m granpost profile --slices S``.
@@ -42,12 +42,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "workflow"))
 
 import numpy as np  # noqa: E402
 
-import cases as wf_cases  # noqa: E402  (workflow/cases.py: config -> case.json, as the Snakefile does)
+from lammps_inputs import cases as wf_cases  # noqa: E402  (lammps_inputs/cases.py: config -> case.json, as the Snakefile does)
 from benchmarks.dem_cost import granpost_profile  # noqa: E402
 
 FIELDS = ("nu", "u", "T", "sigma_yy", "sigma_xy")
@@ -73,7 +71,7 @@ def config_case(a) -> tuple[dict, dict]:
         cfg["cg"]["slices"] = a.slices
     wf_cases._cross_checks(cfg)
     (params,) = wf_cases.cases(cfg).values()
-    params.update(ranks=1, threads=1)
+    params.update(wf_cases.run_control(cfg), ranks=1, threads=1)   # recorded in scene.json (no --control)
     return cfg, params
 
 

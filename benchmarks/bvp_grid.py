@@ -27,7 +27,6 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 E = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99)
 PSI = (("pi/6", np.pi / 6), ("pi/5", np.pi / 5), ("pi/4", np.pi / 4), ("pi/3", np.pi / 3))

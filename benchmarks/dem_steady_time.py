@@ -14,11 +14,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lammps_inputs import runner, scene  # noqa: E402
 from benchmarks._scenes import density, parse_psi  # noqa: E402,F401

@@ -1,5 +1,8 @@
 # The thesis's full Ch. 6 sweep (Section 6.2.2): e in {0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98} x
-# psi in {pi/5, pi/3}, N = 3132 flowing spheres in the 20 x 10 box, H = 18 (14 cases).
+# psi in {pi/5, pi/3}, nu_bar = 0.45 at pi/5 and 0.44 at pi/3 in the 20 x 10 box, H = 18 (14 cases).
+# N follows from nu_bar in the lattice-fitted box (scene generator, N: null); realized (scene.json):
+#   pi/5: box 19.98 x 10.18, N = 3184, nu_bar = 0.45006;  pi/3: box 20.78 x 9.00, N = 2910, nu_bar = 0.43999.
+# (The thesis's N = 3132 gives nu_bar 0.443 at pi/5 and 0.474 at pi/3 in these boxes: not its 0.45 / 0.44.)
 #   ./run snakemake --cores 2 --configfile configs/thesis.yaml
 #   ./run snakemake --profile profiles/slurm --configfile configs/thesis.yaml      (cluster)
 # Merged on top of config.yaml, so every key config.yaml sets is restated here.
@@ -9,8 +12,8 @@ scene:
   H: 18
   Lx: 20
   Lz: 10
-  N: 3132
-  nu_bar: null
+  N: null
+  nu_bar: {"pi/5": 0.45, "pi/3": 0.44}
 dem:
   # Measured per-case cost at N ~ 3132-3184 (one core, k_n from the f_r tolerance, dt = t_c/50): at pi/5, where
   # the unreachable flat-wall fixes are left out, 0.56-0.6 CPU s per d/V (default config run: 388 CPU s for

@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+from lammps_inputs import cases
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "workflow"))
-import cases  # noqa: E402
 
 SMOKE = ROOT / "tests" / "smoke.yaml"
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
@@ -101,7 +101,9 @@ def test_default_thesis_and_smoke_configs_are_valid():
     ts = cases.cases(t)
     assert len(ts) == 14
     assert sorted({p["e"] for p in ts.values()}) == [0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98]
-    assert all(p["N"] == 3132 and p["nu_bar"] is None and p["Lx"] == 20 and p["Lz"] == 10 for p in ts.values())
+    # nu_bar per psi (the thesis's 0.45 at pi/5, 0.44 at pi/3); N follows from it in the lattice-fitted box
+    assert all(p["N"] is None and p["Lx"] == 20 and p["Lz"] == 10 for p in ts.values())
+    assert {(p["psi_label"], p["nu_bar"]) for p in ts.values()} == {("pi/5", 0.45), ("pi/3", 0.44)}
     s = cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))
     assert len(cases.cases(s)) == 2
 
@@ -202,6 +204,45 @@ def test_slurm_profile_dry_run(tmp_path):
     blocks = re.findall(r"rule lammps:.*?resources: ([^\n]*)", r.stdout + r.stderr, re.S)
     assert blocks and all("tasks=4" in b and "cpus_per_task=2" in b for b in blocks)
     assert "--ranks 4 --threads 2" in r.stdout
+    # the case keys: scene-defining only (a run-control key never rebuilds a scene)
+    for p in cases.cases(cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))).values():
+        assert not set(p) & set(cases.RUN_CONTROL_KEYS) and "slices" not in p and "ranks" not in p
+
+
+def test_slurm_submit_command_has_mpi_ranks_and_threads(tmp_path):
+    """The slurm executor plugin's own sbatch rendering of the LAMMPS job for ranks 2 x threads 2, and the job's
+    command inside the allocation (exec mode remote, as in the SLURM job): srun -n 2 --cpus-per-task 2 lmp."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, DAGSettings, OutputSettings, ResourceSettings, \
+        StorageSettings, WorkflowSettings
+    from snakemake_executor_plugin_slurm.submit_string import get_submit_command
+    from snakemake_interface_executor_plugins.settings import ExecMode
+
+    from lammps_inputs.engine import lmp_command
+
+    mpi = tmp_path / "mpi.yaml"
+    mpi.write_text("dem:\n  ranks: 2\n  threads: 2\n")
+    with SnakemakeApi(OutputSettings()) as api:
+        wapi = api.workflow(resource_settings=ResourceSettings(cores=8),
+                            config_settings=ConfigSettings(configfiles=[SMOKE, mpi]), storage_settings=StorageSettings(),
+                            workflow_settings=WorkflowSettings(exec_mode=ExecMode.REMOTE),
+                            snakefile=ROOT / "Snakefile", workdir=tmp_path)
+        wf = wapi.dag(dag_settings=DAGSettings()).workflow_api._workflow
+        wf._prepare_dag(forceall=False, ignore_incomplete=True, lock_warn_only=True, nolock=True)
+        wf._build_dag()
+        jobs = [j for j in wf.dag.needrun_jobs() if j.rule.name == "lammps"]
+        assert len(jobs) == 2
+        for job in jobs:
+            sbatch = get_submit_command(job, dict(run_uuid="ID", slurm_logfile="slurm.log", comment_str="lammps",
+                                                  account="", partition="", workdir=str(tmp_path)))
+            print("rendered sbatch:", sbatch)
+            print("job command:", job.shellcmd)
+            assert "--ntasks=2" in sbatch and "--cpus-per-task=2" in sbatch
+            assert job.resources["mpi"] == "srun"   # the jobstep then runs the command itself (no one-task srun)
+            assert "--ranks 2 --threads 2" in job.shellcmd and "--mpi srun" in job.shellcmd
+    launch = lmp_command(2, 2, launcher="srun")
+    print("LAMMPS launch:", " ".join(launch[:6]))
+    assert launch[:5] == ["srun", "-n", "2", "--cpus-per-task", "2"] and "lmp" in Path(launch[5]).name
 
 
 # ------------------------------------------------------------------------------------------------
@@ -227,8 +268,9 @@ def test_smoke_run_produces_every_output(smoke_run):
     walls = ("richman", "corrected", "neutral")
     for case in SMOKE_CASES:
         d = res / case
-        for f in ("case.json", "run/scene.json", "run/run.json", "run/timeseries.csv", "run.done", "profiles.h5",
-                  "compare.json", "profiles.png", "logs/lammps.log"):
+        for f in ("case.json", "run_control.json", "run/scene.json", "run/run.json", "run/state.json",
+                  "run/timeseries.csv", "run/production_profile.csv", "run/dump", "profiles.h5", "compare.json",
+                  "profiles.png", "logs/lammps.log"):
             assert (d / f).exists(), f"{case}/{f}"
         for w in walls:
             assert (d / f"theory_{w}.h5").exists() and (d / f"theory_{w}_nudem.h5").exists()
@@ -261,6 +303,164 @@ def test_smoke_run_produces_every_output(smoke_run):
         assert name in html, name
 
 
+def test_raised_t_max_and_new_slices_resume_the_run_without_a_new_scene(smoke_run, tmp_path):
+    """Issue 9: raising dem.t_max and changing cg.slices schedules no scene job; the LAMMPS run continues from its
+    checkpoint (t grows, the earlier chunks are kept as they were) and the profiles are rebuilt with the new slices."""
+    from theory.profiles import read_profile
+
+    wd, r, _ = smoke_run
+    assert r.returncode == 0, r.stderr[-3000:]
+    res = wd / "results" / "smoke"
+    before = {c: json.loads((res / c / "run" / "state.json").read_text()) for c in SMOKE_CASES}
+    early = {c: {f.name: f.read_bytes() for f in (res / c / "run" / "chunks").glob("ts.*.txt")} for c in SMOKE_CASES}
+    more = tmp_path / "more.yaml"
+    more.write_text("dem:\n  t_max: 90\ncg:\n  slices: 10\n")
+    dry = smk("-n", "--cores", 2, "--directory", wd, "--configfile", SMOKE, more, check=True)
+    c = job_counts(dry.stdout + dry.stderr)
+    print("dry run after raising t_max and changing slices:", c)
+    assert "scene" not in c and "case_params" not in c
+    assert c["run_control"] == c["lammps"] == c["profiles"] == c["compare"] == len(SMOKE_CASES)
+    targets = [f"results/smoke/{case}/compare.json" for case in SMOKE_CASES]
+    r2 = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, more, *targets, timeout=600)
+    assert r2.returncode == 0, r2.stderr[-4000:]
+    grown = 0
+    for case in SMOKE_CASES:
+        st = json.loads((res / case / "run" / "state.json").read_text())
+        b = before[case]
+        assert st["chunks"][:len(b["chunks"])] == b["chunks"]          # the earlier chunks are kept as they were
+        for name, data in early[case].items():
+            assert (res / case / "run" / "chunks" / name).read_bytes() == data, name
+        assert st["finished"] and st["control"]["t_max"] == 90
+        dt = json.loads((res / case / "run" / "scene.json").read_text())["dt"]
+        if b["status"] == "not_steady":      # more time: the transient goes on, then a new production window
+            assert st["step"] > b["step"] and len(st["chunks"]) > len(b["chunks"])
+            assert st["step"] * dt == pytest.approx(90, abs=1.0)
+            assert st["superseded"][0]["dumps"] > 0 and st["production"]["t0"] > b["production"]["t0"]
+            log = (res / case / "logs" / "lammps.log").read_text()
+            assert "transient reopened" in log and re.search(r"resuming at chunk [1-9]", log)
+            grown += 1
+            print(f"{case}: t {b['step'] * dt:.1f} -> {st['step'] * dt:.1f} d/V, chunks {len(b['chunks'])} -> "
+                  f"{len(st['chunks'])}")
+        else:                                 # steady before: more time changes nothing
+            assert st["step"] == b["step"]
+        assert len(read_profile(res / case / "profiles.h5")["y"]) == 10
+    assert grown >= 1
+
+
+FUZZ_VALUES = ["not-a-valid-value", 0.5, 3, True, [1], {"k": 1}, None]
+
+
+def _schema_leaves(node, path=()):
+    for k, sub in node["properties"].items():
+        if sub.get("type") == "object" and "properties" in sub:
+            yield from _schema_leaves(sub, path + (k,))
+        else:
+            yield path + (k,), sub
+
+
+def _valid(sub, value) -> bool:
+    import jsonschema
+
+    return jsonschema.Draft202012Validator(sub).is_valid(value)
+
+
+def _wrong_type(sub):
+    """A value of a JSON type the key does not accept at all."""
+    import jsonschema
+
+    for v in FUZZ_VALUES:
+        types = {t for t in ("string", "number", "integer", "boolean", "array", "object", "null")
+                 if jsonschema.Draft202012Validator({"type": t}).is_valid(v)}
+        allowed = [b for b in _branches(sub) if _type_ok(b, types)]
+        if not allowed:
+            return v
+    raise AssertionError(f"no wrong-type value for {sub}")
+
+
+def _branches(sub):
+    return sub["anyOf"] if "anyOf" in sub else [sub]
+
+
+def _type_ok(branch, types) -> bool:
+    if "enum" in branch:
+        import jsonschema
+
+        return any({t for t in types if jsonschema.Draft202012Validator({"type": t}).is_valid(e)} & types
+                   for e in branch["enum"])
+    t = branch.get("type")
+    t = set(t) if isinstance(t, list) else {t} if t else set()
+    return bool(t & types) or ("number" in t and "integer" in types)
+
+
+def _out_of_range(sub):
+    """Values of an accepted type outside the allowed range (one per bound of the schema)."""
+    out = []
+    for b in _branches(sub):
+        if "enum" in b:
+            out.append("no-such-choice" if isinstance(b["enum"][0], str) else 10**9)
+        for lo in ("minimum", "exclusiveMinimum"):
+            if lo in b:
+                out.append(b[lo] - 1 if lo == "minimum" else b[lo])
+        for hi in ("maximum", "exclusiveMaximum"):
+            if hi in b:
+                out.append(b[hi] + 1 if hi == "maximum" else b[hi])
+        if b.get("type") == "array":
+            if b.get("minItems"):
+                out.append([])
+            out += [[v] for v in _out_of_range(b["items"])]
+        if b.get("type") == "string":
+            if b.get("minLength"):
+                out.append("")
+            if b.get("pattern"):
+                out.append("!! no match")
+    return [v for v in out if not _valid(sub, v)]
+
+
+def _fuzz_cases():
+    schema = load_schema()
+    out = []
+    for path, sub in _schema_leaves(schema):
+        out.append((path, "wrong type", _wrong_type(sub)))
+        out += [(path, "out of range", v) for v in _out_of_range(sub)]
+    return out
+
+
+def test_config_fuzz_every_schema_key_refused_naming_it():
+    """Generated from the schema: for every key, a value of a wrong type and every out-of-range value (one per bound)
+    are refused by the Snakefile's own validation (snakemake.utils.validate, at parse time: before any job), and the
+    message names the key."""
+    from snakemake.utils import validate
+
+    fuzz = _fuzz_cases()
+    keys = {p for p, _, _ in fuzz}
+    n_leaf = sum(1 for _ in _schema_leaves(load_schema()))
+    assert len(keys) == n_leaf
+    no_range = sorted(".".join(p) for p in keys if not any(q == p and k == "out of range" for q, k, _ in fuzz))
+    print(f"config fuzz: {len(fuzz)} cases over {n_leaf} schema keys ({len(fuzz) - n_leaf} out-of-range values; "
+          f"keys without a range: {no_range})")
+    assert len(fuzz) >= 2 * n_leaf - len(no_range) and set(no_range) <= {"theory_figures"}
+    for path, kind, value in fuzz:
+        cfg = _merged(yaml.safe_load(SMOKE.read_text()))
+        node = cfg
+        for k in path[:-1]:
+            node = node.setdefault(k, {})
+        node[path[-1]] = copy.deepcopy(value)
+        key = ".".join(path)
+        with pytest.raises(cases.ConfigError) as ei:
+            cases.validate_config(cfg, validate)
+        assert key in str(ei.value), (key, kind, value, str(ei.value))
+
+
+def test_nu_bar_per_psi():
+    cfg = _merged({"psi": ["pi/5", "pi/3"], "scene": {"nu_bar": {"pi/5": 0.45, "pi/3": 0.44}}})
+    cs = cases.cases(cases.validate_config(cfg))
+    assert sorted({p["nu_bar"] for p in cs.values()}) == [0.44, 0.45]
+    with pytest.raises(cases.ConfigError, match=r"scene.nu_bar: no entry for psi \['pi/3'\]"):
+        cases.validate_config(_merged({"psi": ["pi/5", "pi/3"], "scene": {"nu_bar": {"pi/5": 0.45}}}))
+    with pytest.raises(cases.ConfigError, match=r"scene.nu_bar"):
+        cases.validate_config(_merged({"scene": {"nu_bar": {"pi/5": 0.7}}}))
+
+
 def test_failed_case_is_reported_and_others_finish(tmp_path):
     wd = tmp_path
     smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--until", "scene", check=True)
@@ -274,7 +474,7 @@ def test_failed_case_is_reported_and_others_finish(tmp_path):
     assert "ERROR" in log.upper()
     g = wd / "results" / "smoke" / good
     assert (g / "compare.json").exists() and (g / "profiles.png").exists()
-    assert not (wd / "results" / "smoke" / bad / "run.done").exists()
+    assert not (wd / "results" / "smoke" / bad / "run" / "run.json").exists()
     assert not (wd / "results" / "smoke" / "summary.csv").exists()
 
 
@@ -289,7 +489,7 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     try:
         # wait until one case has finished its LAMMPS run and the other has checkpointed a chunk
         while time.time() - t0 < 400 and p.poll() is None:
-            fin = [c for c in SMOKE_CASES if (res / c / "run.done").exists()]
+            fin = [c for c in SMOKE_CASES if (res / c / "run" / "production_profile.csv").exists()]
             other = [c for c in SMOKE_CASES if c not in fin]
             if fin and other:
                 rj = res / other[0] / "run" / "run.json"
@@ -340,10 +540,23 @@ def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
 
 def test_lammps_layout_fits_the_granted_cores():
     # --cores 2 with ranks 4 x threads 2 requested: the local LAMMPS job must start at most 2 processes x threads
-    # (the Snakefile's _layout applies it to real local runs; a dry run shows the configured layout)
+    # (the job passes --cores {threads}, the cores Snakemake granted; the runner's CLI fits the layout to them,
+    # except under srun, where SLURM's allocation is the layout)
     assert cases.fit_layout(4, 2, 2) == (2, 1)
     assert cases.fit_layout(1, 4, 2) == (1, 2)
     assert cases.fit_layout(2, 2, 8) == (2, 2)
     assert cases.fit_layout(3, 1, 1) == (1, 1)
-    src = (ROOT / "Snakefile").read_text()
-    assert "_layout(threads)[0]" in src and "_layout(threads)[1]" in src
+    src = (ROOT / "workflow/rules/common.smk").read_text()
+    assert "--cores {threads}" in src
+    assert "fit_layout(" in (ROOT / "lammps_inputs/__main__.py").read_text()
+
+
+def test_no_sys_path_edits_and_no_run_blocks():
+    """Every rule calls a command line; nothing edits sys.path to import the project's modules."""
+    files = [ROOT / "Snakefile", *sorted((ROOT / "workflow/rules").glob("*.smk"))]
+    assert len(files) >= 6
+    for f in files + sorted((ROOT / "benchmarks").glob("*.py")):
+        assert "sys.path.insert" not in f.read_text(), f
+    for f in files:
+        assert not re.search(r"^\s*run:\s*$", f.read_text(), re.M), f"{f}: a run: block"
+    assert 'include: "workflow/rules/common.smk"' in (ROOT / "Snakefile").read_text()
