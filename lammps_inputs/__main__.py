@@ -30,7 +30,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--cores", type=int, default=None,
                    help="cores granted to this run: ranks x threads are fitted to them (never oversubscribed; "
                         "ignored with --mpi srun, where SLURM's allocation is the layout)")
-    b.add_argument("--mpi", default=None, help="MPI launcher, e.g. 'srun' in a SLURM job (default: the wheel's mpiexec)")
+    b.add_argument("--mpi", default=None, help="MPI launcher, e.g. 'srun' in a SLURM job; 'none' or not given: the wheel's mpiexec "
+                                                "(for ranks > 1)")
     b.add_argument("--t-max", type=float, default=None, help="maximum simulated time in d/V (default: the control's)")
     c = sub.add_parser("status", help="progress of every case under a results folder (phase, t, failing steady "
                                       "criteria, CPU so far, ETA)")
@@ -65,14 +66,15 @@ def _run(args) -> None:
 
     control = read_control(args.control) if args.control else None
     ranks, threads = args.ranks, args.threads
-    srun = bool(args.mpi) and Path(args.mpi.split()[0]).name == "srun"
+    launcher = None if args.mpi in (None, "", "none") else args.mpi
+    srun = bool(launcher) and Path(launcher.split()[0]).name == "srun"
     if args.cores is not None and not srun:
         ranks, threads = fit_layout(ranks or 1, threads or 1, args.cores)
         if (ranks, threads) != (args.ranks or 1, args.threads or 1):
             print(f"[runner] layout fitted to the {args.cores} granted cores: ranks {ranks} x threads {threads} "
                   f"(asked {args.ranks or 1} x {args.threads or 1})", flush=True)
     st = run(args.rundir, ranks=ranks, threads=threads, t_max=args.t_max, control=control,
-             launcher=args.mpi if (srun or (ranks or 1) > 1) else None)
+             launcher=launcher if (srun or (ranks or 1) > 1) else None)
     print(f"status: {st['status']}")
 
 

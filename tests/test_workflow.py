@@ -320,8 +320,7 @@ def test_raised_t_max_and_new_slices_resume_the_run_without_a_new_scene(smoke_ru
     print("dry run after raising t_max and changing slices:", c)
     assert "scene" not in c and "case_params" not in c
     assert c["run_control"] == c["lammps"] == c["profiles"] == c["compare"] == len(SMOKE_CASES)
-    targets = [f"results/smoke/{case}/compare.json" for case in SMOKE_CASES]
-    r2 = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, more, *targets, timeout=600)
+    r2 = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, more, "--until", "compare", timeout=600)
     assert r2.returncode == 0, r2.stderr[-4000:]
     grown = 0
     for case in SMOKE_CASES:

@@ -1,9 +1,11 @@
 # Snakemake profile for a SLURM cluster (snakemake-executor-plugin-slurm).
 #   ./run snakemake --profile profiles/slurm --configfile configs/thesis.yaml
 # Set your account/partition below (or with --default-resources slurm_account=... slurm_partition=...).
-# Every rule but the local ones (all, case_params, summary) becomes one SLURM job. The LAMMPS rule asks
-# for `tasks` = dem.ranks MPI ranks and `cpus_per_task` = dem.threads OpenMP threads (the Snakefile takes
-# both from the config); runtime is in minutes, mem_mb in MB.
+# Every rule but the local ones (all, case_params, run_control, summary) becomes one SLURM job. The LAMMPS rule
+# asks for `tasks` = dem.ranks MPI ranks and `cpus_per_task` = dem.threads OpenMP threads (the Snakefile takes
+# both from the config) and, for ranks > 1, the `mpi` resource `srun`: sbatch gets --ntasks=R --cpus-per-task=T
+# and the runner launches `srun -n R --cpus-per-task T lmp` (tests/test_workflow.py renders it with the plugin's
+# own get_submit_command); runtime is in minutes, mem_mb in MB.
 executor: slurm
 jobs: 50
 latency-wait: 60

@@ -40,21 +40,24 @@ def theory_inputs(wc):
 
 
 def lammps_resources():
-    """SLURM layout of a LAMMPS job: tasks = MPI ranks, cpus_per_task = OpenMP threads; with ranks > 1 the `mpi`
-    resource names the launcher the runner starts the ranks with (srun in a SLURM job, mpiexec here).  The slurm
-    executor refuses an `mpi` job of one task, so a one-rank run has no `mpi` resource."""
-    res = dict(tasks=DEM["ranks"], cpus_per_task=DEM["threads"])
+    """SLURM layout of a LAMMPS job: tasks = MPI ranks, cpus_per_task = OpenMP threads.  With ranks > 1 the `mpi`
+    resource names the launcher the runner starts the ranks with (srun in a SLURM job: the slurm executor then
+    asks sbatch for --ntasks=R and runs the job without its one-task srun wrapper; mpiexec here); the executor
+    refuses an `mpi` job of one task, so a one-rank run has none.  `launcher` repeats it for the command line
+    ("none" for one rank), so that the command template is the same for every layout."""
+    res = dict(tasks=DEM["ranks"], cpus_per_task=DEM["threads"], launcher="none")
     if DEM["ranks"] > 1:
         local = workflow.local_exec and not workflow.remote_exec
-        res["mpi"] = "mpiexec" if local else "srun"
+        res["mpi"] = res["launcher"] = "mpiexec" if local else "srun"
     return res
 
 
-# the LAMMPS job's command: layout from the resources (not params: a changed --cores or layout does not
-# make Snakemake rerun a finished run), --cores = the cores granted here (the runner fits ranks x threads to them)
+# the LAMMPS job's command: layout from the resources (not params, and one template for every layout: a changed
+# layout or --cores does not make Snakemake rerun a finished run); --cores = the cores granted here (the runner
+# fits ranks x threads to them, except under srun)
 LAMMPS_CMD = ("python -m lammps_inputs run {params.rundir} --control {input.control} "
-              "--ranks {resources.tasks} --threads {resources.cpus_per_task} --cores {threads}"
-              + (" --mpi {resources.mpi}" if DEM["ranks"] > 1 else "") + " >> {log} 2>&1")
+              "--ranks {resources.tasks} --threads {resources.cpus_per_task} --cores {threads} "
+              "--mpi {resources.launcher} >> {log} 2>&1")
 
 
 onstart:
