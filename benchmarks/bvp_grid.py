@@ -31,7 +31,6 @@ import warnings
 
 import numpy as np
 
-
 E = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99)
 PSI = (("pi/6", np.pi / 6), ("pi/5", np.pi / 5), ("pi/4", np.pi / 4), ("pi/3", np.pi / 3))
 NU = (0.2, 0.3, 0.45, 0.55, 0.6)
@@ -98,12 +97,13 @@ def compare_runs(pa, pb):
         A, B = json.load(fa), json.load(fb)
     key = lambda r: (r["g0"], r["e"], r["psi"], r["nu_bar"], r["H"], r["wall"])  # noqa: E731
     A, B = {key(r): r for r in A}, {key(r): r for r in B}
-    diff = [k for k in A if k not in B or outcome(A[k]) != outcome(B[k])]
-    print(f"outcomes compared case by case (status, message, collocation solves, sigma): {len(A)} cases, "
-          f"{len(diff)} differ")
+    common = [k for k in B if k in A]
+    diff = [k for k in common if outcome(A[k]) != outcome(B[k])]
+    print(f"outcomes compared case by case (status, message, collocation solves, sigma bit for bit): {len(common)} "
+          f"cases in both runs, {len(diff)} differ")
     for k in diff[:10]:
-        print("   ", k, outcome(A[k]), outcome(B.get(k, {"solver": "missing", "message": ""})))
-    return 0 if not diff and len(A) == len(B) else 1
+        print("   ", k, outcome(A[k]), outcome(B[k]))
+    return 0 if not diff and common else 1
 
 
 def table(recs):

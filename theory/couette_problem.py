@@ -82,8 +82,11 @@ class Problem:
         Outside |z| <= zlim the exact functions are used."""
         zg = np.linspace(-zlim, zlim, n)
         brk = [b for b in self._breaks() if -zlim < b < zlim] if spline else []
-        zg = np.unique(np.concatenate([zg, brk]))
-        nu = self.nu_s * expit(zg)
+        # each break is a node of both neighbouring pieces: the piece above gets the value at the break (nu >= nu_f
+        # in (4.27)), the piece below its left limit (evaluated just below), so no piece extrapolates
+        left = [b - 1e-9 * max(1.0, abs(b)) for b in brk]
+        zall = np.concatenate([zg, brk, left])
+        nu = self.nu_s * expit(zall)
         k = self.kin(nu)
         f1, f2, f3 = k["f1"], k["f2"], k["f3"]
         sf1 = np.sqrt(f1)
@@ -93,19 +96,31 @@ class Problem:
                 np.isfinite(cols[2]) & (cols[2] >= 0)):
             return self  # not tabulable (e.g. D <= 0 somewhere): stay exact
         with np.errstate(divide="ignore"):
-            logs = [np.log(c) for c in cols]
-        S = self.wall.slip_coefficient(nu, f2, k["g0"])
-        self.table = (zg, logs, S)
+            data = np.column_stack([np.log(c) for c in cols] + [self.wall.slip_coefficient(nu, f2, k["g0"])])
+        self.table = (zg, [data[:n, i] for i in range(5)], data[:n, 5])
         self.splines = None
         if spline:
             from scipy.interpolate import CubicSpline
 
-            data = np.column_stack(logs + [S])
             edges = [-zlim] + brk + [zlim]
-            # a break node belongs to the piece above it (nu >= nu_f in (4.27)); the piece below ends one node
-            # before it and extrapolates over less than one table step
-            masks = [(zg >= lo) & ((zg < hi) if hi < zlim else (zg <= hi)) for lo, hi in zip(edges[:-1], edges[1:])]
-            self.splines = (np.array(brk), [CubicSpline(zg[m], data[m]) for m in masks])
+            pieces = []
+            for j, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+                m = (zg > lo) & (zg < hi)
+                zz, dd = [zg[m]], [data[:n][m]]
+                if j > 0:  # the break below: its own value
+                    zz.insert(0, [lo])
+                    dd.insert(0, data[n + j - 1:n + j])
+                else:
+                    zz.insert(0, zg[:1])
+                    dd.insert(0, data[:1])
+                if j < len(brk):  # the break above: its left limit
+                    zz.append([hi])
+                    dd.append(data[n + len(brk) + j:n + len(brk) + j + 1])
+                else:
+                    zz.append(zg[-1:])
+                    dd.append(data[n - 1:n])
+                pieces.append(CubicSpline(np.concatenate(zz), np.concatenate(dd)))
+            self.splines = (np.array(brk), pieces)
         return self
 
     def _interp(self, z):
