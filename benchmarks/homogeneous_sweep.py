@@ -1,0 +1,102 @@
+"""Homogeneous simple shear (Lees-Edwards) sweeps: the 12-point nu sweep at e = 0.7, mu = 0, and speed against error.
+
+Runs every point (nice'd, one LAMMPS at a time, resumable: finished points are skipped) under RUNS, measures it with
+granpost.homogeneous, prints the DEM-vs-theory table (f1, f2, L, T, p, tau/p per nu) and the error of T and p against
+the production strain (the same runs, production windows truncated to 5, 10, 20 strain units: the baseline is the
+full window), and writes summary.csv there. Usage:
+
+    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure] [--production 20]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+NU_SWEEP = (0.05, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.53, 0.56, 0.58, 0.60, 0.62)
+SETS = {
+    "nu": [dict(e=0.7, mu=0.0, nu=nu) for nu in NU_SWEEP],
+    "mu0.1": [dict(e=0.7, mu=0.1, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
+    "mu0.5": [dict(e=0.7, mu=0.5, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
+}
+
+
+def _name(pt: dict) -> str:
+    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"
+
+
+def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Path]:
+    from lammps_inputs.homogeneous import run_point
+
+    dirs = []
+    for pt in points:
+        d = runs / _name(pt)
+        t0 = time.process_time()
+        st = run_point(d, dict(common, **pt), log=lambda s: None)
+        log(f"{d.name}: cpu {st['cpu_seconds']:.1f} s (this call {time.process_time() - t0:.1f} s), "
+            f"wall {st['wall_seconds']:.1f} s, strain {st['strain']:.1f}")
+        dirs.append(d)
+    return dirs
+
+
+def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0)) -> list[tuple]:
+    """(window, rel err T, rel err p, T, p) on production windows truncated to the first `window` strain units."""
+    from granpost.homogeneous import blocked_scalars, series
+
+    point = json.loads((d / "point.json").read_text())
+    ser = series(np.load(d / "samples.npz")["samples"], point)
+    out = []
+    for w in windows:
+        keep = ser["strain"] <= ser["strain"][0] + w
+        if keep.sum() < 16 or w > ser["strain"][-1] - ser["strain"][0] + 1e-6:
+            continue
+        sc = blocked_scalars({k: v[keep] for k, v in ser.items()}, point)
+        out.append((w, sc["T"][1] / sc["T"][0], sc["p"][1] / sc["p"][0], sc["T"][0], sc["p"][0]))
+    return out
+
+
+def main(argv=None) -> int:
+    from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("runs")
+    ap.add_argument("--set", default="nu", choices=sorted(SETS))
+    ap.add_argument("--production", type=float, default=20.0)
+    ap.add_argument("--transient", type=float, default=10.0)
+    ap.add_argument("--kn-max", type=float, default=2e6)
+    a = ap.parse_args(argv)
+    runs = Path(a.runs)
+    common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
+                  frame_strain=0.5, chunk_strain=10.0)
+    dirs = run_set(runs, SETS[a.set], common)
+    rows = []
+    for d in dirs:
+        m = measure_point(d)
+        write_point_h5(m, d / "point.h5")
+        rows.append(summary_row(m))
+    write_summary(rows, runs / f"summary_{a.set}.csv")
+    print(f"\nset {a.set}: e, mu, nu, kn, f_r(DEM T), T (+-), T_th, p (+-), p_th, tau/p, th | f1, f1_th | f2, f2_th |"
+          " L, L_th | Q6 | D/(tau gd) | status | CPU s")
+    for r in rows:
+        print(f"{r['e']:.2f} {r['mu']:.2f} {r['nu']:.3f} {r['kn']:9.3g} {r['f_r']:.3f} | {r['T']:.4g} +- {r['T_err']:.2g}"
+              f" {r['T_th']:.4g} | {r['p']:.4g} +- {r['p_err']:.2g} {r['p_th']:.4g} | {r['tau_over_p']:.4f} "
+              f"{r['tau_over_p_th']:.4f} | {r['f1']:.4g} +- {r['f1_err']:.2g} {r['f1_th']:.4g} | {r['f2']:.4g} +- "
+              f"{r['f2_err']:.2g} {r['f2_th']:.4g} | {r['L']:.3f} +- {r['L_err']:.2g} {r['L_th']:.3f} | {r['q6']:.3f} | "
+              f"{r['D_over_tau_gd']:.3f} +- {r['D_over_tau_gd_err']:.2g} | {r['status']} | {r['cpu_seconds']:.0f}")
+    tot = sum(r["cpu_seconds"] for r in rows)
+    print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
+    print("\nspeed against error: production strain window -> relative error of T, p (block errors)")
+    for d, r in zip(dirs, rows):
+        te = truncated_errors(d)
+        cpu_per_strain = r["cpu_seconds"] / (a.production + a.transient)
+        print(f"nu {r['nu']:.3f}: CPU {cpu_per_strain:.2f} s per strain unit; " + "; ".join(
+            f"{w:g}: T {100 * eT:.2f} %, p {100 * ep:.2f} %" for w, eT, ep, _, _ in te))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
