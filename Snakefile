@@ -43,6 +43,8 @@ wildcard_constraints:
 
 localrules: all, case_params, summary
 
+include: "workflow/rules/homogeneous.smk"
+
 
 rule all:
     input:
@@ -51,6 +53,7 @@ rule all:
         expand(f"{R}/figures/{{fig}}.png", fig=FIGURES),
         expand(f"{R}/{{case}}/profiles.png", case=CASES),
         ([f"{R}/theory_figures"] if config["theory_figures"] else []),
+        ([f"{HR}/summary.csv", f"{HR}/figures"] if HPOINTS else []),
 
 
 rule case_params:

@@ -411,3 +411,48 @@ def _production_loop(lmp, r, rundir, state, samples, frames, stage, log) -> None
         _save(rundir, samples, frames, state)
         log(f"[homogeneous] {rundir.name}: strain {state['strain']:.1f} / {total * r['dt']:.1f}, "
             f"T = {np.mean([s[7] + s[8] + s[9] for s in samples[-20:]]) / (3 * r['N'] * MASS):.4g}")
+
+
+def points_from_config(section: dict) -> dict[str, dict]:
+    """The config's ``homogeneous:`` section -> {point name: Params dict} (mode nu: e x mu x nu x seeds;
+    mode pressure: e x mu x sigma_dK x seeds)."""
+    import itertools
+
+    common = {k: section[k] for k in ("N_min", "L_min", "kn", "fr_tol", "kn_max", "nc", "strain_transient",
+                                      "strain_production", "sample_strain", "frame_strain", "chunk_strain")
+              if k in section}
+    mode = section.get("mode", "nu")
+    out = {}
+    values = section.get("nu", []) if mode == "nu" else section.get("sigma_dK", [])
+    for e, mu, x, seed in itertools.product(section.get("e", [0.7]), section.get("mu", [0.0]), values,
+                                            section.get("seeds", [1])):
+        if mode == "nu":
+            pt = dict(common, mode="nu", e=float(e), mu=float(mu), nu=float(x), seed=int(seed))
+            name = f"nu_e{e:g}_mu{mu:g}_nu{x:g}_s{seed}"
+        else:
+            pt = dict(common, mode="pressure", e=float(e), mu=float(mu), sigma_dK=float(x),
+                      nu=float(section.get("nu_start", 0.5)), seed=int(seed))
+            name = f"p_e{e:g}_mu{mu:g}_s{x:g}_s{seed}"
+        Params.from_dict(pt)            # validate now: a bad point fails at parse time, naming the field
+        out[name] = pt
+    return out
+
+
+def main(argv=None) -> int:
+    """python -m lammps_inputs.homogeneous run RUN_DIR [--params P.json]  (resumes from the last chunk)"""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m lammps_inputs.homogeneous")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("rundir")
+    r.add_argument("--params", default=None, help="JSON of Params fields (default: RUN_DIR/point.json)")
+    a = ap.parse_args(argv)
+    params = json.loads(Path(a.params).read_text()) if a.params else None
+    st = run_point(a.rundir, params)
+    print(json.dumps({k: st[k] for k in ("strain", "cpu_seconds", "wall_seconds") if k in st}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -17,3 +17,14 @@ cg:
   slices: 8
 theory:
   walls: [richman, corrected, neutral]
+# ---- homogeneous simple shear (owned by the homogeneous-shear rules): two tiny Lees-Edwards points ----
+homogeneous:
+  e: [0.7]
+  nu: [0.2, 0.5]
+  N_min: 150
+  L_min: 5
+  kn: 10000
+  strain_transient: 2
+  strain_production: 4
+  frame_strain: 0.5
+  chunk_strain: 2

@@ -213,3 +213,62 @@ properties:
         items: {enum: [scene, dem]}
         default: [scene, dem]
         description: "solve the theory at the scene's nu_bar ('scene') and/or at the mean concentration of the DEM profile ('dem')"
+  # ---- homogeneous simple shear (Lees-Edwards; lammps_inputs/homogeneous.py, workflow/rules/homogeneous.smk) ----
+  homogeneous:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "homogeneous simple shear points (target 'homogeneous'; part of 'all' when 'nu' or 'sigma_dK' is non-empty)"
+    properties:
+      mode:
+        enum: [nu, pressure]
+        default: nu
+        description: "'nu' (fixed concentration: points e x mu x nu x seeds) or 'pressure' (fixed sigma_yy d/K: e x mu x sigma_dK x seeds)"
+      e:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: [0.7]
+        description: "normal restitution coefficients, each 0 < e < 1"
+      mu:
+        type: array
+        minItems: 1
+        items: {enum: [0.0, 0.1, 0.3, 0.5, 1.0]}
+        default: [0.0]
+        description: "Coulomb friction: 0 (gran/hooke) or a column of Table 4.1 with nu_s and tan(phi): 0.1, 0.3, 0.5, 1.0 (gran/hooke/history, k_t = 2/7 k_n)"
+      nu:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.66}
+        default: []
+        description: "imposed concentrations (mode 'nu'), each 0 < nu < 0.66; empty: no points"
+      sigma_dK:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        default: []
+        description: "imposed sigma_yy d/K (mode 'pressure'), each > 0"
+      nu_start:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.66
+        default: 0.5
+        description: "initial concentration of pressure-mode points, 0 < nu_start < 0.66"
+      seeds:
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 1}
+        default: [1]
+        description: "seeds (replicas) per point, each >= 1"
+      N_min: {type: integer, minimum: 50, default: 1000, description: "minimum number of spheres (>= 50)"}
+      L_min: {type: number, minimum: 3, default: 10, description: "minimum box side in d (>= 3)"}
+      kn:
+        anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0}]
+        default: null
+        description: "normal stiffness k_n / (rho_p d^3 gamma_dot^2) (> 0); null = softest with 1 - f_r <= fr_tol at the theory's state, capped at kn_max"
+      fr_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.04, description: "tolerance on 1 - f_r (Eq. 5.6), 0 < fr_tol < 1"}
+      kn_max: {type: number, exclusiveMinimum: 0, default: 2000000.0, description: "cap on the chosen k_n (> 0): CPU grows as k_n^(1/2)"}
+      nc: {type: number, minimum: 10, default: 50, description: "t_c / dt, >= 10"}
+      strain_transient: {type: number, exclusiveMinimum: 0, default: 10, description: "transient strain (gamma_dot t) before production, > 0"}
+      strain_production: {type: number, exclusiveMinimum: 0, default: 20, description: "production strain, > 0"}
+      sample_strain: {type: number, exclusiveMinimum: 0, default: 0.05, description: "strain per averaged sample, > 0"}
+      frame_strain: {type: number, exclusiveMinimum: 0, default: 0.5, description: "strain between frames (Q6, contacts, profile), > 0"}
+      chunk_strain: {type: number, exclusiveMinimum: 0, default: 10, description: "strain per checkpointed chunk, > 0"}

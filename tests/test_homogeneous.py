@@ -1,0 +1,180 @@
+"""Homogeneous shear (Lees-Edwards) in real LAMMPS: two-body collisions and a small sheared box.
+
+* e_n of a head-on collision *across the Lees-Edwards boundary* of a tilting box equals the calibrated request
+  (phase-averaged), i.e. the ghost image carries the box velocity gamma_dot Ly;
+* frictional model (gran/hooke/history, k_t = 2/7 k_n, no tangential damping): e_n, Walton's e_t of a sticking
+  collision and mu of a sliding one, measured from the collision's impulses and contact-point velocities;
+* a small sheared box: mean velocity profile gamma_dot (y - ylo) with zero peculiar mean, energy balance
+  tau gamma_dot = collisional dissipation rate measured from the contacts, symmetric stress (frictional: from
+  LAMMPS's torques), and the dilute limit against kinetic theory.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lammps_inputs.contact import MASS, contact_model
+from lammps_inputs.engine import lammps
+from lammps_inputs.homogeneous import KT_OVER_KN, Params, run_point
+
+KN = 2e4
+E = 0.7
+
+
+def _two_body(pair_line: str, dt: float, L: float = 10.0, tilt_rate: float = 0.0):
+    lmp = lammps()
+    for ln in ["units lj", "atom_style sphere", "boundary p p p", "comm_modify vel yes",
+               f"region box prism 0 {L} 0 {L} 0 {L} 0 0 0 units box", "create_box 1 box",
+               "create_atoms 1 single 5.0 1.0 5.0 units box", "create_atoms 1 single 5.0 9.0 5.0 units box",
+               "set type 1 diameter 1.0", "set type 1 density 1.0", pair_line, "pair_coeff * *",
+               "neighbor 0.3 bin", "neigh_modify delay 0 every 1 check yes", f"timestep {dt!r}",
+               "fix 1 all nve/sphere"]:
+        lmp.command(ln)
+    if tilt_rate:
+        lmp.command(f"fix 2 all deform 1 xy erate {tilt_rate!r} remap v flip no")
+    return lmp
+
+
+def _set(lmp, i, x, v, w=(0.0, 0.0, 0.0)):
+    lmp.command(f"set atom {i} x {float(x[0])!r} y {float(x[1])!r} z {float(x[2])!r}")
+    n = int(lmp.extract_global("nlocal"))
+    ids = lmp.numpy.extract_atom("id")[:n]
+    k = int(np.flatnonzero(ids == i)[0])
+    lmp.numpy.extract_atom("v")[k] = v
+    lmp.numpy.extract_atom("omega")[k] = w
+
+
+def _state(lmp):
+    n = int(lmp.extract_global("nlocal"))
+    ids = lmp.numpy.extract_atom("id")[:n]
+    o = np.argsort(ids)
+    return (np.array(lmp.numpy.extract_atom("v")[:n])[o], np.array(lmp.numpy.extract_atom("omega")[:n])[o],
+            np.array(lmp.numpy.extract_atom("x")[:n])[o])
+
+
+def test_restitution_across_lees_edwards_boundary():
+    """A head-on collision through the y boundary of a box tilting at gamma_dot = 1: e_n = request (phase-averaged)."""
+    c = contact_model(E, kn=KN, nc=50)
+    L, w = 10.0, 1.0
+    lmp = _two_body(f"pair_style gran/hooke {KN!r} 0.0 {c.gamma_n!r} 0.0 0.0 0", c.dt, L, tilt_rate=1.0)
+    es = []
+    for ph in (np.arange(8) + 0.5) / 8:
+        lmp.command("run 0 post no")
+        xy = float(lmp.extract_box()[2])
+        gap = 0.05 + ph * w * c.dt
+        # A just above ylo moving down; B just below yhi moving up with the box velocity gamma_dot Ly in x: its
+        # image below ylo sits at x_B - xy and (B's own x moving at Ly, the image's at 0) stays under A
+        _set(lmp, 1, (5.0, 0.5 + gap / 2, 5.0), (0.0, -w / 2, 0.0))
+        _set(lmp, 2, (5.0 + xy, L - 0.5 - gap / 2, 5.0), (L * 1.0, w / 2, 0.0))
+        lmp.command(f"run {int(3 * c.nc + (gap / w) / c.dt) + 5} post no")
+        v, _, _ = _state(lmp)
+        es.append((v[0, 1] - (v[1, 1])) / w)
+        # nearly head-on: the image of B lags the box tilt by one step (x offset gamma_dot Ly dt = 2e-3 here)
+        assert abs(v[0, 0]) < 5e-3 and abs(v[1, 0] - L) < 5e-3, "the collision across the boundary must be head-on"
+    lmp.close()
+    assert abs(np.mean(es) - E) < 1.5e-3, es
+
+
+def _frictional(mu: float):
+    c = contact_model(E, kn=KN, nc=50)
+    line = f"pair_style gran/hooke/history {KN!r} {KT_OVER_KN * KN!r} {c.gamma_n!r} 0.0 {mu!r} 0"
+    return c, _two_body(line, c.dt, 20.0)
+
+
+def _oblique(lmp, c, w, s, ph):
+    """Collision along y with normal closing speed w and tangential (x) contact slip s; returns impulses, slips."""
+    gap = 0.05 + ph * w * c.dt
+    # aligned (line of centres along y) at mid-contact, so that the normal impulse has no net x part
+    dx = 0.5 * s * (gap / w + 0.5 * c.t_c)
+    _set(lmp, 1, (10.0 - dx, 10.0, 10.0), (s / 2, w / 2, 0.0))
+    _set(lmp, 2, (10.0 + dx, 11.0 + gap, 10.0), (-s / 2, -w / 2, 0.0))
+    v0, w0, _ = _state(lmp)
+    lmp.command(f"run {int(3 * c.nc + (gap / w) / c.dt) + 5} post no")
+    v1, w1, _ = _state(lmp)
+    # contact-point velocity of 1 relative to 2 (n = +y from 1 to 2): v1 - v2 + (w1 + w2) x n / 2
+    n = np.array([0.0, 1.0, 0.0])
+    slip = lambda v, om: (v[0] - v[1]) + 0.5 * np.cross(om[0] + om[1], n)
+    dp = MASS * (v1[0] - v0[0])
+    return dp, slip(v0, w0), slip(v1, w1), v0, v1
+
+
+@pytest.mark.parametrize("mu", [0.1, 0.5])
+def test_frictional_collision_coefficients(mu):
+    """gran/hooke/history, k_t = 2/7 k_n, no tangential damping: e_n = request, e_t ~ 1 (sticking), mu (sliding)."""
+    c, lmp = _frictional(mu)
+    lmp.command("run 0 post no")
+    en, et, mus = [], [], []
+    for ph in (np.arange(6) + 0.5) / 6:
+        w = 1.0
+        _, sl0, sl1, v0, v1 = _oblique(lmp, c, w, 0.02 * mu * w, ph)       # sticking: slip << mu w
+        en.append(-(v1[0, 1] - v1[1, 1]) / (v0[0, 1] - v0[1, 1]))
+        et.append(-sl1[0] / sl0[0])
+        # sliding throughout: stopping the slip s needs J_t = m s/7 > mu J_n = mu (1 + e) m w/2, i.e. s > 6 mu w
+        dp, sl0, sl1, _, _ = _oblique(lmp, c, w, 10.0 * mu * w, ph)
+        mus.append(abs(dp[0]) / abs(dp[1]))
+    lmp.close()
+    print(f"mu = {mu}: e_n = {np.mean(en):.4f}, e_t = {np.mean(et):.4f} (min {min(et):.4f}), "
+          f"mu measured = {np.mean(mus):.4f}")
+    assert abs(np.mean(en) - E) < 1.5e-3
+    # k_t/k_n = 2/7: the sticking tangential oscillation has the normal frequency; the dashpot lengthens the
+    # contact (t_c > pi/omega_0), so the reversal is slightly short of complete: e_t = -cos(omega_0 t_c)
+    omega0 = math.sqrt(2 * KN / MASS)
+    assert abs(np.mean(et) - (-math.cos(omega0 * c.t_c))) < 0.02
+    assert np.mean(et) > 0.9
+    # sliding: |J_t|/|J_n| = mu, up to the dashpot's attractive tail of the normal force (|F_n| in LAMMPS's limit)
+    assert abs(np.mean(mus) / mu - 1.0) < 0.05
+
+
+def _small_box(tmp_path, **kw):
+    p = Params(**dict(dict(e=E, N_min=300, L_min=6.0, strain_transient=6.0, strain_production=24.0,
+                           frame_strain=0.5, chunk_strain=12.0, kn=KN), **kw))
+    d = tmp_path / "pt"
+    run_point(d, p, log=lambda s: None)
+    from granpost.homogeneous import measure_point
+
+    return measure_point(d)
+
+
+def test_homogeneous_box_checks(tmp_path):
+    """nu = 0.3 frictionless: velocity profile gamma_dot y, energy balance, resumable chunks, stress from LAMMPS."""
+    m = _small_box(tmp_path, nu=0.3)
+    pr = m["profile"]
+    assert abs(pr["slope"] - 1.0) < 4 * pr["slope_err"] + 0.01
+    z = pr["u_peculiar"] / pr["u_peculiar_err"]
+    assert np.sqrt(np.mean(z ** 2)) < 2.5, pr
+    D, De = m["D_over_tau_gd"], m["D_over_tau_gd_err"]
+    assert abs(D - 1.0) < 3 * De + 0.03, (D, De)
+    sc = m["scalars"]
+    assert sc["torque_over_V"][0] == 0.0           # frictionless: no torques, symmetric stress
+    assert m["status"] in ("steady", "not_steady")
+    # resume: a finished run is not rerun
+    st = run_point(tmp_path / "pt", None, log=lambda s: None)
+    assert st["finished"]
+
+
+def test_frictional_box_symmetric_stress_and_energy(tmp_path):
+    """mu = 0.5: antisymmetric stress (sum of torques / V) << tau; dissipation incl. sliding = tau gamma_dot."""
+    m = _small_box(tmp_path, nu=0.3, mu=0.5)
+    sc = m["scalars"]
+    asym, asym_e = sc["torque_over_V"]
+    assert abs(asym) < 3 * asym_e + 0.01 * sc["sigma_xy"][0], (asym, asym_e, sc["sigma_xy"])
+    D, De = m["D_over_tau_gd"], m["D_over_tau_gd_err"]
+    assert abs(D - 1.0) < 3 * De + 0.03, (D, De)
+
+
+def test_dilute_limit_kinetic_theory(tmp_path):
+    """nu = 0.05, e = 0.95, frictionless: T/(d gd)^2 and p within 10 % of kinetic theory (Eqs. 5.2, 5.5; L = 1).
+
+    Nearly elastic, where the reduced shear rate (shear rate x mean free time) is small and the Navier-Stokes
+    order of the theory applies (measured: +4.5 % in T, +5 % in p, tau/p to 0.5 %). At e = 0.7 the same box gives
+    T 31 % below the theory (the README's table): the theory's Navier-Stokes closure fails in dilute strongly
+    inelastic uniform shear, a finding, not a criterion to tune."""
+    m = _small_box(tmp_path, nu=0.05, e=0.95, strain_production=30.0)
+    T, Te = m["scalars"]["T"]
+    p, pe = m["scalars"]["p"]
+    th = m["theory"]
+    print(f"dilute: T {T:.4g} +- {Te:.2g} (theory {th['T']:.4g}), p {p:.4g} +- {pe:.2g} (theory {th['sigma']:.4g})")
+    assert abs(T / th["T"] - 1) < 0.10 + 3 * Te / T
+    assert abs(p / th["sigma"] - 1) < 0.10 + 3 * pe / p

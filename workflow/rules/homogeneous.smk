@@ -1,0 +1,70 @@
+# Homogeneous simple shear (Lees-Edwards) points: config section `homogeneous:` -> one LAMMPS run per point
+# (resumable chunks) -> point.h5 (granpost.homogeneous) -> summary.csv + chapter-5 figures.
+# Target `homogeneous`; part of `all` when the section has points. Wiring only (docs/CONTRACTS.md).
+import json as _hjson
+import sys as _hsys
+from pathlib import Path as _HPath
+
+from lammps_inputs.homogeneous import points_from_config as _homog_points
+
+HR = f"{config['results']}/homogeneous"
+HPOINTS = _homog_points(config["homogeneous"])
+
+wildcard_constraints:
+    hpoint="|".join(map(lambda s: s.replace(".", r"\."), HPOINTS)) or "NO_HOMOGENEOUS_POINTS",
+
+
+rule homogeneous:
+    """Every homogeneous point, its summary and figures."""
+    input:
+        f"{HR}/summary.csv",
+        f"{HR}/figures",
+
+
+rule homogeneous_params:
+    output:
+        f"{HR}/{{hpoint}}/params.json",
+    params:
+        pt=lambda wc: HPOINTS[wc.hpoint],
+    run:
+        _HPath(output[0]).write_text(_hjson.dumps(params.pt, indent=1))
+
+
+rule homogeneous_run:
+    """One LAMMPS process (in-process Python module, one core); resumes from its last chunk."""
+    input:
+        f"{HR}/{{hpoint}}/params.json",
+    output:
+        f"{HR}/{{hpoint}}/state.json",
+    log:
+        f"{HR}/{{hpoint}}/run.log",
+    threads: 1
+    shell:
+        "{_hsys.executable} -m lammps_inputs.homogeneous run {HR}/{wildcards.hpoint} --params {input} > {log} 2>&1"
+
+
+rule homogeneous_measure:
+    input:
+        f"{HR}/{{hpoint}}/state.json",
+    output:
+        f"{HR}/{{hpoint}}/point.h5",
+    shell:
+        "{_hsys.executable} -m granpost.homogeneous point {HR}/{wildcards.hpoint} -o {output}"
+
+
+rule homogeneous_summary:
+    input:
+        expand(f"{HR}/{{hpoint}}/point.h5", hpoint=HPOINTS),
+    output:
+        f"{HR}/summary.csv",
+    shell:
+        "{_hsys.executable} -m granpost.homogeneous summary {input} -o {output}"
+
+
+rule homogeneous_figures:
+    input:
+        f"{HR}/summary.csv",
+    output:
+        directory(f"{HR}/figures"),
+    shell:
+        "{_hsys.executable} -m granpost.homogeneous_plots {input} -o {output}"
