@@ -22,10 +22,18 @@ SETS = {
     "nu": [dict(e=0.7, mu=0.0, nu=nu) for nu in NU_SWEEP],
     "mu0.1": [dict(e=0.7, mu=0.1, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
     "mu0.5": [dict(e=0.7, mu=0.5, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
+    # fixed sigma_yy d/K = s at gamma_dot = 1: I ~ (nu/(s k_n))^(1/2), so k_n = 0.55/(s I^2) sets the inertial number
+    "pressure": [dict(mode="pressure", e=0.7, mu=0.0, nu=0.5, sigma_dK=s, kn=round(0.55 / (s * I * I), -1))
+                 for s, Is in ((1e-3, (0.5, 0.2, 0.1)), (1e-4, (0.5, 0.2, 0.1)), (1e-5, (0.5, 0.2)))
+                 for I in Is],
+    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
+              for I in (0.5, 0.2, 0.1)],
 }
 
 
 def _name(pt: dict) -> str:
+    if pt.get("mode") == "pressure":
+        return f"pressure_e{pt['e']:g}_mu{pt['mu']:g}_s{pt['sigma_dK']:g}_kn{pt['kn']:g}"
     return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"
 
 
@@ -68,6 +76,7 @@ def main(argv=None) -> int:
     ap.add_argument("--production", type=float, default=20.0)
     ap.add_argument("--transient", type=float, default=10.0)
     ap.add_argument("--kn-max", type=float, default=2e6)
+    ap.add_argument("--no-truncation", action="store_true")
     a = ap.parse_args(argv)
     runs = Path(a.runs)
     common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,

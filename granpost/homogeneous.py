@@ -49,7 +49,8 @@ SUMMARY_COLUMNS = ("mode", "e", "mu", "e_eff", "kn", "N", "nu", "nu_err", "gamma
                    "L", "L_err", "f1_raw", "f2_raw", "L_raw", "Z", "q6", "solid_fraction", "D_over_tau_gd",
                    "D_over_tau_gd_err", "duration_over_flight", "theory_duration_over_flight",
                    "duration_over_tc", "u_peculiar_max", "u_slope", "stress_asym", "strain_production",
-                   "cpu_seconds", "T_th", "p_th", "tau_over_p_th", "f1_th", "f2_th", "L_th", "status")
+                   "cpu_seconds", "T_th", "p_th", "tau_over_p_th", "f1_th", "f2_th", "L_th", "sigma_dK", "I",
+                   "tau_over_sigma_yy", "status")
 ORDER_Q6 = 0.15          # global Q6 above max(this, 4/sqrt(bonds)): ordered (random: 1/sqrt(bonds); fcc 0.575)
 BOND_CUTOFF = 1.35       # bond length for Q6 (d), as the Couette core check (LAMMPS_NOTES)
 _SAMPLE_IDX = dict(strain=0, pxx=1, pyy=2, pzz=3, pxy=4, pxz=5, pyz=6, kxx=7, kyy=8, kzz=9, kxy=10,
@@ -308,7 +309,9 @@ def summary_row(m: dict) -> dict:
                u_peculiar_max=float(np.max(np.abs(m["profile"]["u_peculiar"]))), u_slope=m["profile"]["slope"],
                stress_asym=float(v("torque_over_V") / v("sigma_xy")), strain_production=m["strain_production"],
                cpu_seconds=m["state"].get("cpu_seconds", float("nan")), T_th=th["T"], p_th=th["sigma"],
-               tau_over_p_th=th["ratio"], f1_th=th["f1"], f2_th=th["f2"], L_th=th["L"], status=m["status"])
+               tau_over_p_th=th["ratio"], f1_th=th["f1"], f2_th=th["f2"], L_th=th["L"],
+               sigma_dK=v("sigma_yy") / pt["kn"], I=math.sqrt(v("nu") / v("sigma_yy")),       # Eq. 5.14, gd = d = 1
+               tau_over_sigma_yy=v("sigma_xy") / v("sigma_yy"), status=m["status"])
     return {k: row[k] for k in SUMMARY_COLUMNS}
 
 

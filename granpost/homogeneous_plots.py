@@ -109,12 +109,42 @@ def _fig5_16(df, out):
                                panel("f2", "f2_err", "tau/(rho_p d T^1/2 gd f_r)  [f2]")])
 
 
+def _fig_pressure(dp, out):
+    """Fixed sigma_yy d/K: nu and tau/sigma against I (Fig. 5.10's axes; Fig. 5.15 for glass-like spheres)."""
+    from lammps_inputs.homogeneous import _material, effective_e
+    from theory.simple_shear import mu_I
+
+    if len(dp) == 0:
+        return
+    for (e, mu), d in dp.groupby(["e", "mu"]):
+        m = _material(effective_e(e, mu), mu)
+        groups = sorted({float(f"{x:.2g}") for x in d["sigma_dK"]})
+
+        def draw(ax, key):
+            for k, s in enumerate(groups):
+                c = f"C{k}"
+                nu = np.linspace(0.02, m.nu_s * (1 - 1e-4), 600)
+                th = mu_I(nu, s, m)
+                ok = np.isfinite(th["I"]) & (th["I"] > 0)
+                ax.plot(th["I"][ok], (nu if key == "nu" else th["ratio"])[ok], "-", color=c, label=f"sigma d/K = {s:g}")
+                dd = d[np.isclose(d["sigma_dK"], s, rtol=0.2)]
+                ax.plot(dd["I"], dd["nu"] if key == "nu" else dd["tau_over_sigma_yy"], "o", color=c)
+            ax.set_xscale("log")
+            ax.set_xlabel("I = gd d (rho_p nu/sigma)^1/2")
+            ax.set_ylabel("nu" if key == "nu" else "tau/sigma")
+            ax.legend(fontsize=7)
+
+        _fig(out / f"pressure_e{e:g}_mu{mu:g}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
+
+
 def plot_all(csv_path, outdir) -> list[Path]:
     """Every figure the summary supports, PNG, into outdir; returns the written paths."""
     df = _read(csv_path)
-    df = df[df["mode"] == "nu"] if "mode" in df else df
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
+    if "mode" in df:
+        _fig_pressure(df[df["mode"] == "pressure"], out)
+        df = df[df["mode"] == "nu"]
     _fig5_16(df, out)
     for mu, name in ((0.0, "mu0"), (0.1, "fig5_21_23"), (0.5, "fig5_24")):
         d = df[np.isclose(df["mu"], mu)]
