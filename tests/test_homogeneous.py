@@ -178,3 +178,41 @@ def test_dilute_limit_kinetic_theory(tmp_path):
     print(f"dilute: T {T:.4g} +- {Te:.2g} (theory {th['T']:.4g}), p {p:.4g} +- {pe:.2g} (theory {th['sigma']:.4g})")
     assert abs(T / th["T"] - 1) < 0.10 + 3 * Te / T
     assert abs(p / th["sigma"] - 1) < 0.10 + 3 * pe / p
+
+
+def test_contact_history_survives_box_flip(tmp_path):
+    """gran/hooke/history across a flip of the tilted box (xy: +Lx/2 -> -Lx/2): persisting contacts keep their
+    tangential force (a lost history would restart the spring from zero: relative jump ~ 1)."""
+    from lammps_inputs.homogeneous import _frame, _start, realize
+
+    p = Params(e=E, mu=0.5, nu=0.5, N_min=300, L_min=6.0, kn=KN, strain_transient=2.0)
+    r = realize(p)
+    lmp = lammps()
+    state: dict = {}
+    _start(lmp, r, tmp_path, state)
+    lmp.command("run 1")
+    Lx = float(lmp.extract_box()[1][0] - lmp.extract_box()[0][0])
+    ft = lambda f: {tuple(sorted(pq)): c[7:10] for pq, c in zip(f["pairs"].tolist(), f["contacts"])}
+
+    def change(f0, f1):
+        a, b = ft(f0), ft(f1)
+        common = [k for k in a if k in b and np.linalg.norm(a[k]) > 0]
+        return np.array([np.linalg.norm(b[k] - a[k]) / np.linalg.norm(a[k]) for k in common])
+
+    older, prev = None, _frame(lmp, r)
+    jump = base = None
+    for _ in range(int(1.2 * Lx / r["L"] / r["dt"]) + 10):      # at most one flip period (strain Lx/Ly)
+        lmp.command("run 1 post no")
+        cur = _frame(lmp, r)
+        if abs(cur["xy"] - prev["xy"]) > 0.5 * Lx:              # the box flipped in this step
+            jump, base = change(prev, cur), change(older, prev)  # across the flip; the step before (baseline)
+            break
+        older, prev = prev, cur
+    lmp.close()
+    assert jump is not None, "no flip within one flip period"
+    print(f"flip: {len(jump)} persisting contacts, median relative change of f_t {np.median(jump):.3f} "
+          f"(step before: {np.median(base):.3f})")
+    assert len(jump) > 20
+    # a lost history restarts the spring from ~0 (change ~ 1); a kept one changes as in any step (Coulomb-limited
+    # contacts follow f_n, which changes by ~ pi/nc per step)
+    assert np.median(jump) < 2 * np.median(base) + 0.01
