@@ -2,13 +2,14 @@
 # (resumable chunks) -> point.h5 (granpost.homogeneous) -> summary.csv + chapter-5 figures.
 # Target `homogeneous`; part of `all` when the section has points. Wiring only (docs/CONTRACTS.md).
 import json as _hjson
-import sys as _hsys
 from pathlib import Path as _HPath
 
 from lammps_inputs.homogeneous import points_from_config as _homog_points
 
 HR = f"{config['results']}/homogeneous"
 HPOINTS = _homog_points(config["homogeneous"])
+
+localrules: homogeneous, homogeneous_params, homogeneous_summary
 
 wildcard_constraints:
     hpoint="|".join(map(lambda s: s.replace(".", r"\."), HPOINTS)) or "NO_HOMOGENEOUS_POINTS",
@@ -40,7 +41,7 @@ rule homogeneous_run:
         f"{HR}/{{hpoint}}/run.log",
     threads: 1
     shell:
-        "{_hsys.executable} -m lammps_inputs.homogeneous run {HR}/{wildcards.hpoint} --params {input} > {log} 2>&1"
+        "python -m lammps_inputs.homogeneous run {HR}/{wildcards.hpoint} --params {input} > {log} 2>&1"
 
 
 rule homogeneous_measure:
@@ -49,7 +50,7 @@ rule homogeneous_measure:
     output:
         f"{HR}/{{hpoint}}/point.h5",
     shell:
-        "{_hsys.executable} -m granpost.homogeneous point {HR}/{wildcards.hpoint} -o {output}"
+        "python -m granpost.homogeneous point {HR}/{wildcards.hpoint} -o {output}"
 
 
 rule homogeneous_summary:
@@ -58,7 +59,7 @@ rule homogeneous_summary:
     output:
         f"{HR}/summary.csv",
     shell:
-        "{_hsys.executable} -m granpost.homogeneous summary {input} -o {output}"
+        "python -m granpost.homogeneous summary {input} -o {output}"
 
 
 rule homogeneous_figures:
@@ -67,4 +68,4 @@ rule homogeneous_figures:
     output:
         directory(f"{HR}/figures"),
     shell:
-        "{_hsys.executable} -m granpost.homogeneous_plots {input} -o {output}"
+        "python -m granpost.homogeneous_plots {input} -o {output}"
