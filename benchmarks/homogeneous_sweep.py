@@ -67,6 +67,23 @@ def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0)) -> list[tuple]:
     return out
 
 
+def markdown_table(rows: list[dict]) -> str:
+    """nu | f1 | f2 | L | T | p | tau/p: DEM +- error, theory, deviation in % (and in errors); Q6, status, CPU."""
+    def cell(r, k, th):
+        v, e, t = r[k], r[k + "_err"], r[th]
+        dev = 100 * (v / t - 1)
+        return f"{v:.4g} ± {e:.2g} / {t:.4g} ({dev:+.1f} %, {(v - t) / e:+.0f}σ)"
+    head = ("| nu | k_n | f_r | f1 DEM / th | f2 DEM / th | L DEM / th | T DEM / th | p DEM / th | tau/p DEM / th "
+            "| Q6 | status | CPU s |\n|" + "---|" * 12)
+    lines = [head]
+    for r in rows:
+        lines.append(f"| {r['nu']:.2f} | {r['kn']:.3g} | {r['f_r']:.3f} | {cell(r, 'f1', 'f1_th')} | "
+                     f"{cell(r, 'f2', 'f2_th')} | {cell(r, 'L', 'L_th')} | {cell(r, 'T', 'T_th')} | "
+                     f"{cell(r, 'p', 'p_th')} | {cell(r, 'tau_over_p', 'tau_over_p_th')} | {r['q6']:.3f} | "
+                     f"{r['status']} | {r['cpu_seconds']:.0f} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
 
@@ -96,6 +113,8 @@ def main(argv=None) -> int:
               f"{r['tau_over_p_th']:.4f} | {r['f1']:.4g} +- {r['f1_err']:.2g} {r['f1_th']:.4g} | {r['f2']:.4g} +- "
               f"{r['f2_err']:.2g} {r['f2_th']:.4g} | {r['L']:.3f} +- {r['L_err']:.2g} {r['L_th']:.3f} | {r['q6']:.3f} | "
               f"{r['D_over_tau_gd']:.3f} +- {r['D_over_tau_gd_err']:.2g} | {r['status']} | {r['cpu_seconds']:.0f}")
+    print("\nREADME table (DEM f_r-corrected vs rigid theory, thesis g0; dev = DEM/theory - 1)")
+    print(markdown_table(rows))
     tot = sum(r["cpu_seconds"] for r in rows)
     print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
     print("\nspeed against error: production strain window -> relative error of T, p (block errors)")

@@ -48,7 +48,7 @@ SUMMARY_COLUMNS = ("mode", "e", "mu", "e_eff", "kn", "N", "nu", "nu_err", "gamma
                    "sigma_xy_err", "tau_over_p", "tau_over_p_err", "f_r", "f1", "f1_err", "f2", "f2_err",
                    "L", "L_err", "f1_raw", "f2_raw", "L_raw", "Z", "q6", "solid_fraction", "D_over_tau_gd",
                    "D_over_tau_gd_err", "duration_over_flight", "theory_duration_over_flight",
-                   "duration_over_tc", "u_peculiar_max", "u_slope", "stress_asym", "strain_production",
+                   "duration_over_tc", "u_peculiar_max", "u_peculiar_rms_z", "occupancy_rms_z", "u_slope", "u_slope_err", "stress_asym", "strain_production",
                    "cpu_seconds", "T_th", "p_th", "tau_over_p_th", "f1_th", "f2_th", "L_th", "sigma_dK", "I",
                    "tau_over_sigma_yy", "status")
 ORDER_Q6 = 0.15          # global Q6 above max(this, 4/sqrt(bonds)): ordered (random: 1/sqrt(bonds); fcc 0.575)
@@ -165,17 +165,24 @@ def velocity_profile(frames: list, n_slices: int = 10) -> dict:
     """Mean peculiar velocity u_x - gamma_dot (y - ylo) per y slice over frames, its frame-scatter error, and slope."""
     prof = []
     slopes = []
+    counts = []
     for fr in frames:
         lo, hi = fr["boxlo"], fr["boxhi"]
         s = np.clip((fr["x"][:, 1] - lo[1]) / (hi[1] - lo[1]), 0, 1 - 1e-12)
         k = (s * n_slices).astype(int)
         up = fr["v"][:, 0] - (fr["x"][:, 1] - lo[1])
         cnt = np.bincount(k, minlength=n_slices)
+        counts.append(cnt)
         prof.append(np.bincount(k, weights=up, minlength=n_slices) / np.maximum(cnt, 1))
         slopes.append(np.polyfit(fr["x"][:, 1] - lo[1], fr["v"][:, 0], 1)[0])
     P = np.array(prof)
     n = len(P)
+    C = np.array(counts, dtype=float)
+    # time-averaged slice occupancy against uniform: its frame-scatter error; large z = a standing density layer
+    occ = C.mean(axis=0) / C.mean()
+    occ_err = C.std(axis=0, ddof=1) / math.sqrt(max(n - 1, 1)) / C.mean()
     return dict(u_peculiar=P.mean(axis=0), u_peculiar_err=P.std(axis=0, ddof=1) / math.sqrt(max(n - 1, 1)),
+                occupancy=occ, occupancy_err=occ_err,
                 slope=float(np.mean(slopes)), slope_err=float(np.std(slopes, ddof=1) / math.sqrt(max(n - 1, 1))))
 
 
@@ -306,7 +313,10 @@ def summary_row(m: dict) -> dict:
                duration_over_flight=m["contact_times"]["duration_over_flight"],
                theory_duration_over_flight=m["theory_duration_over_flight"],
                duration_over_tc=m["contact_times"].get("duration_over_tc", float("nan")),
-               u_peculiar_max=float(np.max(np.abs(m["profile"]["u_peculiar"]))), u_slope=m["profile"]["slope"],
+               u_peculiar_max=float(np.max(np.abs(m["profile"]["u_peculiar"]))),
+               u_peculiar_rms_z=float(np.sqrt(np.mean((m["profile"]["u_peculiar"] / m["profile"]["u_peculiar_err"]) ** 2))),
+               occupancy_rms_z=float(np.sqrt(np.mean(((m["profile"]["occupancy"] - 1) / m["profile"]["occupancy_err"]) ** 2))),
+               u_slope=m["profile"]["slope"], u_slope_err=m["profile"]["slope_err"],
                stress_asym=float(v("torque_over_V") / v("sigma_xy")), strain_production=m["strain_production"],
                cpu_seconds=m["state"].get("cpu_seconds", float("nan")), T_th=th["T"], p_th=th["sigma"],
                tau_over_p_th=th["ratio"], f1_th=th["f1"], f2_th=th["f2"], L_th=th["L"],

@@ -28,7 +28,7 @@ def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -
     ee = effective_e(e, mu)
     m = _material(ee, mu)
     top = min(m.nu_s, 0.636) if g0 != "carnahan_starling" else 0.636
-    nu = np.linspace(0.01, top * (1 - 1e-3), 400)
+    nu = np.linspace(0.01, top - 0.01, 400)
     fn = kin.functions(nu, ee, m.nu_s, g0=g0)
     L = np.ones_like(nu) if L_one else kin.correlation_length_shear(nu, ee)
     f6 = L * fn["f2"] / fn["f3"]
