@@ -26,12 +26,16 @@ SETS = {
     "pressure": [dict(mode="pressure", e=0.7, mu=0.0, nu=0.5, sigma_dK=s, kn=round(0.55 / (s * I * I), -1))
                  for s, Is in ((1e-3, (0.5, 0.2, 0.1)), (1e-4, (0.5, 0.2, 0.1)), (1e-5, (0.5, 0.2)))
                  for I in Is],
+    # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
+    "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
     "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
               for I in (0.5, 0.2, 0.1)],
 }
 
 
 def _name(pt: dict) -> str:
+    if pt.get("mode") != "pressure" and pt.get("kn"):
+        return f"nu_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}_kn{pt['kn']:g}"
     if pt.get("mode") == "pressure":
         return f"pressure_e{pt['e']:g}_mu{pt['mu']:g}_s{pt['sigma_dK']:g}_kn{pt['kn']:g}"
     return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"

@@ -137,6 +137,34 @@ def _fig_pressure(dp, out):
         _fig(out / f"pressure_e{e:g}_mu{mu:g}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
 
 
+def _fig5_25(df, out):
+    """sigma d/K against gd d (rho_p d/K)^(1/2) at fixed nu (points with >= 2 stiffnesses), theory (5.5a) lines."""
+    from lammps_inputs.homogeneous import _material, effective_e
+    from theory.simple_shear import concentration_imposed
+
+    for (e, mu), d in df.groupby(["e", "mu"]):
+        groups = [(nu, g) for nu, g in d.groupby(d["nu"].round(3)) if g["kn"].nunique() >= 2]
+        if not groups:
+            continue
+        m = _material(effective_e(e, mu), mu)
+
+        def draw(ax):
+            x = np.geomspace(1e-4, 1.0, 200)
+            for k, (nu, g) in enumerate(groups):
+                c = f"C{k}"
+                if nu < m.nu_s:
+                    th = concentration_imposed(np.full_like(x, nu), x, m)        # K = d = rho_p = 1: sigma d/K
+                    ax.plot(x, th["sigma"], "-", color=c)
+                ax.plot(1 / np.sqrt(g["kn"]), g["p"] / g["kn"], "o", color=c, label=f"nu = {nu:g}")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("gd d (rho_p d/K)^1/2")
+            ax.set_ylabel("p d/K")
+            ax.legend(fontsize=7)
+
+        _fig(out / f"fig5_25_e{e:g}_mu{mu:g}.png", [draw])
+
+
 def plot_all(csv_path, outdir) -> list[Path]:
     """Every figure the summary supports, PNG, into outdir; returns the written paths."""
     df = _read(csv_path)
@@ -146,6 +174,7 @@ def plot_all(csv_path, outdir) -> list[Path]:
         _fig_pressure(df[df["mode"] == "pressure"], out)
         df = df[df["mode"] == "nu"]
     _fig5_16(df, out)
+    _fig5_25(df, out)
     for mu, name in ((0.0, "mu0"), (0.1, "fig5_21_23"), (0.5, "fig5_24")):
         d = df[np.isclose(df["mu"], mu)]
         if len(d) == 0:

@@ -216,3 +216,15 @@ def test_contact_history_survives_box_flip(tmp_path):
     # a lost history restarts the spring from ~0 (change ~ 1); a kept one changes as in any step (Coulomb-limited
     # contacts follow f_n, which changes by ~ pi/nc per step)
     assert np.median(jump) < 2 * np.median(base) + 0.01
+
+
+def test_bad_point_named():
+    """Bad input names the field and its range."""
+    from lammps_inputs.homogeneous import points_from_config
+
+    with pytest.raises(ValueError, match="nu=0.7 outside the allowed range"):
+        Params(nu=0.7)
+    with pytest.raises(ValueError, match="unknown homogeneous point keys"):
+        Params.from_dict({"nux": 0.3})
+    with pytest.raises(ValueError, match="mode 'pressure' needs sigma_dK"):
+        points_from_config({"mode": "pressure", "sigma_dK": [-1.0]})
