@@ -360,7 +360,9 @@ def run_point(rundir, params: dict | Params | None = None, log=print) -> dict:
     (rundir / "point.json").write_text(json.dumps(r, indent=1, default=float))
     state = json.loads((rundir / "state.json").read_text()) if (rundir / "state.json").exists() else {}
     if state.get("finished"):
-        return state
+        if state["step"] - state["step0"] >= r["steps_transient"] + r["steps_production"]:
+            return state
+        state["finished"] = False        # a longer production was asked for: continue from the last chunk
     samples, frames = [], []
     if state.get("restart"):
         samples = np.load(rundir / "samples.npz")["samples"].tolist()
