@@ -18,8 +18,11 @@ from pathlib import Path
 import numpy as np
 
 NU_SWEEP = (0.05, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.53, 0.56, 0.58, 0.60, 0.62)
+# the two densest points need longer windows for 2 % on p (error ~ window^-1/2, measured at 5/10/20 strain units)
+PRODUCTION = {0.60: 25.0, 0.62: 40.0}
 SETS = {
-    "nu": [dict(e=0.7, mu=0.0, nu=nu) for nu in NU_SWEEP],
+    "nu": [dict(e=0.7, mu=0.0, nu=nu, **({"strain_production": PRODUCTION[nu]} if nu in PRODUCTION else {}))
+           for nu in NU_SWEEP],
     "mu0.1": [dict(e=0.7, mu=0.1, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
     "mu0.5": [dict(e=0.7, mu=0.5, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
     # fixed sigma_yy d/K = s at gamma_dot = 1: I ~ (nu/(s k_n))^(1/2), so k_n = 0.55/(s I^2) sets the inertial number
@@ -55,7 +58,7 @@ def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Pat
     return dirs
 
 
-def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0)) -> list[tuple]:
+def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0, 40.0)) -> list[tuple]:
     """(window, rel err T, rel err p, T, p) on production windows truncated to the first `window` strain units."""
     from granpost.homogeneous import blocked_scalars, series
 
@@ -124,7 +127,8 @@ def main(argv=None) -> int:
     print("\nspeed against error: production strain window -> relative error of T, p (block errors)")
     for d, r in zip(dirs, rows):
         te = truncated_errors(d)
-        cpu_per_strain = r["cpu_seconds"] / (a.production + a.transient)
+        st = json.loads((d / "state.json").read_text())
+        cpu_per_strain = r["cpu_seconds"] / st["strain"]
         print(f"nu {r['nu']:.3f}: CPU {cpu_per_strain:.2f} s per strain unit; " + "; ".join(
             f"{w:g}: T {100 * eT:.2f} %, p {100 * ep:.2f} %" for w, eT, ep, _, _ in te))
     return 0

@@ -61,7 +61,8 @@ def series(samples: np.ndarray, point: dict) -> dict:
     """Per-sample physical series (production window only): T components, stresses, nu, Z, torque/V."""
     s = np.asarray(samples, dtype=float)
     t0 = point["params"]["strain_transient"]
-    s = s[s[:, 0] > t0]
+    # Ly = 0: a sample taken before fix ave/time's first output (the first one after a resume): no data
+    s = s[(s[:, 0] > t0) & (s[:, _SAMPLE_IDX["Ly"]] > 0)]
     if len(s) < 16:
         raise ValueError(f"only {len(s)} production samples (need >= 16): run longer than strain_transient = {t0}")
     N, m, L = point["N"], point["mass"], point["L"]

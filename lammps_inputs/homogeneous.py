@@ -399,7 +399,9 @@ def _production_loop(lmp, r, rundir, state, samples, frames, stage, log) -> None
                 # pre yes on every run: fix deform's erate restarts its tilt from the tilt at the run's start
                 lmp.command(f"run {S} post no")
                 step += S
-                samples.append(_sample_row(lmp, (step - step0) * r["dt"]))
+                row = _sample_row(lmp, (step - step0) * r["dt"])
+                if row[-1] > 0:           # Ly = 0: fix ave/time has not output yet (first sample after a resume)
+                    samples.append(row)
             fr = _frame(lmp, r)
             fr["onsets"] = _onsets(lmp, fr, ONSET_STEPS)
             fr["onset_steps"] = ONSET_STEPS
