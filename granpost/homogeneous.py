@@ -50,7 +50,7 @@ SUMMARY_COLUMNS = ("mode", "e", "mu", "e_eff", "kn", "N", "nu", "nu_err", "gamma
                    "D_over_tau_gd_err", "duration_over_flight", "theory_duration_over_flight",
                    "duration_over_tc", "u_peculiar_max", "u_peculiar_rms_z", "occupancy_rms_z", "u_slope", "u_slope_err", "stress_asym", "strain_production",
                    "cpu_seconds", "T_th", "p_th", "tau_over_p_th", "f1_th", "f2_th", "L_th", "sigma_dK", "I",
-                   "tau_over_sigma_yy", "status")
+                   "tau_over_sigma_yy", "replicas", "status")
 ORDER_Q6 = 0.15          # global Q6 above max(this, 4/sqrt(bonds)): ordered (random: 1/sqrt(bonds); fcc 0.575)
 BOND_CUTOFF = 1.35       # bond length for Q6 (d), as the Couette core check (LAMMPS_NOTES)
 _SAMPLE_IDX = dict(strain=0, pxx=1, pyy=2, pzz=3, pxy=4, pxz=5, pyz=6, kxx=7, kyy=8, kzz=9, kxy=10,
@@ -322,7 +322,7 @@ def summary_row(m: dict) -> dict:
                cpu_seconds=m["state"].get("cpu_seconds", float("nan")), T_th=th["T"], p_th=th["sigma"],
                tau_over_p_th=th["ratio"], f1_th=th["f1"], f2_th=th["f2"], L_th=th["L"],
                sigma_dK=v("sigma_yy") / pt["kn"], I=math.sqrt(v("nu") / v("sigma_yy")),       # Eq. 5.14, gd = d = 1
-               tau_over_sigma_yy=v("sigma_xy") / v("sigma_yy"), status=m["status"])
+               tau_over_sigma_yy=v("sigma_xy") / v("sigma_yy"), replicas=1, status=m["status"])
     return {k: row[k] for k in SUMMARY_COLUMNS}
 
 
@@ -360,6 +360,40 @@ def read_point_h5(path) -> dict:
         return {k: (h.attrs[k].decode() if isinstance(h.attrs[k], bytes) else h.attrs[k]) for k in SUMMARY_COLUMNS}
 
 
+def combine_seeds(rows: list[dict]) -> list[dict]:
+    """Seed replicas of one point (same mode, e, mu, nu or sigma_dK, k_n) -> one row: means; errors of every
+    ``X_err`` column = sqrt(mean err^2 / R) max(1, F), F from the replica scatter (granpost.replicas, R - 1 dof);
+    status: the worst of the replicas (ordered > not_steady > steady)."""
+    from .replicas import replica_factor
+
+    key = lambda r: (str(r["mode"]), float(r["e"]), float(r["mu"]), round(float(r["nu"]), 2) if r["mode"] == "nu"
+                     else round(float(r["sigma_dK"]), 12), float(r["kn"]))
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault(key(r), []).append(r)
+    out = []
+    rank = {"steady": 0, "not_steady": 1, "ordered": 2}
+    for g in groups.values():
+        if len(g) == 1:
+            out.append(g[0])
+            continue
+        c = dict(g[0])
+        for k in SUMMARY_COLUMNS:
+            if k in ("mode", "status") or not isinstance(g[0][k], (int, float, np.integer, np.floating)):
+                continue
+            c[k] = float(np.mean([float(r[k]) for r in g]))
+        for k in SUMMARY_COLUMNS:
+            if k.endswith("_err") and k[:-4] in c:
+                x = np.array([[float(r[k[:-4]])] for r in g])
+                e = np.array([[float(r[k])] for r in g])
+                F = replica_factor(x, e)[0] if np.all(e > 0) else float("nan")
+                c[k] = float(np.sqrt(np.mean(e ** 2) / len(g)) * max(1.0, F if np.isfinite(F) else 1.0))
+        c["replicas"] = len(g)
+        c["status"] = max((r["status"] for r in g), key=lambda s: rank.get(s, 1))
+        out.append(c)
+    return out
+
+
 def write_summary(rows: list[dict], path) -> None:
     """summary.csv with SUMMARY_COLUMNS, rows sorted by mode, mu, e, nu."""
     rows = sorted(rows, key=lambda r: (str(r["mode"]), float(r["mu"]), float(r["e"]), float(r["nu"])))
@@ -387,7 +421,7 @@ def main(argv=None) -> int:
     if args.cmd == "point":
         write_point_h5(measure_point(args.rundir), args.o)
     else:
-        write_summary([read_point_h5(p) for p in args.points], args.o)
+        write_summary(combine_seeds([read_point_h5(p) for p in args.points]), args.o)
     return 0
 
 

@@ -228,3 +228,18 @@ def test_bad_point_named():
         Params.from_dict({"nux": 0.3})
     with pytest.raises(ValueError, match="mode 'pressure' needs sigma_dK"):
         points_from_config({"mode": "pressure", "sigma_dK": [-1.0]})
+
+
+def test_combine_seeds_scales_errors_by_replica_scatter():
+    """Two seeds of one point: mean value; error sqrt(mean err^2/R) x max(1, F) with F from their scatter."""
+    from granpost.homogeneous import SUMMARY_COLUMNS, combine_seeds
+
+    base = {k: 1.0 for k in SUMMARY_COLUMNS}
+    base.update(mode="nu", status="steady", e=0.7, mu=0.0, nu=0.3, kn=1e4, replicas=1)
+    a = dict(base, T=1.0, T_err=0.01)
+    b = dict(base, T=1.1, T_err=0.01, status="not_steady")
+    (c,) = combine_seeds([a, b])
+    F = math.sqrt(((0.05 / 0.01) ** 2 * 2) / 1)      # chi2 = 2 (0.05/0.01)^2, dof = 1
+    assert c["replicas"] == 2 and c["status"] == "not_steady"
+    assert math.isclose(c["T"], 1.05) and math.isclose(c["T_err"], 0.01 / math.sqrt(2) * F)
+    assert len(combine_seeds([a, dict(b, nu=0.4)])) == 2
