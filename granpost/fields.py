@@ -208,8 +208,11 @@ class CouetteProfile(AnalysisBase):
                  kernel: str = "sphere", U_bottom: float = 0.0, U_top: float = 1.0, flow_type: int = 1,
                  bottom_type: int = 2, top_type: int = 3, nu_bar: float | None = None, rho_p: float = 1.0,
                  n_frames: int | None = None, min_blocks: int = 8, hooke: dict | None = None,
-                 mean_velocity=None):
+                 mean_velocity=None, derived=None):
         super().__init__(trajectory, n_frames)
+        # derived: callable (fields, scalars, self) -> more scalars of the same block (e.g.
+        # granpost.derived.block_estimator); evaluated per block, so its ratios are blocked as a whole
+        self.derived = derived
         # hooke: {"kn", "gamma_n", "dt", "mass": {type: mass}, "integrated": (types integrated by LAMMPS)}:
         # recompute the frictionless gran/hooke contact forces as applied (see hooke_contact_forces);
         # None: use the contact dump's fx fy fz as they are
@@ -470,12 +473,11 @@ class CouetteProfile(AnalysisBase):
         s["N_flow"] = n_flow
         s["N_in_gap"] = slab[:, _SI["vol"]].sum() / (sc[_CI["vol_flow"]] / n_flow)
         s["volume_outside_gap_fraction"] = 1.0 - slab[:, _SI["vol"]].sum() / sc[_CI["vol_flow"]]
-        if self.nu_bar:
-            # (6.30): Δ = N/(2 Lx Lz) (1 - nu_DEM / nu_bar), thickness in d (N counted with its volume pi/6)
-            s["trapped_layer"] = n_flow / (2.0 * A) * (1.0 - s["nu_mean"] / self.nu_bar)
         # Fig. 6.5 inferred functions, with the gap-averaged sigma, tau
         out["sigma_over_T"] = s["sigma"] / out["T"]
         out["f2_inferred"] = s["tau"] / (np.sqrt(out["T"]) * out["du_dy"])
+        if self.derived is not None:
+            s.update(self.derived(out, s, self))
         self._names_fields = list(out)
         self._names_scalars = list(s)
         return np.concatenate([np.concatenate([out[k] for k in out]), np.array([s[k] for k in s], dtype=float)])

@@ -11,9 +11,9 @@ Scalars (in ``/scalars``, each with ``<name>_err`` and ``<name>_n_eff``):
 * ``sigma``, ``tau``, ``tau_over_sigma``: gap averages of the ``sigma_yy``, ``sigma_xy`` profiles;
 * ``sigma_wall*``, ``tau_wall*``, ``tau_over_sigma_wall*``: from the forces on the walls in the dumps
   (glued spheres + flat-wall reaction), per wall and averaged; ``*_ts`` the same from ``timeseries.csv``;
-* ``u_slip_bottom``, ``u_slip_top``, ``u_w`` (their mean): linear fit inside the wall slice extrapolated
-  to the wall plane; ``nu_0``, ``T_0`` (and per wall): the wall slices' values;
-* ``trapped_layer`` (6.30) with the scene's ``nu_bar``; ``nu_mean``; ``T_mean``;
+* ``u_w``, ``nu_0``, ``T_0``, ``slip_ratio``, ``tau_over_sigma``, ``trapped_layer``: :mod:`granpost.derived` (thesis
+  definitions, blocked per block); ``u_slip_bottom``, ``u_slip_top``: linear fit inside the wall slice extrapolated
+  to the wall plane (``*_slice``: the wall slices' values, the former definition); ``nu_mean``; ``T_mean``;
 * ``haff_exponent`` (Fig. 6.3): ``T ∝ (1 + (t - t0)/t_H)^(-p)`` fitted to the space-averaged temperature.
 """
 from __future__ import annotations
@@ -30,6 +30,7 @@ import numpy as np
 
 from theory.profiles import Profile, write_profile
 
+from . import derived as _derived
 from .blocking import StreamingBlocker, reblock
 from .dumpio import numbered_files
 from .fields import CouetteProfile, CouetteTrajectory, mean_velocity_from
@@ -189,7 +190,8 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     def analysis(mean_velocity=None):
         return CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
                               n_frames=hint, min_blocks=min_blocks, hooke=hooke,
-                              mean_velocity=mean_velocity).run(progress=progress)
+                              mean_velocity=mean_velocity,
+                              derived=_derived.block_estimator(scene)).run(progress=progress)
 
     an = analysis()
     if flux:  # second pass: fluctuations about the first pass's mean velocity profile
@@ -206,10 +208,7 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
         scalars[k] = v
         scalars[k + "_err"] = r["scalar_errors"][k]
         scalars[k + "_n_eff"] = r["scalar_n_eff"][k]
-    # mean slip of the two walls, its error from the (independent-ish) wall errors -- conservative: the
-    # two slips are blocked separately; combine as for independent estimates
-    scalars["u_w"] = 0.5 * (scalars["u_slip_bottom"] + scalars["u_slip_top"])
-    scalars["u_w_err"] = 0.5 * math.hypot(scalars["u_slip_bottom_err"], scalars["u_slip_top_err"])
+    # u_w, nu_0, T_0, tau_over_sigma, slip_ratio, trapped_layer: granpost.derived, blocked per block
     scalars["H"] = float(H)
 
     extra: dict[str, dict[str, np.ndarray]] = {
@@ -311,7 +310,9 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
                   "stress": "rho_p V^2", "temperature": "V^2", "time": "d/V"},
         "scene": scene,
         "stress_sign": "compression positive; sigma_xy = -P_xy > 0 for the shear transmitted from the moving top wall",
-        "slip_definition": "wall-slice linear fit u = ubar + b (y - c) extrapolated to y=0 / y=H",
+        "slip_definition": _derived.SLIP_DEFINITION,
+        "slip_definition_slice": "u_slip_*, u_w_slice, nu_0_slice, T_0_slice: wall-adjacent slice (fit inside it)",
+        "trapped_layer_definition": _derived.TRAPPED_DEFINITION,
         "T_definition": "fluctuations about the within-slice linear mean velocity (no shear bias)",
     }
     prov = {

@@ -1,0 +1,805 @@
+"""Thesis Chapter 6 from our own runs: one small HDF5 of every case, and from it alone the figures in the
+thesis's layout (``fig6_3`` ... ``fig6_12``), ``summary.csv`` and ``fit_slip_correction.json``.
+
+``python -m granpost.chapter6 collect CASE_DIR... [--combined-dir DIR] -o chapter6.h5``
+    Seed cases of one scene (same e, psi, wall type) form a *group*.  A group of one seed uses
+    ``CASE_DIR/profiles.h5`` (and ``profiles_fine.h5``, the same run at twice the slices); a group of
+    several seeds uses ``DIR/<group>/profiles.h5`` (``python -m granpost combine``, replica-calibrated
+    errors).  Theory solutions (``theory_*.h5``) come from the group's first seed; the time series
+    (``t, T_mean, T_global``), the run status and the jointly blocked wall scalars from every seed.
+``python -m granpost.chapter6 render chapter6.h5 -o OUTDIR``
+    Figures, ``summary.csv`` and ``fit_slip_correction.json`` from the HDF5 alone (no run folder needed).
+``python -m granpost.chapter6 provenance chapter6.h5 --config config.json -o provenance.json``
+
+Missing cases (not in the configuration, or not run) are drawn as absent with a note, never made up.  The
+temperature of Fig. 6.3: see :func:`fig6_3`.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as _dt
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from granpost import compare as C
+from granpost.derived import SLIP_DEFINITION, TRAPPED_DEFINITION
+from granpost.replicas import replica_factor
+
+FORMAT = "granular-shear/chapter6"
+FORMAT_VERSION = 1
+PROFILE_FIELDS = ("nu", "u", "T", "du_dy", "sigma_yy", "sigma_xy")
+FIG65_FIELDS = ("nu", "nu_err", "sigma_over_T", "sigma_over_T_err", "tau_over_sqrtT_du_dy",
+                "tau_over_sqrtT_du_dy_err")
+WALL_SCALARS = ("u_w", "u_w_bottom", "u_w_top", "u_w_slice", "nu_0", "T_0", "tau_over_sigma", "slip_ratio",
+                "slip_ratio_raw", "h", "trapped_layer", "nu_mean", "T_mean", "sigma", "tau")
+SEED_SCALARS = ("u_w", "tau_over_sigma", "slip_ratio", "trapped_layer", "nu_mean")
+THEORY_FIELDS = ("y", "nu", "u", "T")
+TS_COLUMNS = ("t", "T_mean", "T_global")
+TS_POINTS = 400
+FIGURES = tuple(f"fig6_{k}" for k in range(3, 13))
+STEADY = "steady"
+THESIS_A, THESIS_B = 7.3, 8.6
+PI5, PI3 = math.pi / 5, math.pi / 3
+# the thesis's choices of e for the theory lines of Figs. 6.6 and 6.9 (dashed, solid, dot-dashed)
+THEORY_E = ((0.5, "--"), (0.7, "-"), (0.92, "-."))
+# theory solution shown per figure: label of theory_<label>.h5
+FIG_THEORY = {"fig6_6": "richman", "fig6_8": "calibrated", "fig6_9": "richman", "fig6_10": "neutral_nudem"}
+
+
+# ------------------------------------------------------------------------------------------------
+# collect: run folders -> chapter6.h5
+# ------------------------------------------------------------------------------------------------
+def _json(path) -> dict:
+    path = Path(path)
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def group_name(e: float, psi_label: str, wall: str = "hex") -> str:
+    """File-name-safe name of a group of seed replicas: e<e>_psi<label>[_<wall>] (hex walls unnamed)."""
+    lab = str(psi_label).replace("/", "").replace("*", "").replace(" ", "")
+    return f"e{float(e):.3f}_psi{lab}" + ("" if wall in ("hex", None) else f"_{wall}")
+
+
+def log_subsample(t, n: int = TS_POINTS) -> np.ndarray:
+    """Indices of about ``n`` samples of an increasing time series, evenly spaced in log t (for log-log plots)."""
+    t = np.asarray(t, float)
+    pos = np.flatnonzero(t > 0)
+    if pos.size <= n:
+        return pos
+    targets = np.geomspace(t[pos[0]], t[pos[-1]], n)
+    return np.unique(pos[np.clip(np.searchsorted(t[pos], targets), 0, pos.size - 1)])
+
+
+def _seed_record(case_dir: Path) -> dict:
+    """What one seed contributes: status, cost, time series, the jointly blocked wall scalars."""
+    from granpost.profile import read_timeseries
+    from theory.profiles import read_profile
+
+    run = _json(case_dir / "run" / "run.json")
+    scene = _json(case_dir / "run" / "scene.json")
+    params = _json(case_dir / "case.json")
+    rec = dict(case=case_dir.name, seed=int(scene.get("seed", params.get("seed", 0))),
+               status=str(run.get("status", "not run")), reason=str(run.get("reason", "")),
+               cpu_seconds=C.cpu_seconds(run), wall_seconds=float(run.get("wall_seconds", float("nan"))),
+               lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={})
+    ts_path = case_dir / "run" / "timeseries.csv"
+    if ts_path.exists():
+        cols = read_timeseries(ts_path)
+        if "t" in cols:
+            idx = log_subsample(cols["t"])
+            rec["ts"] = {k: cols[k][idx] for k in TS_COLUMNS if k in cols}
+    prof = case_dir / "profiles.h5"
+    rec["scalars"] = {}
+    if prof.exists():
+        sc = read_profile(prof).scalars
+        for k in SEED_SCALARS:
+            rec["scalars"][k] = (float(sc.get(k, np.nan)), float(sc.get(k + "_err", np.nan)))
+    return rec
+
+
+def _write_profile_group(g, prof) -> None:
+    for k in ("y",) + PROFILE_FIELDS:
+        if k in prof.fields:
+            g.create_dataset(k, data=np.asarray(prof.fields[k], float))
+        if k in prof.errors:
+            g.create_dataset(k + "_err", data=np.asarray(prof.errors[k], float))
+    f65 = prof.extra.get("fig65", {})
+    for k in FIG65_FIELDS:
+        if k in f65:
+            g.create_dataset("fig65_" + k, data=np.asarray(f65[k], float))
+    sc = {}
+    for k in WALL_SCALARS:
+        for kk in (k, k + "_err"):
+            if kk in prof.scalars:
+                sc[kk] = float(prof.scalars[kk])
+    g.attrs["scalars"] = json.dumps(sc)
+    g.attrs["n_slices"] = int(np.asarray(prof.fields["y"]).size)
+    for k in ("replicas", "replica_F"):
+        if k in prof.attrs:
+            g.attrs[k] = json.dumps(prof.attrs[k], default=float)
+
+
+def _write_theory(g, case_dir: Path) -> None:
+    from theory.profiles import read_profile
+
+    for tf in sorted(Path(case_dir).glob("theory_*.h5")):
+        label = tf.stem[len("theory_"):]
+        p = read_profile(tf)
+        tg = g.create_group(label)
+        ok = C.theory_converged(p)
+        par = p.attrs.get("parameters") if isinstance(p.attrs.get("parameters"), dict) else {}
+        meta = dict(converged=bool(ok), message=C.theory_message(p), wall=str(p.attrs.get("wall", label)),
+                    nu_bar=float(par.get("nu_bar", p.attrs.get("nu_bar", np.nan))),
+                    slip_a=float(par.get("slip_a", np.nan)), slip_b=float(par.get("slip_b", np.nan)))
+        if ok:
+            for k in THEORY_FIELDS:
+                tg.create_dataset(k, data=np.asarray(p[k], float))
+            uw = C._scalar(p, "u_slip", "u_w", "u_slip_bottom")
+            meta.update(sigma=C._scalar(p, "sigma"), tau=C._scalar(p, "tau"), u_w=uw,
+                        nu_0=C._scalar(p, "nu_0"), T_0=C._scalar(p, "T_0"))
+        tg.attrs["meta"] = json.dumps(meta)
+
+
+def collect(case_dirs, out, combined_dir=None) -> Path:
+    """Seed case folders -> the shipped HDF5 (format :data:`FORMAT`); see the module docstring."""
+    import h5py
+
+    groups: dict[str, list[dict]] = {}
+    for d in map(Path, case_dirs):
+        rec = _seed_record(d)
+        sc, pa = rec["scene"], rec["params"]
+        e = float(sc.get("e", pa.get("e")))
+        name = group_name(e, pa.get("psi_label", f"{float(sc.get('psi', pa.get('psi'))):.4f}"),
+                          sc.get("wall", pa.get("wall", "hex")))
+        rec["dir"] = d
+        groups.setdefault(name, []).append(rec)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".h5.tmp")
+    with h5py.File(tmp, "w") as f:
+        f.attrs.update(format=FORMAT, format_version=FORMAT_VERSION, slip_definition=SLIP_DEFINITION,
+                       trapped_layer_definition=TRAPPED_DEFINITION,
+                       created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+        for name, recs in sorted(groups.items()):
+            _write_group(f.create_group(f"cases/{name}"), name, sorted(recs, key=lambda r: r["seed"]), combined_dir)
+    tmp.replace(out)
+    return out
+
+
+def _write_group(g, name: str, recs: list[dict], combined_dir) -> None:
+    from theory.profiles import read_profile
+
+    first = recs[0]
+    sc, pa = first["scene"], first["params"]
+    if len(recs) > 1:
+        if combined_dir is None:
+            raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
+                             f"(python -m granpost combine)")
+        src = Path(combined_dir) / name
+    else:
+        src = first["dir"]
+    statuses = [r["status"] for r in recs]
+    status = statuses[0] if len(set(statuses)) == 1 else "mixed: " + ", ".join(statuses)
+    g.attrs.update(e=float(sc.get("e", pa.get("e"))), psi=float(sc.get("psi", pa.get("psi"))),
+                   psi_label=str(pa.get("psi_label", "")), wall=str(sc.get("wall", pa.get("wall", "hex"))),
+                   H=float(sc.get("H", pa.get("H", np.nan))), N=float(sc.get("N", np.nan)),
+                   nu_bar=float(sc.get("nu_bar", np.nan)), Lx=float(sc.get("Lx", np.nan)),
+                   Lz=float(sc.get("Lz", np.nan)), status=status,
+                   seeds=json.dumps([r["seed"] for r in recs]), statuses=json.dumps(statuses),
+                   reasons=json.dumps([r["reason"] for r in recs]),
+                   cpu_seconds=json.dumps([r["cpu_seconds"] for r in recs]),
+                   wall_seconds=json.dumps([r["wall_seconds"] for r in recs]),
+                   lammps_version=first["lammps_version"],
+                   seed_scalars=json.dumps([r["scalars"] for r in recs]))
+    for fname, gname in (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine")):
+        p = Path(src) / fname
+        if p.exists():
+            _write_profile_group(g.create_group(gname), read_profile(p))
+        elif gname == "profile" and first["status"] != "not run":
+            raise FileNotFoundError(f"group {name}: {p} missing")
+    for r in recs:
+        tg = g.create_group(f"timeseries/s{r['seed']}")
+        for k, v in r["ts"].items():
+            tg.create_dataset(k, data=np.asarray(v, float))
+    _write_theory(g.create_group("theory"), first["dir"])
+
+
+# ------------------------------------------------------------------------------------------------
+# load: chapter6.h5 -> plain dicts
+# ------------------------------------------------------------------------------------------------
+def load(path) -> dict[str, dict]:
+    """The shipped HDF5 as {group: case dict} (profile arrays, scalars, theory, time series, status)."""
+    import h5py
+
+    cases = {}
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path}: not a {FORMAT} file (format attribute {f.attrs.get('format')!r})")
+        for name, g in f.get("cases", {}).items():
+            c = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
+            for k in ("seeds", "statuses", "reasons", "cpu_seconds", "wall_seconds", "seed_scalars"):
+                c[k] = json.loads(c[k])
+            c["name"] = name
+            for gname in ("profile", "profile_fine"):
+                if gname in g:
+                    pg = g[gname]
+                    c[gname] = {k: pg[k][()] for k in pg}
+                    c[gname]["scalars"] = json.loads(pg.attrs["scalars"])
+                    c[gname]["replica_F"] = json.loads(pg.attrs["replica_F"]) if "replica_F" in pg.attrs else {}
+            c["timeseries"] = {s: {k: ts[k][()] for k in ts} for s, ts in g.get("timeseries", {}).items()}
+            c["theory"] = {}
+            for lab, tg in g.get("theory", {}).items():
+                t = json.loads(tg.attrs["meta"])
+                t.update({k: tg[k][()] for k in tg})
+                c["theory"][lab] = t
+            cases[name] = c
+    return cases
+
+
+# ------------------------------------------------------------------------------------------------
+# numbers: per-case table, the slip-correction fit
+# ------------------------------------------------------------------------------------------------
+THESIS_E = (0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98)
+
+
+def select(cases: dict, psi: float, wall: str = "hex") -> list[dict]:
+    """Cases at bumpiness ``psi`` (and wall type), sorted by e."""
+    out = [c for c in cases.values() if abs(float(c["psi"]) - psi) < 1e-6 and c["wall"] == wall]
+    return sorted(out, key=lambda c: c["e"])
+
+
+def find(cases: dict, e: float, psi: float, wall: str = "hex") -> dict | None:
+    return next((c for c in select(cases, psi, wall) if abs(c["e"] - e) < 1e-6), None)
+
+
+def scalar(c: dict, key: str, prof: str = "profile") -> tuple[float, float]:
+    """(value, standard error) of a wall scalar of a case's profile; nan if absent."""
+    sc = c.get(prof, {}).get("scalars", {})
+    return float(sc.get(key, np.nan)), float(sc.get(key + "_err", np.nan))
+
+
+def replica_calibrated(cs: list[dict], key: str) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Values and errors of ``key`` for cases ``cs`` with the errors calibrated on the seed scatter pooled over
+    the cases (:func:`granpost.replicas.replica_factor`: F = sqrt(chi2/dof), dof = n_cases (R - 1));
+    err_i = sqrt(mean_r e_ri^2 / R) max(1, F).  Cases of one seed keep their block error."""
+    vals = np.array([scalar(c, key)[0] for c in cs], float)
+    errs = np.array([scalar(c, key)[1] for c in cs], float)
+    R = sorted({len(c["seed_scalars"]) for c in cs})
+    info = {"replicas": R, "F": float("nan"), "chi2": float("nan"), "dof": 0,
+            "error_model": "block errors of the jointly blocked ratio (one seed per case)"}
+    if len(cs) and R == [R[0]] and R[0] >= 2:
+        x = np.array([[s[key][0] for s in c["seed_scalars"]] for c in cs], float).T
+        e = np.array([[s[key][1] for s in c["seed_scalars"]] for c in cs], float).T
+        F, chi2, dof = replica_factor(x, e)
+        info.update(F=F, chi2=chi2, dof=dof, error_model=(
+            f"seed replicas: block errors / sqrt({R[0]}) x max(1, F), F from the seed scatter pooled over "
+            f"{len(cs)} cases ({dof} dof)"))
+        vals = x.mean(axis=0)
+        errs = np.sqrt(np.mean(e ** 2, axis=0) / R[0]) * (max(1.0, F) if np.isfinite(F) else 1.0)
+    return vals, errs, info
+
+
+def fit_slip_correction(cases: dict) -> dict:
+    """Fig. 6.7b / (6.29): ln R = a - b e over the steady cases of each psi, R = u_w sigma/(T_0^1/2 tau h)."""
+    from scipy import stats
+
+    out = {"thesis": {"a": THESIS_A, "b": THESIS_B}, "slip_definition": SLIP_DEFINITION,
+           "method": ("weighted least squares on ln R = a - b e, weights (R/err)^2, steady cases only; cov from the "
+                      "stated (replica-calibrated) errors, cov_scaled = cov chi2/dof; cov_used = cov_scaled if "
+                      "chi2/dof > 1 else cov (never shrunk); dof = n - 2"), "fits": {}}
+    for psi in sorted({round(float(c["psi"]), 9) for c in cases.values() if c["wall"] == "hex"}):
+        cs = select(cases, psi)
+        use = [c for c in cs if c["status"] == STEADY]
+        R, Rerr, info = replica_calibrated(use, "slip_ratio")
+        fit = C.fit_exp_linear([c["e"] for c in use], R, Rerr)
+        dof = fit["dof"]
+        scaled = dof > 0 and math.isfinite(fit["chi2"]) and fit["chi2"] > dof
+        fit.update(cov_used="cov_scaled" if scaled else "cov", errors=info,
+                   p_value=float(stats.chi2.sf(fit["chi2"], dof)) if dof > 0 else float("nan"),
+                   t68=float(stats.t.ppf(0.8413, dof)) if dof > 0 else float("nan"),
+                   psi=psi, psi_label=cs[0]["psi_label"] if cs else "", e=[c["e"] for c in use],
+                   R=R.tolist(), R_err=Rerr.tolist(), cases=[c["name"] for c in use],
+                   excluded={c["name"]: c["status"] for c in cs if c not in use})
+        if math.isfinite(fit["a"]):
+            cov = np.asarray(fit[fit["cov_used"]], float)
+            d = np.array([fit["a"] - THESIS_A, fit["b"] - THESIS_B])
+            try:
+                m2 = float(d @ np.linalg.solve(cov, d))
+                fit["thesis_mahalanobis2"], fit["thesis_p_value"] = m2, float(stats.chi2.sf(m2, 2))
+            except np.linalg.LinAlgError:
+                pass
+        out["fits"][f"{psi:.6f}"] = fit
+    return out
+
+
+SUMMARY_COLUMNS = [
+    "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "theory", "converged", "message",
+    "nu_bar_theory", "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
+    "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_theory",
+    "slip_ratio_dem", "slip_ratio_dem_err", "nu_0_dem", "T_0_dem", "nu_mean_dem", "trapped_layer_dem",
+    "trapped_layer_dem_err", "replica_F_u", "cpu_seconds",
+]
+
+
+def summary_rows(cases: dict) -> list[dict]:
+    """One row per case and theory solution: RMS of DEM - theory relative to the DEM range, wall scalars."""
+    rows = []
+    for name, c in sorted(cases.items(), key=lambda kv: (kv[1]["psi"], kv[1]["wall"], kv[1]["e"])):
+        p = c.get("profile", {})
+        base = dict(group=name, e=c["e"], psi=c["psi"], psi_label=c["psi_label"], wall_type=c["wall"],
+                    seeds=" ".join(map(str, c["seeds"])), status=c["status"],
+                    cpu_seconds=float(np.nansum(c["cpu_seconds"])),
+                    replica_F_u=p.get("replica_F", {}).get("u", ""))
+        for key, col in (("u_w", "u_w_dem"), ("tau_over_sigma", "tau_over_sigma_dem"),
+                         ("slip_ratio", "slip_ratio_dem"), ("trapped_layer", "trapped_layer_dem")):
+            base[col], base[col + "_err"] = scalar(c, key)
+        base["u_w_fine_dem"], base["u_w_fine_dem_err"] = scalar(c, "u_w", "profile_fine")
+        for key in ("u_w_slice", "nu_0", "T_0", "nu_mean"):
+            base[key + "_dem"] = scalar(c, key)[0]
+        m = (p["y"] >= 0) & (p["y"] <= c["H"]) if "y" in p else None
+        for lab, t in sorted(c["theory"].items()) or [("", None)]:
+            r = dict(base, theory=lab)
+            if t is not None:
+                r.update(converged=t["converged"], message=t["message"], nu_bar_theory=t["nu_bar"])
+            if t is not None and t["converged"] and m is not None:
+                for f in ("nu", "u", "T"):
+                    r["rms_" + f] = C.rms_relative(p["y"][m], p[f][m], t["y"], t[f])
+                ts = t["tau"] / t["sigma"] if t.get("sigma") else float("nan")
+                r.update(u_w_theory=t["u_w"], tau_over_sigma_theory=ts)
+            rows.append(r)
+    return rows
+
+
+def write_summary(cases: dict, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, restval="")
+        w.writeheader()
+        for r in summary_rows(cases):
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return path
+
+
+# ------------------------------------------------------------------------------------------------
+# figures in the thesis's layout
+# ------------------------------------------------------------------------------------------------
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _color(e: float):
+    """One colour per e over the thesis's range, the same in every figure."""
+    return _plt().get_cmap("viridis")((float(e) - 0.15) / 0.88)
+
+
+MARKERS = {0.2: "v", 0.5: "o", 0.6: "s", 0.7: "D", 0.8: "^", 0.92: "P", 0.98: "X"}
+
+
+def _marker(e: float) -> str:
+    return next((m for k, m in MARKERS.items() if abs(k - e) < 1e-6), "o")
+
+
+def _psi_name(psi: float) -> str:
+    return {round(PI5, 6): "pi/5", round(PI3, 6): "pi/3"}.get(round(psi, 6), f"{psi:.4g}")
+
+
+def _label(c: dict) -> str:
+    st = c["status"]
+    return f"e={c['e']:g}" + ("" if st == STEADY else f" [{st}]")
+
+
+def missing_note(cs: list[dict], psi: float, wanted=THESIS_E, what: str = "") -> str:
+    """'absent: e = ...' for the thesis's e values that have no case here (not configured or not run)."""
+    have = {round(c["e"], 6) for c in cs if c["status"] != "not run"}
+    miss = [e for e in wanted if round(e, 6) not in have]
+    return f"{what}psi={_psi_name(psi)} absent (not in this run): e = {', '.join(map(str, miss))}" if miss else ""
+
+
+def _notes(fig, notes) -> None:
+    notes = [n for n in notes if n]
+    if notes:
+        fig.text(0.01, 0.0, "\n".join(notes), fontsize=7, color="tab:red", va="top")
+
+
+def _legend(ax, **kw) -> None:
+    """A legend if anything is labelled, else a centred 'no cases' note (an absent panel stays visibly empty)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
+    else:
+        ax.text(0.5, 0.5, "no cases in this run", transform=ax.transAxes, ha="center", color="tab:red")
+
+
+def _save(fig, out) -> Path:
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    _plt().close(fig)
+    return out
+
+
+def _profile_axes(plt, n=3):
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.6), sharey=True)
+    return fig, axes
+
+
+def _draw_profile(ax, p: dict, f: str, H: float, **kw):
+    m = (p["y"] >= 0) & (p["y"] <= H)
+    err = p.get(f + "_err")
+    ax.errorbar(p[f][m], p["y"][m], xerr=None if err is None else np.nan_to_num(err[m]), capsize=2, ms=4,
+                ls="none", **kw)
+
+
+FIELD_LABELS = {"nu": r"$\nu$", "u": r"$u/V$", "T": r"$T/V^2$", "du_dy": r"$u'\,d/V$"}
+
+
+def fig_profiles(cases: dict, psi: float, theory: str, out, theory_e=None, title: str = "") -> Path:
+    """Figs. 6.6, 6.8-6.10: nu, u, T of every e at ``psi`` (symbols, error bars) with theory ``theory``
+    (lines; for ``theory_e`` only, with the thesis's dashed / solid / dot-dashed styles)."""
+    plt = _plt()
+    cs = select(cases, psi)
+    fig, axes = _profile_axes(plt)
+    notes = [missing_note(cs, psi)]
+    for c in cs:
+        if "profile" not in c:
+            continue
+        col = _color(c["e"])
+        for ax, f in zip(axes, ("nu", "u", "T")):
+            filled = c["status"] == STEADY
+            _draw_profile(ax, c["profile"], f, c["H"], marker=_marker(c["e"]), color=col,
+                          mfc=col if filled else "none", label=_label(c) if f == "nu" else None)
+        styles = dict(theory_e) if theory_e else None
+        if styles is not None and not any(abs(c["e"] - k) < 1e-6 for k in styles):
+            continue
+        ls = "-" if styles is None else next(v for k, v in styles.items() if abs(c["e"] - k) < 1e-6)
+        t = c["theory"].get(theory)
+        if t is None:
+            notes.append(f"e={c['e']:g}: no theory '{theory}' solution in this run")
+        elif not t["converged"]:
+            notes.append(f"e={c['e']:g}: theory '{theory}': no steady solution: {t['message'][:120]}")
+        else:
+            for ax, f in zip(axes, ("nu", "u", "T")):
+                ax.plot(t[f], t["y"], ls, color=col, lw=1.3, label=f"theory e={c['e']:g}" if f == "nu" else None)
+    if theory_e:
+        for e, _ in theory_e:
+            if find(cases, e, psi) is None:
+                notes.append(f"theory line for e={e:g} absent: no case at e={e:g}, psi={_psi_name(psi)}")
+    for ax, f in zip(axes, ("nu", "u", "T")):
+        ax.set_xlabel(FIELD_LABELS[f])
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(r"$y/d$")
+    _legend(axes[0], fontsize=6, loc="best")
+    fig.suptitle(title)
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def fig6_3(cases: dict, out) -> Path:
+    """Fig. 6.3 (a) pi/5, (b) pi/3: mean temperature against time, log-log, every e.
+
+    Two definitions, drawn together: solid ``T_global`` = fluctuations about the *global* mean velocity of all
+    flowing spheres (counts the mean-flow profile: a linear start holds 1/36 of it at t = 0); dashed ``T_mean``
+    = mass-weighted average of the local temperature (fluctuations about the local mean velocity).  The thesis
+    plotted the global one: it says the linear start has "a higher value of the initial space-averaged granular
+    temperature" than the rest start (true only if the initial shear profile counts), its printed formula
+    subtracts the square of a global velocity sum, and its pi/5 curves fall with time (the shear profile
+    flattening into slip / plug) while its pi/3 curves rise from the linear start (no slip: the linear profile
+    stays and the thermal part grows on top of it); the local definition rises from ~0 in both.
+    """
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    notes = []
+    for ax, psi, tag in zip(axes, (PI5, PI3), "ab"):
+        cs = select(cases, psi)
+        notes.append(missing_note(cs, psi, what=f"({tag}) "))
+        for c in cs:
+            for s, ts in sorted(c["timeseries"].items()):
+                if "t" not in ts:
+                    continue
+                for k, ls in (("T_global", "-"), ("T_mean", "--")):
+                    if k in ts:
+                        ok = (ts["t"] > 0) & (ts[k] > 0)
+                        lab = f"{_label(c)} {s}" if k == "T_global" else None
+                        ax.plot(ts["t"][ok], ts[k][ok], ls, color=_color(c["e"]), lw=1, label=lab)
+            if c["status"] == "haff_cooling" and c["timeseries"]:
+                ts = next(iter(c["timeseries"].values()))
+                t1 = float(ts["t"][-1])
+                tt = np.geomspace(t1 / 10, t1, 10)
+                ax.plot(tt, ts["T_mean"][-1] * (tt / t1) ** -2.0, "k:", lw=1, label="slope -2 (Haff)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$tV/d$")
+        ax.set_ylabel(r"$\bar T/V^2$")
+        ax.set_title(f"({tag}) psi={_psi_name(psi)}")
+        ax.grid(alpha=0.3, which="both")
+        _legend(ax, fontsize=6)
+    fig.suptitle("Fig. 6.3: solid = about the global mean velocity (the thesis's T-bar); "
+                 "dashed = about the local mean velocity", fontsize=9)
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def fig6_4(cases: dict, out, e: float = 0.8, psi: float = PI5) -> Path:
+    """Fig. 6.4: nu, u, T, u' at 20 (open circles) and 40 (crosses) slices, e = 0.8, pi/5; nu = 0.49 line."""
+    plt = _plt()
+    fig, axes = _profile_axes(plt, 4)
+    c = find(cases, e, psi)
+    notes = []
+    if c is None or "profile" not in c:
+        notes.append(f"e={e:g}, psi={_psi_name(psi)} absent (not in this run)")
+    else:
+        for key, kw in (("profile", dict(marker="o", mfc="none", color="k")),
+                        ("profile_fine", dict(marker="x", color="tab:red"))):
+            p = c.get(key)
+            if p is None:
+                notes.append("the twice-finer slicing is absent (no profiles_fine.h5)")
+                continue
+            for ax, f in zip(axes, ("nu", "u", "T", "du_dy")):
+                _draw_profile(ax, p, f, c["H"], label=f"{p['y'].size} slices" if f == "nu" else None, **kw)
+        fig.suptitle(f"Fig. 6.4: e={e:g}, psi={_psi_name(psi)}, H={c['H']:g}, nu_bar={c['nu_bar']:.3f}, "
+                     f"DEM {c['status']}")
+    axes[0].axvline(0.49, color="0.4", ls="--", lw=1, label=r"$\nu=0.49$")
+    for ax, f in zip(axes, ("nu", "u", "T", "du_dy")):
+        ax.set_xlabel(FIELD_LABELS[f])
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(r"$y/d$")
+    _legend(axes[0], fontsize=7)
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def fig6_5(cases: dict, out, e: float = 0.7, g0: str = "thesis") -> Path:
+    """Fig. 6.5: sigma/T (6.26) and tau/(T^1/2 u') (6.27) per slice against nu, e = 0.7, pi/5 (squares) and
+    pi/3 (diamonds), with f1 (4.46), f2 (4.47) of theory.kinetic."""
+    from theory import kinetic
+
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.6))
+    notes = ["homogeneous-shear DEM points (thesis: Mitarai & Nakanishi, Chialvo & Sundaresan) absent: "
+             "no such runs in this result set"]
+    for psi, mk in ((PI5, "s"), (PI3, "D")):
+        c = find(cases, e, psi)
+        if c is None or "profile" not in c or "fig65_nu" not in c["profile"]:
+            notes.append(f"e={e:g}, psi={_psi_name(psi)} absent (not in this run)")
+            continue
+        p = c["profile"]
+        nu = p["fig65_nu"]
+        for ax, k in ((a1, "sigma_over_T"), (a2, "tau_over_sqrtT_du_dy")):
+            v, ev = p["fig65_" + k], p["fig65_" + k + "_err"]
+            ok = np.isfinite(v) & (np.abs(ev) < 0.5 * np.abs(v))  # u' ~ 0 mid-gap makes (6.27) meaningless
+            ax.errorbar(nu[ok], v[ok], yerr=ev[ok], fmt=mk, mfc="none", ms=5, capsize=2, color="k",
+                        label=f"DEM psi={_psi_name(psi)} [{c['status']}]")
+    nn = np.linspace(0.05, 0.6, 200)
+    k = kinetic.functions(nn, e, g0=g0)
+    a1.plot(nn, k["f1"], "k-", label=f"f1 (4.46), g0 {g0}")
+    a2.plot(nn, k["f2"], "k-", label=f"f2 (4.47), g0 {g0}")
+    for ax, yl in ((a1, r"$\sigma/T$"), (a2, r"$\tau/(T^{1/2}u')$")):
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$\nu$")
+        ax.set_ylabel(yl)
+        ax.grid(alpha=0.3, which="both")
+        _legend(ax, fontsize=7)
+    fig.suptitle(f"Fig. 6.5: e={e:g}")
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def _scatter_vs_e(ax, cs: list[dict], key: str, prof: str = "profile", filled: bool = True, marker="o",
+                  color="k", label="DEM"):
+    """Scalar ``key`` against e with error bars; non-steady cases open and annotated with their status."""
+    for c in cs:
+        v, ev = scalar(c, key, prof)
+        if not math.isfinite(v):
+            continue
+        st = c["status"] == STEADY
+        ax.errorbar([c["e"]], [v], yerr=[0 if not math.isfinite(ev) else ev], fmt=marker, color=color,
+                    mfc=color if (filled and st) else "none", capsize=3, ms=6,
+                    label=label if c is cs[0] else None)
+        if not st:
+            ax.annotate(c["status"], (c["e"], v), fontsize=6, xytext=(4, 4), textcoords="offset points")
+
+
+def fig6_7(cases: dict, fits: dict, out, psi: float = PI5) -> Path:
+    """Fig. 6.7 (a) slip velocity (6.13) against e, 20 and twice-finer slices; (b) R = u_w sigma /
+    (T_0^1/2 tau h) (6.28)/(6.16) with our fit exp(a - b e) and its 1-sigma band, and the thesis's (6.29)."""
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8))
+    cs = select(cases, psi)
+    _scatter_vs_e(a, cs, "u_w", label="DEM (6.13), cg slices")
+    _scatter_vs_e(a, [c for c in cs if "profile_fine" in c], "u_w", "profile_fine", marker="x", color="tab:red",
+                  label="DEM, twice the slices")
+    a.axhline(0.5, color="0.5", ls=":", lw=1, label="perfect slip")
+    a.set_xlabel("e")
+    a.set_ylabel(r"$u_w/V$")
+    a.set_title(f"(a) psi={_psi_name(psi)}")
+    _scatter_vs_e(b, cs, "slip_ratio", label="DEM")
+    ee = np.linspace(0.15, 1.0, 200)
+    fit = fits["fits"].get(f"{psi:.6f}")
+    if fit and math.isfinite(fit["a"]):
+        mid, lo, hi = C.fit_band(fit, ee, use_scaled=fit["cov_used"] == "cov_scaled")
+        cov = np.asarray(fit[fit["cov_used"]], float)
+        b.plot(ee, mid, "-", color="tab:green",
+               label=f"fit: a={fit['a']:.2f}+-{math.sqrt(cov[0, 0]):.2f}, b={fit['b']:.2f}+-"
+                     f"{math.sqrt(cov[1, 1]):.2f} (n={fit['n']}, dof={fit['dof']})")
+        b.fill_between(ee, lo, hi, color="tab:green", alpha=0.2)
+    else:
+        b.text(0.02, 0.04, f"no fit: {fit.get('message') if fit else 'no cases'}", transform=b.transAxes,
+               fontsize=7, color="tab:red")
+    b.plot(ee, np.exp(THESIS_A - THESIS_B * ee), "k--", label=f"thesis (6.29): a={THESIS_A}, b={THESIS_B}")
+    b.set_yscale("log")
+    b.set_xlabel("e")
+    b.set_ylabel(r"$u_w\sigma/(T_0^{1/2}\tau h)$")
+    b.set_title(f"(b) psi={_psi_name(psi)}, steady cases fitted")
+    for ax in (a, b):
+        ax.grid(alpha=0.3, which="both")
+        _legend(ax, fontsize=7)
+    _notes(fig, [missing_note(cs, psi)])
+    return _save(fig, out)
+
+
+def fig6_11(cases: dict, out, e: float = 0.7, psi: float = PI3) -> Path:
+    """Fig. 6.11 (a-c) nu, u, T with ordered (hex, circles) and disordered (diamonds) walls at e = 0.7,
+    pi/3; (d) trapped-layer thickness (6.30) against e at pi/3."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4.6))
+    notes = []
+    for wall, mk, name in (("hex", "o", "ordered"), ("disordered", "D", "disordered")):
+        c = find(cases, e, psi, wall)
+        if c is None or "profile" not in c:
+            notes.append(f"{name} wall at e={e:g}, psi={_psi_name(psi)} absent (not in this run)")
+            continue
+        for ax, f in zip(axes[:3], ("nu", "u", "T")):
+            _draw_profile(ax, c["profile"], f, c["H"], marker=mk, mfc="none", color="k",
+                          label=f"{name} [{c['status']}]" if f == "nu" else None)
+    for ax, f in zip(axes[:3], ("nu", "u", "T")):
+        ax.set_xlabel(FIELD_LABELS[f])
+        ax.set_ylabel(r"$y/d$")
+        ax.grid(alpha=0.3)
+    _legend(axes[0], fontsize=7)
+    cs = select(cases, psi)
+    _scatter_vs_e(axes[3], cs, "trapped_layer", label="DEM (6.30)")
+    axes[3].set_xlabel("e")
+    axes[3].set_ylabel(r"$\Delta/d$")
+    axes[3].grid(alpha=0.3)
+    axes[3].set_title(f"(d) psi={_psi_name(psi)}")
+    notes.append(missing_note(cs, psi, what="(d) "))
+    fig.suptitle(f"Fig. 6.11: e={e:g}, psi={_psi_name(psi)}")
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def fig6_12(cases: dict, out) -> Path:
+    """Fig. 6.12: tau/sigma against e: DEM pi/5 (filled circles), pi/3 (open circles); theory with the
+    modified conditions: pi/5 calibrated slip (6.29) + (6.19) (filled squares), pi/3 u_w = q_w = 0 (open)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.6, 4.8))
+    notes = []
+    for psi, filled, th in ((PI5, True, ("calibrated", "corrected")), (PI3, False, ("neutral_nudem", "neutral"))):
+        cs = select(cases, psi)
+        _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, label=f"DEM psi={_psi_name(psi)}")
+        pts = []
+        for c in cs:
+            t = next((c["theory"][k] for k in th if k in c["theory"]), None)
+            if t is not None and t["converged"] and t.get("sigma"):
+                pts.append((c["e"], t["tau"] / t["sigma"]))
+            elif t is not None:
+                notes.append(f"theory e={c['e']:g} psi={_psi_name(psi)}: no steady solution")
+        if pts:
+            pts = np.array(pts)
+            lab = next((k for k in th if any(k in c["theory"] for c in cs)), th[0])
+            ax.plot(pts[:, 0], pts[:, 1], "s", color="tab:blue", mfc="tab:blue" if filled else "none",
+                    label=f"theory psi={_psi_name(psi)} ({lab})")
+        notes.append(missing_note(cs, psi))
+    ax.set_xlabel("e")
+    ax.set_ylabel(r"$\tau/\sigma$")
+    ax.grid(alpha=0.3)
+    _legend(ax, fontsize=7)
+    ax.set_title("Fig. 6.12: stress ratio")
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+def render(h5, outdir, g0: str = "thesis") -> dict:
+    """Every figure, summary.csv and fit_slip_correction.json from the shipped HDF5 alone."""
+    outdir = Path(outdir)
+    cases = load(h5)
+    fits = fit_slip_correction(cases)
+    C._dump(fits, outdir / "fit_slip_correction.json")
+    write_summary(cases, outdir / "summary.csv")
+    made = {
+        "fig6_3": fig6_3(cases, outdir / "fig6_3.png"),
+        "fig6_4": fig6_4(cases, outdir / "fig6_4.png"),
+        "fig6_5": fig6_5(cases, outdir / "fig6_5.png", g0=g0),
+        "fig6_6": fig_profiles(cases, PI5, FIG_THEORY["fig6_6"], outdir / "fig6_6.png", THEORY_E,
+                               "Fig. 6.6: psi=pi/5, theory with Richman's slip (6.15)"),
+        "fig6_7": fig6_7(cases, fits, outdir / "fig6_7.png"),
+        "fig6_8": fig_profiles(cases, PI5, FIG_THEORY["fig6_8"], outdir / "fig6_8.png", None,
+                               "Fig. 6.8: psi=pi/5, theory with our calibrated slip correction (6.29)"),
+        "fig6_9": fig_profiles(cases, PI3, FIG_THEORY["fig6_9"], outdir / "fig6_9.png", THEORY_E,
+                               "Fig. 6.9: psi=pi/3, theory with (6.15) + (6.19)"),
+        "fig6_10": fig_profiles(cases, PI3, FIG_THEORY["fig6_10"], outdir / "fig6_10.png", None,
+                                "Fig. 6.10: psi=pi/3, theory with u_w = q_w = 0 at the DEM mean nu"),
+        "fig6_11": fig6_11(cases, outdir / "fig6_11.png"),
+        "fig6_12": fig6_12(cases, outdir / "fig6_12.png"),
+    }
+    return {"fits": fits, "figures": {k: str(v) for k, v in made.items()}}
+
+
+# ------------------------------------------------------------------------------------------------
+# provenance
+# ------------------------------------------------------------------------------------------------
+def _git(*args) -> str:
+    try:
+        return subprocess.run(["git", *args], cwd=Path(__file__).parent, capture_output=True, text=True,
+                              timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def provenance(h5, config: dict | None = None) -> dict:
+    """Commit, configuration, date, LAMMPS CPU and wall time per case and in total, LAMMPS version."""
+    import platform
+
+    cases = load(h5)
+    per = {n: dict(seeds=c["seeds"], status=c["status"], statuses=c["statuses"], cpu_seconds=c["cpu_seconds"],
+                   wall_seconds=c["wall_seconds"]) for n, c in sorted(cases.items())}
+    cpu = float(np.nansum([np.nansum(c["cpu_seconds"]) for c in cases.values()]))
+    wall = float(np.nansum([np.nansum(c["wall_seconds"]) for c in cases.values()]))
+    return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=bool(_git("status", "--porcelain")),
+                date=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), config=config or {},
+                lammps_version=sorted({c["lammps_version"] for c in cases.values()}),
+                lammps_cpu_seconds_total=cpu, lammps_wall_seconds_total=wall, cases=per,
+                host=dict(machine=platform.machine(), python=platform.python_version(), cpus=_cpu_count()),
+                slip_definition=SLIP_DEFINITION, trapped_layer_definition=TRAPPED_DEFINITION)
+
+
+def _cpu_count() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 0)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m granpost.chapter6", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    a = sub.add_parser("collect", help="case folders -> chapter6.h5")
+    a.add_argument("case_dirs", nargs="+")
+    a.add_argument("--combined-dir", help="folder with <group>/profiles.h5 of seed-combined groups")
+    a.add_argument("-o", "--output", required=True)
+    b = sub.add_parser("render", help="chapter6.h5 -> figures, summary.csv, fit_slip_correction.json")
+    b.add_argument("h5")
+    b.add_argument("-o", "--outdir", required=True)
+    b.add_argument("--g0", default="thesis")
+    p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
+    p.add_argument("h5")
+    p.add_argument("--config", help="the workflow configuration as JSON")
+    p.add_argument("-o", "--output", required=True)
+    args = ap.parse_args(argv)
+    try:
+        if args.cmd == "collect":
+            print(collect(args.case_dirs, args.output, args.combined_dir))
+        elif args.cmd == "render":
+            res = render(args.h5, args.outdir, g0=args.g0)
+            print("\n".join(res["figures"].values()))
+        else:
+            cfg = json.loads(Path(args.config).read_text()) if args.config else None
+            C._dump(provenance(args.h5, cfg), args.output)
+    except (ValueError, FileNotFoundError, OSError) as exc:
+        print(f"granpost.chapter6 {args.cmd}: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
