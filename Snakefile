@@ -252,6 +252,9 @@ rule figures:
         "--thesis-a {params.a} --thesis-b {params.b} --g0 {params.g0} > {log} 2>&1"
 
 
+include: "workflow/rules/chapter6.smk"
+
+
 rule theory_figures:
     """Chapter-5 theory-only figures (python -m theory figures)."""
     output:

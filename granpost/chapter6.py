@@ -125,10 +125,14 @@ def _write_profile_group(g, prof) -> None:
             g.attrs[k] = json.dumps(prof.attrs[k], default=float)
 
 
+CALIBRATED_SUBDIR = "chapter6"  # CASE_DIR/chapter6/theory_calibrated.h5: the theory with our fitted (a, b)
+
+
 def _write_theory(g, case_dir: Path) -> None:
     from theory.profiles import read_profile
 
-    for tf in sorted(Path(case_dir).glob("theory_*.h5")):
+    files = sorted(Path(case_dir).glob("theory_*.h5")) + sorted((Path(case_dir) / CALIBRATED_SUBDIR).glob("theory_*.h5"))
+    for tf in files:
         label = tf.stem[len("theory_"):]
         p = read_profile(tf)
         tg = g.create_group(label)
@@ -146,7 +150,7 @@ def _write_theory(g, case_dir: Path) -> None:
         tg.attrs["meta"] = json.dumps(meta)
 
 
-def collect(case_dirs, out, combined_dir=None) -> Path:
+def collect(case_dirs, out, combined_dir=None, with_theory: bool = True) -> Path:
     """Seed case folders -> the shipped HDF5 (format :data:`FORMAT`); see the module docstring."""
     import h5py
 
@@ -167,12 +171,13 @@ def collect(case_dirs, out, combined_dir=None) -> Path:
                        trapped_layer_definition=TRAPPED_DEFINITION,
                        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
         for name, recs in sorted(groups.items()):
-            _write_group(f.create_group(f"cases/{name}"), name, sorted(recs, key=lambda r: r["seed"]), combined_dir)
+            _write_group(f.create_group(f"cases/{name}"), name, sorted(recs, key=lambda r: r["seed"]), combined_dir,
+                         with_theory)
     tmp.replace(out)
     return out
 
 
-def _write_group(g, name: str, recs: list[dict], combined_dir) -> None:
+def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool = True) -> None:
     from theory.profiles import read_profile
 
     first = recs[0]
@@ -207,7 +212,9 @@ def _write_group(g, name: str, recs: list[dict], combined_dir) -> None:
         tg = g.create_group(f"timeseries/s{r['seed']}")
         for k, v in r["ts"].items():
             tg.create_dataset(k, data=np.asarray(v, float))
-    _write_theory(g.create_group("theory"), first["dir"])
+    tg = g.create_group("theory")
+    if with_theory:
+        _write_theory(tg, first["dir"])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -316,6 +323,23 @@ def fit_slip_correction(cases: dict) -> dict:
                 pass
         out["fits"][f"{psi:.6f}"] = fit
     return out
+
+
+def fit_from_runs(case_dirs, combined_dir=None) -> dict:
+    """:func:`fit_slip_correction` straight from the case folders (the DEM only; for the calibrated theory)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        h5 = collect(case_dirs, Path(tmp) / "dem.h5", combined_dir, with_theory=False)
+        return fit_slip_correction(load(h5))
+
+
+def fit_parameters(fit_doc: dict, psi: float) -> tuple[float, float, str]:
+    """(a, b, message) of the fit at ``psi`` from a fit_slip_correction.json document; nan if none."""
+    fit = fit_doc.get("fits", {}).get(f"{round(float(psi), 9):.6f}")
+    if not fit:
+        return float("nan"), float("nan"), f"no steady case at psi = {float(psi):.6f} to fit"
+    return float(fit["a"]), float(fit["b"]), str(fit.get("message", ""))
 
 
 SUMMARY_COLUMNS = [
@@ -781,6 +805,10 @@ def main(argv=None) -> int:
     b.add_argument("h5")
     b.add_argument("-o", "--outdir", required=True)
     b.add_argument("--g0", default="thesis")
+    f = sub.add_parser("fit", help="case folders -> fit_slip_correction.json (DEM only, before any theory)")
+    f.add_argument("case_dirs", nargs="+")
+    f.add_argument("--combined-dir")
+    f.add_argument("-o", "--output", required=True)
     p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
     p.add_argument("h5")
     p.add_argument("--config", help="the workflow configuration as JSON")
@@ -789,6 +817,8 @@ def main(argv=None) -> int:
     try:
         if args.cmd == "collect":
             print(collect(args.case_dirs, args.output, args.combined_dir))
+        elif args.cmd == "fit":
+            C._dump(fit_from_runs(args.case_dirs, args.combined_dir), args.output)
         elif args.cmd == "render":
             res = render(args.h5, args.outdir, g0=args.g0)
             print("\n".join(res["figures"].values()))

@@ -225,6 +225,8 @@ def dem_wall_quantities(p, H: float | None = None) -> dict:
     out["tau_over_sigma"] = tau / sig if sig else float("nan")
     out["tau_over_sigma_err"] = abs(out["tau_over_sigma"]) * math.sqrt(
         _rel(out["tau_err"], tau) ** 2 + _rel(out["sigma_err"], sig) ** 2)
+    if math.isfinite(_scalar(p, "tau_over_sigma_err")):  # blocked as a ratio (granpost.derived): preferred
+        out["tau_over_sigma"], out["tau_over_sigma_err"] = _scalar(p, "tau_over_sigma"), _scalar(p, "tau_over_sigma_err")
     ub, ut = _scalar(p, "u_slip_bottom"), _scalar(p, "u_slip_top")
     eb, et = _scalar(p, "u_slip_bottom_err"), _scalar(p, "u_slip_top_err")
     uw = _scalar(p, "u_slip", "u_w")
@@ -327,6 +329,8 @@ def compare_case(case_dir, g0: str = "thesis") -> dict:
     dem = read_profile(case_dir / "profiles.h5")
     q = dem_wall_quantities(dem, H)
     R, R_err, h = slip_correction_ratio(q, e, psi, g0)
+    if g0 == "thesis" and math.isfinite(_scalar(dem, "slip_ratio_err")):  # blocked as a whole (granpost.derived)
+        R, R_err, h = _scalar(dem, "slip_ratio"), _scalar(dem, "slip_ratio_err"), _scalar(dem, "h")
     q.update(slip_ratio=R, slip_ratio_err=R_err, h=h)
     m = gap_mask(dem, H)
     out = dict(case=case_dir.name, case_dir=str(case_dir), e=e, psi=psi, psi_label=params.get("psi_label"),

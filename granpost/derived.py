@@ -11,7 +11,8 @@ holds (measured on the smoke run: 0.089, 0.090, 0.070, 0.045 for slices of 2, 1,
 
 Definition used here (:func:`wall_value`): the bulk profile next to each wall -- the slices whose centres
 lie at a distance ``WALL_WINDOW = [1, 4] d`` from the wall plane -- fitted by least squares with a straight
-line and evaluated at the wall plane.  The window is fixed in d, not in slices, so every slice thickness
+line and evaluated at the wall plane (``nu``, ``T``: every slice weighted by its overlap with the window, see
+:func:`wall_value`).  The window is fixed in d, not in slices, so every slice thickness
 that puts at least two slice centres into it estimates the same number (the check: 20 against 40 slices on
 one run, ``benchmarks``/README).  ``u`` is fitted at the slices' mass centres (where the mass-weighted mean
 velocity is the local mean velocity), ``nu`` and ``T`` at the slice centres.
@@ -31,7 +32,8 @@ WALL_WINDOW = (1.0, 4.0)  # distance from the wall plane (d) of the slice centre
 WALL_FIT_ORDER = 1
 SLIP_DEFINITION = (f"(6.13)-(6.14): u_w = u(0) - U_bottom = U_top - u(H) of the bulk profile: straight-line least "
                    f"squares through the slices centred {WALL_WINDOW[0]:g}-{WALL_WINDOW[1]:g} d from each wall plane "
-                   f"(u at the slices' mass centres), evaluated at the wall plane; nu_0, T_0 the same way; "
+                   f"(u at the slices' mass centres), evaluated at the wall plane; nu_0, T_0 the same way with each slice "
+                   f"weighted by its overlap with the window; "
                    f"mean of the two walls")
 TRAPPED_DEFINITION = ("(6.30): Delta = N/(2 Lx Lz) (1 - nu_DEM/nu_bar) in d: the flowing spheres missing from the "
                       "gap 0 <= y <= H, per wall and per d^2 of wall, i.e. the thickness of a layer holding one "
@@ -44,16 +46,30 @@ def window_mask(y, wall_y: float, window=WALL_WINDOW) -> np.ndarray:
     return (dist >= window[0] - 1e-9) & (dist <= window[1] + 1e-9)
 
 
-def wall_value(y, f, wall_y: float, window=WALL_WINDOW, order: int = WALL_FIT_ORDER) -> float:
-    """(6.13): the bulk profile ``f(y)`` extrapolated to the wall plane ``wall_y`` (least-squares polynomial
-    of ``order`` through the slices of :func:`window_mask`); nan if too few finite slices."""
-    y = np.asarray(y, float)
+def wall_value(y, f, wall_y: float, window=WALL_WINDOW, order: int = WALL_FIT_ORDER, edges=None) -> float:
+    """(6.13): the bulk profile ``f`` extrapolated to the wall plane ``wall_y`` by a least-squares polynomial of
+    ``order`` over the window ``window`` (distance from the wall, d); nan if too few finite slices.
+
+    ``edges`` None: the points ``(y, f)`` whose ``y`` lies in the window, equal weights (for ``u`` at the
+    slices' mass centres).  ``edges`` given: each slice weighted by the length of its overlap with the window
+    and placed at the overlap's centre -- the discrete form of the continuous least-squares line over the
+    window, so that slices straddling the window's ends count by the part inside (for ``nu`` and ``T``, whose
+    layering next to a wall makes the centre-in-window selection depend on where the slice edges fall).
+    """
     f = np.asarray(f, float)
-    m = window_mask(y, wall_y, window) & np.isfinite(f) & np.isfinite(y)
+    lo, hi = sorted((wall_y + np.sign(0.5 - (wall_y > 0)) * window[0], wall_y + np.sign(0.5 - (wall_y > 0)) * window[1]))
+    if edges is None:
+        x = np.asarray(y, float)
+        w = window_mask(x, wall_y, window).astype(float)
+    else:
+        e = np.asarray(edges, float)
+        a, b = np.maximum(e[:-1], lo), np.minimum(e[1:], hi)
+        w = np.clip(b - a, 0.0, None)
+        x = 0.5 * (e[:-1] + e[1:])  # a slice average is the value at the slice centre (exact if f is linear)
+    m = (w > 0) & np.isfinite(f) & np.isfinite(x)
     if int(m.sum()) < order + 1:
         return float("nan")
-    x = y[m] - wall_y
-    coef = np.polynomial.polynomial.polyfit(x, f[m], order)
+    coef = np.polynomial.polynomial.polyfit(x[m] - wall_y, f[m], order, w=np.sqrt(w[m]))
     return float(coef[0])
 
 
@@ -75,12 +91,12 @@ def richman_h_safe(nu0: float, e: float, psi: float, g0: str = "thesis") -> floa
         return float("nan")
 
 
-def wall_scalars(fields: dict, s: dict, y, H: float, U_bottom: float = 0.0, U_top: float = 1.0,
+def wall_scalars(fields: dict, s: dict, y, H: float, edges, U_bottom: float = 0.0, U_top: float = 1.0,
                  e: float | None = None, psi: float | None = None, nu_bar: float | None = None,
                  area: float | None = None, g0: str = "thesis") -> dict:
     """Wall scalars of one block's profile (6.13)-(6.16), (6.28), (6.30); see the module docstring.
 
-    ``fields``: per-slice ``u, nu, T`` and ``y_mass``; ``s``: the block's gap-averaged ``sigma, tau``,
+    ``fields``: per-slice ``u, nu, T`` and ``y_mass``; ``edges`` the slice edges; ``s``: the block's gap-averaged ``sigma, tau``,
     ``nu_mean``, ``N_flow``.  Returns ``u_w`` (+ ``_bottom/_top``), ``nu_0``, ``T_0`` (+ per wall),
     ``tau_over_sigma``, ``slip_ratio_raw`` = u_w sigma/(T_0^(1/2) tau) (6.28), ``h`` (6.16), ``slip_ratio`` =
     raw/h (Fig. 6.7b), ``trapped_layer`` (6.30).
@@ -91,8 +107,8 @@ def wall_scalars(fields: dict, s: dict, y, H: float, U_bottom: float = 0.0, U_to
     out = {}
     for wall, wy in (("bottom", 0.0), ("top", float(H))):
         out[f"u_wall_{wall}_bulk"] = wall_value(ym, fields["u"], wy)
-        out[f"nu_0_{wall}"] = wall_value(y, fields["nu"], wy)
-        out[f"T_0_{wall}"] = wall_value(y, fields["T"], wy)
+        out[f"nu_0_{wall}"] = wall_value(y, fields["nu"], wy, edges=edges)
+        out[f"T_0_{wall}"] = wall_value(y, fields["T"], wy, edges=edges)
     out["u_w_bottom"] = out["u_wall_bottom_bulk"] - U_bottom
     out["u_w_top"] = U_top - out["u_wall_top_bulk"]
     for k in ("u_w", "nu_0", "T_0"):
@@ -121,7 +137,7 @@ def block_estimator(scene: dict, g0: str = "thesis"):
         # the wall-adjacent slice's values (the former definition), kept for comparison
         out = {"u_w_slice": 0.5 * (s["u_slip_bottom"] + s["u_slip_top"]), "nu_0_slice": s["nu_0"],
                "T_0_slice": s["T_0"]}
-        out.update(wall_scalars(fields, s, prof.y, prof.H, prof.U_bottom, prof.U_top, e=e, psi=psi,
+        out.update(wall_scalars(fields, s, prof.y, prof.H, prof.edges, prof.U_bottom, prof.U_top, e=e, psi=psi,
                                 nu_bar=prof.nu_bar, area=prof.area, g0=g0))
         return out
 

@@ -12,6 +12,11 @@ properties:
     minLength: 1
     default: results
     description: "output folder (relative to the working directory)"
+  ship_dir:
+    type: string
+    minLength: 1
+    default: docs/results/thesis
+    description: "folder the 'ship' target writes the Chapter 6 results to (chapter6.h5, figures, summary.csv, fit, provenance)"
   theory_figures:
     type: boolean
     default: true

@@ -1,0 +1,175 @@
+# Thesis Chapter 6 from the cases of this configuration (granpost.chapter6), and the shipped results.
+#
+#   snakemake --cores 2 --configfile configs/thesis.yaml ship     -> <ship_dir> (default docs/results/thesis):
+#       chapter6.h5 (every case, small), fig6_3.png ... fig6_12.png, summary.csv, fit_slip_correction.json,
+#       provenance.json
+#   snakemake ... chapter6                                        -> <results>/chapter6/ (the same, not shipped)
+#
+# Per case: profiles_fine.h5 (twice the slices: Fig. 6.4 and the slice-thickness check of u_w).  Seed replicas
+# of one scene (scene.seeds with more than one seed) are combined by `python -m granpost combine` (errors
+# calibrated on the replica scatter) into <results>/combined/<group>/.  The slip-correction fit (DEM only) gives
+# the "calibrated" theory of Fig. 6.8 (theory wall "corrected" with our a, b), per case in <case>/chapter6/.
+# Uses R, CASES, TH, THEORY_LABELS, config and _cases from the Snakefile; only wires (docs/CONTRACTS.md).
+import json as _json6
+import math
+
+SHIP = config.get("ship_dir", "docs/results/thesis")
+FINE_SLICES = 2 * int(config["cg"]["slices"])
+CH6 = f"{R}/chapter6"
+
+
+def _group6(p):
+    lab = str(p["psi_label"]).replace("/", "").replace("*", "").replace(" ", "")
+    wall = p.get("wall", "hex")
+    return f"e{float(p['e']):.3f}_psi{lab}" + ("" if wall in ("hex", None) else f"_{wall}")
+
+
+GROUPS6 = {}
+for _name, _p in CASES.items():
+    GROUPS6.setdefault(_group6(_p), []).append(_name)
+COMBINED6 = {g: cs for g, cs in GROUPS6.items() if len(cs) > 1}
+
+
+def _ch6_inputs(wc=None):
+    ins = []
+    for c in CASES:
+        ins += [f"{R}/{c}/run.done", f"{R}/{c}/profiles.h5", f"{R}/{c}/profiles_fine.h5"]
+    for g in COMBINED6:
+        ins += [f"{R}/combined/{g}/profiles.h5", f"{R}/combined/{g}/profiles_fine.h5"]
+    return ins
+
+
+rule profiles_fine:
+    """The case coarse-grained at twice the slices (Fig. 6.4; u_w must not depend on the slice thickness)."""
+    input:
+        f"{R}/{{case}}/run.done",
+    output:
+        f"{R}/{{case}}/profiles_fine.h5",
+    params:
+        rundir=f"{R}/{{case}}/run",
+        slices=FINE_SLICES,
+    log:
+        f"{R}/{{case}}/logs/profiles_fine.log",
+    shell:
+        "python -m granpost profile {params.rundir} -o {output} --slices {params.slices} --no-progress > {log} 2>&1"
+
+
+rule combine_seeds:
+    """Seed replicas of one scene -> one profile with replica-calibrated errors (granpost.replicas)."""
+    input:
+        lambda wc: [f"{R}/{c}/{wc.which}.h5" for c in COMBINED6[wc.group]],
+    output:
+        f"{R}/combined/{{group}}/{{which}}.h5",
+    wildcard_constraints:
+        group="|".join(COMBINED6) or "NO_GROUPS",
+        which="profiles|profiles_fine",
+    log:
+        f"{R}/logs/combine_{{group}}_{{which}}.log",
+    shell:
+        "python -m granpost combine {input} -o {output} > {log} 2>&1"
+
+
+rule slip_fit:
+    """ln R = a - b e over the steady cases per psi (DEM only), replica-calibrated errors."""
+    input:
+        _ch6_inputs,
+    output:
+        f"{CH6}/fit_dem.json",
+    params:
+        dirs=[f"{R}/{c}" for c in CASES],
+        combined=f"{R}/combined",
+    log:
+        f"{R}/logs/slip_fit.log",
+    shell:
+        "python -m granpost.chapter6 fit {params.dirs} --combined-dir {params.combined} -o {output} > {log} 2>&1"
+
+
+rule theory_calibrated:
+    """The theory with the slip correction (6.29) at OUR fitted a, b of the case's psi (Fig. 6.8); a missing
+    fit or a failed solve is recorded (converged=False + message), never an error."""
+    input:
+        fit=f"{CH6}/fit_dem.json",
+        scene=f"{R}/{{case}}/run/scene.json",
+    output:
+        f"{R}/{{case}}/chapter6/theory_calibrated.h5",
+    log:
+        f"{R}/{{case}}/logs/theory_calibrated.log",
+    run:
+        from granpost.chapter6 import fit_parameters
+        from granpost.compare import record_theory_failure
+
+        sc = _json6.loads(Path(input.scene).read_text())
+        a, b, msg = fit_parameters(_json6.loads(Path(input.fit).read_text()), sc["psi"])
+        cmd = (f"python -m theory couette --e {float(sc['e'])!r} --psi {float(sc['psi'])!r} "
+               f"--nu-bar {float(sc['nu_bar'])!r} --H {float(sc['H'])!r} --wall corrected --slip-a {a!r} "
+               f"--slip-b {b!r} --dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} "
+               f"--g0 {TH['g0']} -o {output[0]}")
+        if not (math.isfinite(a) and math.isfinite(b)):
+            Path(log[0]).parent.mkdir(parents=True, exist_ok=True)
+            Path(log[0]).write_text(f"not converged: no calibrated slip correction: {msg}\n")
+            record_theory_failure(output[0], log[0], cmd, wall="calibrated", nu_bar=sc["nu_bar"], nu_bar_source="scene")
+        else:
+            try:
+                shell(cmd + f" > {log[0]} 2>&1")
+            except subprocess.CalledProcessError as exc:
+                record_theory_failure(output[0], log[0], cmd, returncode=exc.returncode, wall="calibrated",
+                                      nu_bar=sc["nu_bar"], nu_bar_source="scene")
+
+
+rule chapter6_collect:
+    input:
+        _ch6_inputs,
+        expand(f"{R}/{{case}}/theory_{{label}}.h5", case=CASES, label=THEORY_LABELS),
+        expand(f"{R}/{{case}}/chapter6/theory_calibrated.h5", case=CASES),
+    output:
+        f"{CH6}/chapter6.h5",
+    params:
+        dirs=[f"{R}/{c}" for c in CASES],
+        combined=f"{R}/combined",
+    log:
+        f"{R}/logs/chapter6_collect.log",
+    shell:
+        "python -m granpost.chapter6 collect {params.dirs} --combined-dir {params.combined} -o {output} > {log} 2>&1"
+
+
+def _ch6_render_outputs(d):
+    from granpost.chapter6 import FIGURES
+
+    return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json"]
+
+
+rule chapter6:
+    """Figures, summary and fit from chapter6.h5 alone, in <results>/chapter6/."""
+    input:
+        f"{CH6}/chapter6.h5",
+    output:
+        _ch6_render_outputs(CH6),
+    params:
+        outdir=CH6,
+        g0=TH["g0"],
+    log:
+        f"{R}/logs/chapter6_render.log",
+    shell:
+        "python -m granpost.chapter6 render {input} -o {params.outdir} --g0 {params.g0} > {log} 2>&1"
+
+
+rule ship:
+    """The shipped results: <ship_dir>/ chapter6.h5, figures, summary.csv, fit_slip_correction.json, provenance.json."""
+    input:
+        f"{CH6}/chapter6.h5",
+    output:
+        h5=f"{SHIP}/chapter6.h5",
+        prov=f"{SHIP}/provenance.json",
+        rendered=_ch6_render_outputs(SHIP),
+    params:
+        outdir=SHIP,
+        g0=TH["g0"],
+        cfg=f"{CH6}/config.json",
+        config_json=_json6.dumps(config, default=str),
+    log:
+        f"{R}/logs/ship.log",
+    run:
+        Path(params.cfg).write_text(params.config_json)
+        shell("cp {input} {output.h5} && "
+              "python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} > {log} 2>&1 && "
+              "python -m granpost.chapter6 provenance {output.h5} --config {params.cfg} -o {output.prov} >> {log} 2>&1")
