@@ -76,6 +76,23 @@ def log_subsample(t, n: int = TS_POINTS) -> np.ndarray:
     return np.unique(pos[np.clip(np.searchsorted(t[pos], targets), 0, pos.size - 1)])
 
 
+def write_table(g, name: str, columns: dict) -> None:
+    """Columns of equal length as ONE 2-D float dataset ``name`` (rows = columns, attr ``columns``): few
+    datasets keep the file small (HDF5 spends ~1-2 kB per dataset)."""
+    cols = {k: np.asarray(v, float).ravel() for k, v in columns.items()}
+    n = {v.size for v in cols.values()}
+    if len(n) > 1:
+        raise ValueError(f"table {name}: columns of different lengths {sorted(n)}")
+    data = np.vstack(list(cols.values())) if cols else np.zeros((0, 0))
+    ds = g.create_dataset(name, data=data, compression="gzip", compression_opts=6, shuffle=True) \
+        if data.size >= 512 else g.create_dataset(name, data=data)
+    ds.attrs["columns"] = json.dumps(list(cols))
+
+
+def read_table(ds) -> dict:
+    return {k: ds[i] for i, k in enumerate(json.loads(ds.attrs["columns"]))} if ds.shape[0] else {}
+
+
 def _seed_record(case_dir: Path) -> dict:
     """What one seed contributes: status, cost, time series, the jointly blocked wall scalars."""
     from granpost.profile import read_timeseries
@@ -104,15 +121,15 @@ def _seed_record(case_dir: Path) -> dict:
 
 
 def _write_profile_group(g, prof) -> None:
+    cols = {}
     for k in ("y",) + PROFILE_FIELDS:
         if k in prof.fields:
-            g.create_dataset(k, data=np.asarray(prof.fields[k], float))
+            cols[k] = prof.fields[k]
         if k in prof.errors:
-            g.create_dataset(k + "_err", data=np.asarray(prof.errors[k], float))
+            cols[k + "_err"] = prof.errors[k]
     f65 = prof.extra.get("fig65", {})
-    for k in FIG65_FIELDS:
-        if k in f65:
-            g.create_dataset("fig65_" + k, data=np.asarray(f65[k], float))
+    cols.update({"fig65_" + k: f65[k] for k in FIG65_FIELDS if k in f65})
+    write_table(g, "slices", cols)
     sc = {}
     for k in WALL_SCALARS:
         for kk in (k, k + "_err"):
@@ -142,8 +159,7 @@ def _write_theory(g, case_dir: Path) -> None:
                     nu_bar=float(par.get("nu_bar", p.attrs.get("nu_bar", np.nan))),
                     slip_a=float(par.get("slip_a", np.nan)), slip_b=float(par.get("slip_b", np.nan)))
         if ok:
-            for k in THEORY_FIELDS:
-                tg.create_dataset(k, data=np.asarray(p[k], float))
+            write_table(tg, "profile", {k: p[k] for k in THEORY_FIELDS})
             uw = C._scalar(p, "u_slip", "u_w", "u_slip_bottom")
             meta.update(sigma=C._scalar(p, "sigma"), tau=C._scalar(p, "tau"), u_w=uw,
                         nu_0=C._scalar(p, "nu_0"), T_0=C._scalar(p, "T_0"))
@@ -166,7 +182,7 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True) -> Path
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".h5.tmp")
-    with h5py.File(tmp, "w") as f:
+    with h5py.File(tmp, "w", libver="latest") as f:  # compact groups: about half the file size
         f.attrs.update(format=FORMAT, format_version=FORMAT_VERSION, slip_definition=SLIP_DEFINITION,
                        trapped_layer_definition=TRAPPED_DEFINITION,
                        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
@@ -208,10 +224,9 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
             _write_profile_group(g.create_group(gname), read_profile(p))
         elif gname == "profile" and first["status"] != "not run":
             raise FileNotFoundError(f"group {name}: {p} missing")
+    ts = g.create_group("timeseries")
     for r in recs:
-        tg = g.create_group(f"timeseries/s{r['seed']}")
-        for k, v in r["ts"].items():
-            tg.create_dataset(k, data=np.asarray(v, float))
+        write_table(ts, f"s{r['seed']}", r["ts"])
     tg = g.create_group("theory")
     if with_theory:
         _write_theory(tg, first["dir"])
@@ -236,14 +251,15 @@ def load(path) -> dict[str, dict]:
             for gname in ("profile", "profile_fine"):
                 if gname in g:
                     pg = g[gname]
-                    c[gname] = {k: pg[k][()] for k in pg}
+                    c[gname] = read_table(pg["slices"])
                     c[gname]["scalars"] = json.loads(pg.attrs["scalars"])
                     c[gname]["replica_F"] = json.loads(pg.attrs["replica_F"]) if "replica_F" in pg.attrs else {}
-            c["timeseries"] = {s: {k: ts[k][()] for k in ts} for s, ts in g.get("timeseries", {}).items()}
+            c["timeseries"] = {s: read_table(ts) for s, ts in g.get("timeseries", {}).items()}
             c["theory"] = {}
             for lab, tg in g.get("theory", {}).items():
                 t = json.loads(tg.attrs["meta"])
-                t.update({k: tg[k][()] for k in tg})
+                if "profile" in tg:
+                    t.update(read_table(tg["profile"]))
                 c["theory"][lab] = t
             cases[name] = c
     return cases

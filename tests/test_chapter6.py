@@ -1,0 +1,198 @@
+"""Thesis Ch. 6 wall quantities (granpost.derived) and figures/shipped results (granpost.chapter6).
+
+The shipped-results test regenerates every figure, summary.csv and the fit from the shipped HDF5 alone (no
+LAMMPS, no run folder) and checks the numbers against the shipped ones: on tests/data/chapter6_smoke/ (made
+from a real smoke-scene run: both psi, two seeds per case, combined by granpost combine) and on
+docs/results/thesis/ once the thesis sweep has been shipped there.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granpost import chapter6 as C6
+from granpost import derived as D
+from granpost.blocking import reblock
+from granpost.dumpio import numbered_files
+from granpost.fields import CouetteProfile, CouetteTrajectory
+from test_granpost_helpers import atoms_array, no_contacts, write_run
+
+ROOT = Path(__file__).resolve().parents[1]
+# the committed fixture always; the shipped thesis results once they exist
+SHIPPED = [ROOT / "tests/data/chapter6_smoke"] + [p for p in (ROOT / "docs/results/thesis",) if (p / "chapter6.h5").exists()]
+
+
+# ------------------------------------------------------------------------------------------------ derived
+def slice_averages(f, edges, n_sub=2000):
+    """Exact-enough slice averages of f(y) (midpoint rule on n_sub sub-intervals per slice)."""
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        y = a + (np.arange(n_sub) + 0.5) * (b - a) / n_sub
+        out.append(f(y).mean())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("use_edges", [False, True])
+def test_wall_value_exact_for_a_linear_profile_at_both_walls(use_edges):
+    H = 18.0
+    edges = np.linspace(0, H, 21)
+    y = 0.5 * (edges[1:] + edges[:-1])
+    f = 0.3 + 0.01 * y
+    kw = {"edges": edges} if use_edges else {}
+    assert D.wall_value(y, f, 0.0, **kw) == pytest.approx(0.30, abs=1e-12)
+    assert D.wall_value(y, f, H, **kw) == pytest.approx(0.48, abs=1e-12)
+    # too few slices in the window: nan, never an extrapolation from one point
+    assert math.isnan(D.wall_value(np.array([0.5, 9.0]), np.array([1.0, 2.0]), 0.0))
+
+
+def test_wall_value_does_not_depend_on_slice_thickness():
+    """A bulk line u = 0.1 + 0.02 y plus a first-layer structure confined to y < 0.8 (the pocket layer):
+    (6.13) gives the bulk line's u(0) = 0.1 at 20, 40, 80 slices over H = 18, while the wall-adjacent slice
+    (the former definition's input) changes with the thickness."""
+    H = 18.0
+
+    def u(y):
+        return 0.1 + 0.02 * y - 0.08 * np.clip(1 - y / 0.8, 0, None) ** 2
+
+    first = []
+    for n in (20, 40, 80):
+        edges = np.linspace(0, H, n + 1)
+        ua = slice_averages(u, edges)
+        y = 0.5 * (edges[1:] + edges[:-1])
+        assert D.wall_value(y, ua, 0.0) == pytest.approx(0.1, abs=1e-9)
+        assert D.wall_value(y, ua, 0.0, edges=edges) == pytest.approx(0.1, abs=1e-9)
+        first.append(ua[0])
+    assert max(first) - min(first) > 0.01  # the test can fail: a wall-slice value moves with the slicing
+
+
+def test_trapped_layer_is_the_printed_6_30():
+    # N/(2 Lx Lz) (1 - nu_DEM/nu_bar): 3132/(2*200) * (1 - 0.42/0.44)
+    assert D.trapped_layer(3132, 200.0, 0.42, 0.44) == pytest.approx(3132 / 400 * (1 - 0.42 / 0.44), rel=1e-14)
+    assert D.trapped_layer(3132, 200.0, 0.44, 0.44) == 0.0
+
+
+def test_slip_is_blocked_jointly_over_both_walls(tmp_path):
+    """Frames with the symmetric linear profile u = c + (1 - 2c) y/H, c random per frame: u_w = c at both walls
+    in every frame.  The blocked error of u_w must be the blocked error of c itself (the two walls are fully
+    correlated); independent propagation of the two wall errors would give 1/sqrt(2) of it."""
+    H, Lx, Lz, n_frames = 10.0, 6.0, 6.0, 64
+    rng = np.random.default_rng(7)
+    c = rng.uniform(0.05, 0.25, n_frames)
+    y0 = rng.uniform(0.5, H - 0.5, 600)
+    frames = []
+    for k, ck in enumerate(c):
+        v = np.zeros((y0.size, 3))
+        v[:, 0] = ck + (1 - 2 * ck) * y0 / H
+        frames.append((1000 * (k + 1), atoms_array(y0, v=v, Lx=Lx, Lz=Lz, rng=rng), no_contacts()))
+    write_run(tmp_path, frames, H, Lx, Lz)
+    tr = CouetteTrajectory(numbered_files(tmp_path / "dump", "atoms.*"), numbered_files(tmp_path / "dump", "contacts.*"))
+    est = D.block_estimator({"e": 0.8, "psi": math.pi / 5})
+    r = CouetteProfile(tr, H=H, n_slices=20, derived=est).run().results
+    s, se = r["scalars"], r["scalar_errors"]
+    ref = reblock(c)
+    assert s["u_w"] == pytest.approx(c.mean(), abs=1e-9)
+    assert s["u_w_bottom"] == pytest.approx(c.mean(), abs=1e-9) and s["u_w_top"] == pytest.approx(c.mean(), abs=1e-9)
+    assert se["u_w"] == pytest.approx(float(ref.err), rel=1e-6)
+    independent = 0.5 * math.hypot(se["u_w_bottom"], se["u_w_top"])
+    assert se["u_w"] > 1.3 * independent
+
+
+# ------------------------------------------------------------------------------------------------ chapter6
+def _case(e, psi, status="steady", R=None, Rerr=0.1, seeds=None):
+    sc = {} if R is None else {"slip_ratio": R, "slip_ratio_err": Rerr}
+    return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=status,
+                profile={"scalars": sc}, seed_scalars=seeds or [{}], theory={})
+
+
+def test_fit_recovers_a_b_and_excludes_non_steady():
+    es = [0.5, 0.6, 0.7, 0.8, 0.92]
+    cases = {f"c{e}": _case(e, C6.PI5, R=math.exp(7.3 - 8.6 * e), Rerr=0.05 * math.exp(7.3 - 8.6 * e)) for e in es}
+    cases["bad"] = _case(0.98, C6.PI5, status="not_steady", R=100.0)
+    fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI5:.6f}"]
+    assert fit["a"] == pytest.approx(7.3, abs=1e-9) and fit["b"] == pytest.approx(8.6, abs=1e-9)
+    assert fit["dof"] == 3 and fit["cov_used"] == "cov"  # chi2 = 0: errors not shrunk
+    assert fit["excluded"] == {"e0.98_psi0.628": "not_steady"}
+    assert fit["thesis_mahalanobis2"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_replica_calibration_pools_the_seed_scatter():
+    """Two seeds per case that differ by exactly 2 block errors: chi2/dof = 2 per case -> F = sqrt(2)."""
+    cs = []
+    for e in (0.6, 0.7, 0.8):
+        seeds = [{"slip_ratio": (1.0 + s * 0.1, 0.1 / math.sqrt(2))} for s in (-1, 1)]
+        cs.append(_case(e, C6.PI5, R=1.0, seeds=seeds))
+    vals, errs, info = C6.replica_calibrated(cs, "slip_ratio")
+    # m = 1, e2 = 0.005; chi2 per case = 2 * 0.1^2 / 0.005 = 4 with R - 1 = 1 dof -> F = 2
+    assert info["F"] == pytest.approx(2.0, rel=1e-12) and info["dof"] == 3
+    np.testing.assert_allclose(vals, 1.0)
+    np.testing.assert_allclose(errs, math.sqrt(0.005 / 2) * 2.0)
+
+
+def test_missing_cases_are_named():
+    cs = [_case(0.7, C6.PI5), _case(0.92, C6.PI5, status="not run")]
+    note = C6.missing_note(cs, C6.PI5)
+    assert "0.92" in note and "0.2" in note and "0.7," not in note
+
+
+def _read_csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _num(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+@pytest.mark.parametrize("shipped", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_figures_regenerate_from_shipped_hdf5_alone(tmp_path, shipped):
+    h5 = tmp_path / "chapter6.h5"
+    shutil.copy(shipped / "chapter6.h5", h5)  # nothing else: no run folder, no theory files, no LAMMPS
+    res = C6.render(h5, tmp_path / "out")
+    for fig in C6.FIGURES:
+        png = tmp_path / "out" / f"{fig}.png"
+        assert png.stat().st_size > 10_000, fig
+        if (shipped / f"{fig}.png").exists():  # the shipped picture itself (same data, same drawing)
+            import matplotlib.image as mpimg
+
+            a, b = mpimg.imread(png), mpimg.imread(shipped / f"{fig}.png")
+            assert a.shape == b.shape and np.mean(np.abs(a - b)) < 0.01, fig
+    new, old = _read_csv(tmp_path / "out" / "summary.csv"), _read_csv(shipped / "summary.csv")
+    assert len(new) == len(old) > 0
+    for rn, ro in zip(new, old):
+        for k in C6.SUMMARY_COLUMNS:
+            a, b = _num(rn[k]), _num(ro[k])
+            if isinstance(a, float) and isinstance(b, float):
+                assert a == pytest.approx(b, rel=1e-5, abs=1e-12, nan_ok=True), (rn["group"], rn["theory"], k)
+            else:
+                assert a == b, (rn["group"], k)
+    fit_old = json.loads((shipped / "fit_slip_correction.json").read_text())
+    for key, f in res["fits"]["fits"].items():
+        fo = fit_old["fits"][key]
+        assert f["cases"] == fo["cases"] and f["excluded"] == fo["excluded"]
+        for k in ("a", "b", "chi2"):
+            assert f[k] == pytest.approx(fo[k], rel=1e-9, nan_ok=True)
+        np.testing.assert_allclose(np.asarray(f["cov"], float), np.asarray(fo["cov"], float), rtol=1e-9)
+
+
+def test_shipped_fixture_is_a_real_replica_run():
+    """The committed fixture holds what the figures need: both psi, 2 seeds combined, time series with both
+    temperature definitions, theory solutions, twice-finer profiles."""
+    fx = ROOT / "tests/data/chapter6_smoke/chapter6.h5"
+    cases = C6.load(fx)
+    assert {round(c["psi"], 6) for c in cases.values()} == {round(C6.PI5, 6), round(C6.PI3, 6)}
+    for c in cases.values():
+        assert len(c["seeds"]) == 2 and set(c["profile"]["replica_F"]) >= {"nu", "u", "T"}
+        assert "profile_fine" in c and c["profile_fine"]["y"].size == 2 * c["profile"]["y"].size
+        for ts in c["timeseries"].values():
+            assert {"t", "T_mean", "T_global"} <= set(ts)
+        assert {"richman", "neutral_nudem", "calibrated"} <= set(c["theory"])
+    assert fx.stat().st_size < 1_000_000
