@@ -636,14 +636,14 @@ def fig6_5(cases: dict, out, e: float = 0.7, g0: str = "thesis") -> Path:
 
 
 def _scatter_vs_e(ax, cs: list[dict], key: str, prof: str = "profile", filled: bool = True, marker="o",
-                  color="k", label="DEM"):
+                  color="k", label="DEM", de: float = 0.0):
     """Scalar ``key`` against e with error bars; non-steady cases open and annotated with their status."""
     for c in cs:
         v, ev = scalar(c, key, prof)
         if not math.isfinite(v):
             continue
         st = c["status"] == STEADY
-        ax.errorbar([c["e"]], [v], yerr=[0 if not math.isfinite(ev) else ev], fmt=marker, color=color,
+        ax.errorbar([c["e"] + de], [v], yerr=[0 if not math.isfinite(ev) else ev], fmt=marker, color=color,
                     mfc=color if (filled and st) else "none", capsize=3, ms=6,
                     label=label if c is cs[0] else None)
         if not st:
@@ -658,7 +658,7 @@ def fig6_7(cases: dict, fits: dict, out, psi: float = PI5) -> Path:
     cs = select(cases, psi)
     _scatter_vs_e(a, cs, "u_w", label="DEM (6.13), cg slices")
     _scatter_vs_e(a, [c for c in cs if "profile_fine" in c], "u_w", "profile_fine", marker="x", color="tab:red",
-                  label="DEM, twice the slices")
+                  label="DEM, twice the slices (drawn at e + 0.006)", de=0.006)
     a.axhline(0.5, color="0.5", ls=":", lw=1, label="perfect slip")
     a.set_xlabel("e")
     a.set_ylabel(r"$u_w/V$")
@@ -725,21 +725,25 @@ def fig6_12(cases: dict, out) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     notes = []
-    for psi, filled, th in ((PI5, True, ("calibrated", "corrected")), (PI3, False, ("neutral_nudem", "neutral"))):
+    for psi, filled, col, th in ((PI5, True, "k", ("calibrated", "corrected")),
+                                 (PI3, False, "tab:orange", ("neutral_nudem", "neutral"))):
         cs = select(cases, psi)
-        _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, label=f"DEM psi={_psi_name(psi)}")
-        pts = []
+        _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, color=col,
+                      label=f"DEM psi={_psi_name(psi)} ({'filled' if filled else 'open'}; non-steady open, labelled)")
+        pts = {}
         for c in cs:
-            t = next((c["theory"][k] for k in th if k in c["theory"]), None)
-            if t is not None and t["converged"] and t.get("sigma"):
-                pts.append((c["e"], t["tau"] / t["sigma"]))
-            elif t is not None:
-                notes.append(f"theory e={c['e']:g} psi={_psi_name(psi)}: no steady solution")
-        if pts:
-            pts = np.array(pts)
-            lab = next((k for k in th if any(k in c["theory"] for c in cs)), th[0])
-            ax.plot(pts[:, 0], pts[:, 1], "s", color="tab:blue", mfc="tab:blue" if filled else "none",
-                    label=f"theory psi={_psi_name(psi)} ({lab})")
+            # the first converged solution in the order of preference (ours, then the thesis's coefficients)
+            for k in th:
+                t = c["theory"].get(k)
+                if t is not None and t["converged"] and t.get("sigma"):
+                    pts.setdefault(k, []).append((c["e"], t["tau"] / t["sigma"]))
+                    break
+                if t is not None:
+                    notes.append(f"theory '{k}' e={c['e']:g} psi={_psi_name(psi)}: {t['message'][:100]}")
+        for k, v in pts.items():
+            v = np.array(v)
+            ax.plot(v[:, 0], v[:, 1], "s", color="tab:blue" if filled else "tab:cyan",
+                    mfc=("tab:blue" if filled else "none"), label=f"theory psi={_psi_name(psi)} ({k})")
         notes.append(missing_note(cs, psi))
     ax.set_xlabel("e")
     ax.set_ylabel(r"$\tau/\sigma$")

@@ -16,6 +16,7 @@ import math
 SHIP = config.get("ship_dir", "docs/results/thesis")
 FINE_SLICES = 2 * int(config["cg"]["slices"])
 CH6 = f"{R}/chapter6"
+EXTRA6 = list(config.get("chapter6_extra_cases", []))  # case folders of other runs (Fig. 6.11 disordered walls)
 
 
 def _group6(p):
@@ -121,10 +122,11 @@ rule chapter6_collect:
         _ch6_inputs,
         expand(f"{R}/{{case}}/theory_{{label}}.h5", case=CASES, label=THEORY_LABELS),
         expand(f"{R}/{{case}}/chapter6/theory_calibrated.h5", case=CASES),
+        [f"{d}/profiles.h5" for d in EXTRA6],
     output:
         f"{CH6}/chapter6.h5",
     params:
-        dirs=[f"{R}/{c}" for c in CASES],
+        dirs=[f"{R}/{c}" for c in CASES] + EXTRA6,
         combined=f"{R}/combined",
     log:
         f"{R}/logs/chapter6_collect.log",

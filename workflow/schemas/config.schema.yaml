@@ -17,6 +17,11 @@ properties:
     minLength: 1
     default: docs/results/thesis
     description: "folder the 'ship' target writes the Chapter 6 results to (chapter6.h5, figures, summary.csv, fit, provenance)"
+  chapter6_extra_cases:
+    type: array
+    items: {type: string, minLength: 1}
+    default: []
+    description: "case folders of other runs added to chapter6.h5 (e.g. a scene.wall = disordered run at e = 0.7, pi/3 for Fig. 6.11); each needs profiles.h5 and run/"
   theory_figures:
     type: boolean
     default: true
