@@ -196,3 +196,34 @@ def test_shipped_fixture_is_a_real_replica_run():
             assert {"t", "T_mean", "T_global"} <= set(ts)
         assert {"richman", "neutral_nudem", "calibrated"} <= set(c["theory"])
     assert fx.stat().st_size < 1_000_000
+
+
+def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
+    """Dry run of `ship`: one combine job per group and profile kind when scene.seeds has 2 seeds, none with 1."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    def dag(seeds):
+        cfg = yaml.safe_load((ROOT / "tests/smoke.yaml").read_text())
+        cfg["scene"]["seeds"] = seeds
+        cfg["psi"] = ["pi/5", "pi/3"]
+        cfg["ship_dir"] = str(tmp_path / "ship")
+        f = tmp_path / f"cfg{len(seeds)}.yaml"
+        f.write_text(yaml.safe_dump(cfg))
+        r = subprocess.run([str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-n",
+                            "--cores", "2", "ship", "--directory", str(tmp_path), "--configfile", str(f)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+        counts = {}
+        for line in r.stdout.splitlines():
+            parts = line.split()
+            if len(parts) == 2 and parts[1].isdigit():
+                counts[parts[0]] = int(parts[1])
+        return counts
+
+    two, one = dag([1, 2]), dag([1])
+    assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
+    assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
+    assert "combine_seeds" not in one and one["profiles_fine"] == 4
