@@ -97,24 +97,19 @@ rule theory_calibrated:
         f"{R}/{{case}}/logs/theory_calibrated.log",
     run:
         from granpost.chapter6 import fit_parameters
-        from granpost.compare import record_theory_failure
+        from granpost.compare import record_theory_failure, solve_theory_case
 
         sc = _json6.loads(Path(input.scene).read_text())
         a, b, msg = fit_parameters(_json6.loads(Path(input.fit).read_text()), sc["psi"])
-        cmd = (f"python -m theory couette --e {float(sc['e'])!r} --psi {float(sc['psi'])!r} "
-               f"--nu-bar {float(sc['nu_bar'])!r} --H {float(sc['H'])!r} --wall corrected --slip-a {a!r} "
-               f"--slip-b {b!r} --dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} "
-               f"--g0 {TH['g0']} -o {output[0]}")
-        if not (math.isfinite(a) and math.isfinite(b)):
+        pref = _cases.dissipation_prefactor(TH["dissipation_prefactor"])
+        if math.isfinite(a) and math.isfinite(b):
+            solve_theory_case(input.scene, "corrected", output[0], log[0], slip_a=a, slip_b=b,
+                              dissipation_prefactor=pref, g0=TH["g0"])
+        else:
             Path(log[0]).parent.mkdir(parents=True, exist_ok=True)
             Path(log[0]).write_text(f"not converged: no calibrated slip correction: {msg}\n")
-            record_theory_failure(output[0], log[0], cmd, wall="calibrated", nu_bar=sc["nu_bar"], nu_bar_source="scene")
-        else:
-            try:
-                shell(cmd + f" > {log[0]} 2>&1")
-            except subprocess.CalledProcessError as exc:
-                record_theory_failure(output[0], log[0], cmd, returncode=exc.returncode, wall="calibrated",
-                                      nu_bar=sc["nu_bar"], nu_bar_source="scene")
+            record_theory_failure(output[0], log[0], "granpost.chapter6 fit: no (a, b)", wall="calibrated",
+                                  nu_bar=sc["nu_bar"], nu_bar_source="scene")
 
 
 rule chapter6_collect:
