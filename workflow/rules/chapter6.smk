@@ -34,7 +34,8 @@ COMBINED6 = {g: cs for g, cs in GROUPS6.items() if len(cs) > 1}
 def _ch6_inputs(wc=None):
     ins = []
     for c in CASES:
-        ins += [f"{R}/{c}/run.done", f"{R}/{c}/profiles.h5", f"{R}/{c}/profiles_fine.h5"]
+        ins += [f"{R}/{c}/run/run.json", f"{R}/{c}/run/timeseries.csv", f"{R}/{c}/profiles.h5",
+                f"{R}/{c}/profiles_fine.h5"]
     for g in COMBINED6:
         ins += [f"{R}/combined/{g}/profiles.h5", f"{R}/combined/{g}/profiles_fine.h5"]
     return ins
@@ -43,7 +44,11 @@ def _ch6_inputs(wc=None):
 rule profiles_fine:
     """The case coarse-grained at twice the slices (Fig. 6.4; u_w must not depend on the slice thickness)."""
     input:
-        f"{R}/{{case}}/run.done",
+        scene=f"{R}/{{case}}/run/scene.json",
+        deck=f"{R}/{{case}}/run/in.couette",
+        run=f"{R}/{{case}}/run/run.json",
+        series=f"{R}/{{case}}/run/timeseries.csv",
+        dumps=f"{R}/{{case}}/run/dump",
     output:
         f"{R}/{{case}}/profiles_fine.h5",
     params:
