@@ -407,6 +407,52 @@ def write_summary(cases: dict, path) -> Path:
     return path
 
 
+def _pm(v, e, fmt=".3g") -> str:
+    if not math.isfinite(v):
+        return "--"
+    return f"{v:{fmt}} +- {e:.2g}" if math.isfinite(e) else f"{v:{fmt}}"
+
+
+def markdown(cases: dict, fits: dict) -> str:
+    """results.md: per psi a table per case (DEM against each wall model) and the calibrated (a, b) beside the
+    thesis's; the figures below.  Every number is the one in summary.csv / fit_slip_correction.json."""
+    rows = summary_rows(cases)
+    labels = sorted({r["theory"] for r in rows if r["theory"]})
+    out = ["# Thesis Chapter 6 from our DEM", "",
+           f"u_w: {SLIP_DEFINITION}.", f"Delta: {TRAPPED_DEFINITION}.",
+           "Errors: blocked (each ratio as a whole) and, with several seeds, calibrated on the seed scatter. "
+           "rms_*: RMS of DEM - theory over the DEM slices, relative to the DEM field's range.", ""]
+    for psi in sorted({round(float(c["psi"]), 9) for c in cases.values()}):
+        out += [f"## psi = {_psi_name(psi)}", "",
+                "| e | wall | seeds | status | u_w (cg / fine slices) | tau/sigma | R (Fig. 6.7b) | Delta | "
+                + " | ".join(f"{lab}: rms nu, u, T; tau/sigma" for lab in labels) + " |",
+                "|" + "---|" * (8 + len(labels))]
+        for c in sorted([c for c in cases.values() if abs(c["psi"] - psi) < 1e-6], key=lambda c: (c["wall"], c["e"])):
+            rs = {r["theory"]: r for r in rows if r["group"] == c["name"]}
+            cells = [f"{c['e']:g}", c["wall"], " ".join(map(str, c["seeds"])), c["status"],
+                     f"{_pm(*scalar(c, 'u_w'))} / {_pm(*scalar(c, 'u_w', 'profile_fine'))}",
+                     _pm(*scalar(c, "tau_over_sigma")), _pm(*scalar(c, "slip_ratio")), _pm(*scalar(c, "trapped_layer"))]
+            for lab in labels:
+                r = rs.get(lab, {})
+                if r.get("converged") is True and "rms_nu" in r:
+                    cells.append(f"{r['rms_nu']:.2g}, {r['rms_u']:.2g}, {r['rms_T']:.2g}; {r['tau_over_sigma_theory']:.3g}")
+                else:
+                    cells.append("no solution" if r else "--")
+            out.append("| " + " | ".join(cells) + " |")
+        f = fits["fits"].get(f"{psi:.6f}")
+        if f:
+            cov = np.asarray(f[f["cov_used"]], float)
+            fit_txt = (f"a = {f['a']:.3g} +- {math.sqrt(max(cov[0, 0], 0)):.2g}, b = {f['b']:.3g} +- "
+                       f"{math.sqrt(max(cov[1, 1], 0)):.2g}, cov(a, b) = {cov[0, 1]:.3g}, chi2 = {f['chi2']:.3g} on "
+                       f"{f['dof']} dof, n = {f['n']} steady cases; errors: {f['errors']['error_model']}"
+                       if math.isfinite(f["a"]) else f"no fit: {f['message']}")
+            out += ["", f"Slip correction (6.29), ln R = a - b e: {fit_txt}. Thesis: a = {THESIS_A}, b = {THESIS_B}"
+                    + (f" (Mahalanobis^2 {f['thesis_mahalanobis2']:.3g}, p = {f['thesis_p_value']:.2g})"
+                       if "thesis_mahalanobis2" in f else "") + ".", ""]
+    out += ["## Figures", ""] + [f"![{k}]({k}.png)" for k in FIGURES]
+    return "\n".join(out) + "\n"
+
+
 # ------------------------------------------------------------------------------------------------
 # figures in the thesis's layout
 # ------------------------------------------------------------------------------------------------
@@ -755,12 +801,13 @@ def fig6_12(cases: dict, out) -> Path:
 
 
 def render(h5, outdir, g0: str = "thesis") -> dict:
-    """Every figure, summary.csv and fit_slip_correction.json from the shipped HDF5 alone."""
+    """Every figure, summary.csv, fit_slip_correction.json and results.md from the shipped HDF5 alone."""
     outdir = Path(outdir)
     cases = load(h5)
     fits = fit_slip_correction(cases)
     C._dump(fits, outdir / "fit_slip_correction.json")
     write_summary(cases, outdir / "summary.csv")
+    (outdir / "results.md").write_text(markdown(cases, fits))
     made = {
         "fig6_3": fig6_3(cases, outdir / "fig6_3.png"),
         "fig6_4": fig6_4(cases, outdir / "fig6_4.png"),

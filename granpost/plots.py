@@ -8,7 +8,8 @@
     stress_ratio.png (Fig. 6.12), slip_velocity.png (Fig. 6.7a), slip_correction.png (Fig. 6.7b: our fit of
     exp(a - b e) with its 1-sigma band beside the thesis's a = 7.3, b = 8.6), collapse_f1_f2.png (Fig. 6.5,
     sigma/T and tau/(T^(1/2) u') against nu with theory f1, f2 from theory.kinetic) and
-    temperature_time.png (Fig. 6.3, mean temperature against time).
+    temperature_time.png (Fig. 6.3, mean temperature against time, about the global and the local mean velocity).
+The thesis-layout figures (fig6_3 ... fig6_12) are :mod:`granpost.chapter6`.
 """
 from __future__ import annotations
 
@@ -288,7 +289,10 @@ def plot_temperature_time(cmps, out):
             if "t" not in ts or "T_mean" not in ts:
                 continue
             ok = (ts["t"] > 0) & (ts["T_mean"] > 0)
-            ax.plot(ts["t"][ok], ts["T_mean"][ok], "-", lw=1, label=f"e={c['e']:g} ({c['status']})")
+            line, = ax.plot(ts["t"][ok], ts["T_mean"][ok], "--", lw=1, label=f"e={c['e']:g} ({c['status']})")
+            if "T_global" in ts:  # about the global mean velocity: the thesis's T-bar (granpost.chapter6.fig6_3)
+                okg = (ts["t"] > 0) & (ts["T_global"] > 0)
+                ax.plot(ts["t"][okg], ts["T_global"][okg], "-", lw=1, color=line.get_color())
             if ok.any():
                 tmax = max(tmax, float(ts["t"][ok].max()))
                 if c["status"] == "haff_cooling":
@@ -300,7 +304,8 @@ def plot_temperature_time(cmps, out):
         ax.set_yscale("log")
         ax.set_xlabel(r"$tV/d$")
         ax.set_ylabel(r"$\bar T/V^2$")
-        ax.set_title(f"{_psi_text(cs[0])} (thesis Fig. 6.3)")
+        ax.set_title(f"{_psi_text(cs[0])} (thesis Fig. 6.3): solid about the global mean velocity (thesis), "
+                     "dashed about the local one", fontsize=8)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     _save(fig, out)

@@ -174,6 +174,7 @@ def test_figures_regenerate_from_shipped_hdf5_alone(tmp_path, shipped):
                 assert a == pytest.approx(b, rel=1e-5, abs=1e-12, nan_ok=True), (rn["group"], rn["theory"], k)
             else:
                 assert a == b, (rn["group"], k)
+    assert (tmp_path / "out" / "results.md").read_text() == (shipped / "results.md").read_text()
     fit_old = json.loads((shipped / "fit_slip_correction.json").read_text())
     for key, f in res["fits"]["fits"].items():
         fo = fit_old["fits"][key]

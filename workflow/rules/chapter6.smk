@@ -137,7 +137,7 @@ rule chapter6_collect:
 def _ch6_render_outputs(d):
     from granpost.chapter6 import FIGURES
 
-    return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json"]
+    return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json", f"{d}/results.md"]
 
 
 rule chapter6:
