@@ -166,8 +166,10 @@ def _write_theory(g, case_dir: Path) -> None:
         tg.attrs["meta"] = json.dumps(meta)
 
 
-def collect(case_dirs, out, combined_dir=None, with_theory: bool = True) -> Path:
-    """Seed case folders -> the shipped HDF5 (format :data:`FORMAT`); see the module docstring."""
+def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial: bool = False) -> Path:
+    """Seed case folders -> the shipped HDF5 (format :data:`FORMAT`); see the module docstring.  ``partial``:
+    a case without its profile (not run, still running, seeds not yet combined) is kept with its status and
+    drawn as absent, instead of stopping the collection."""
     import h5py
 
     groups: dict[str, list[dict]] = {}
@@ -188,21 +190,22 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True) -> Path
                        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
         for name, recs in sorted(groups.items()):
             _write_group(f.create_group(f"cases/{name}"), name, sorted(recs, key=lambda r: r["seed"]), combined_dir,
-                         with_theory)
+                         with_theory, partial)
     tmp.replace(out)
     return out
 
 
-def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool = True) -> None:
+def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool = True,
+                 partial: bool = False) -> None:
     from theory.profiles import read_profile
 
     first = recs[0]
     sc, pa = first["scene"], first["params"]
     if len(recs) > 1:
-        if combined_dir is None:
+        if combined_dir is None and not partial:
             raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
                              f"(python -m granpost combine)")
-        src = Path(combined_dir) / name
+        src = Path(combined_dir or "/nonexistent") / name
     else:
         src = first["dir"]
     statuses = [r["status"] for r in recs]
@@ -222,8 +225,8 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
         p = Path(src) / fname
         if p.exists():
             _write_profile_group(g.create_group(gname), read_profile(p))
-        elif gname == "profile" and first["status"] != "not run":
-            raise FileNotFoundError(f"group {name}: {p} missing")
+        elif gname == "profile" and not partial:
+            raise FileNotFoundError(f"group {name}: {p} missing (collect --partial draws such a case as absent)")
     ts = g.create_group("timeseries")
     for r in recs:
         write_table(ts, f"s{r['seed']}", r["ts"])
@@ -487,10 +490,12 @@ def _label(c: dict) -> str:
 
 
 def missing_note(cs: list[dict], psi: float, wanted=THESIS_E, what: str = "") -> str:
-    """'absent: e = ...' for the thesis's e values that have no case here (not configured or not run)."""
-    have = {round(c["e"], 6) for c in cs if c["status"] != "not run"}
+    """'absent: e = ...' for the thesis's e values without a profile here (not configured, not run, running)."""
+    have = {round(c["e"], 6) for c in cs if "profile" in c}
     miss = [e for e in wanted if round(e, 6) not in have]
-    return f"{what}psi={_psi_name(psi)} absent (not in this run): e = {', '.join(map(str, miss))}" if miss else ""
+    why = {round(c["e"], 6): c["status"] for c in cs if "profile" not in c}
+    items = [f"{e:g}" + (f" ({why[round(e, 6)]})" if round(e, 6) in why else "") for e in miss]
+    return f"{what}psi={_psi_name(psi)} absent (not in this run, or no profile yet): e = {', '.join(items)}" if miss else ""
 
 
 def _notes(fig, notes) -> None:
@@ -867,6 +872,7 @@ def main(argv=None) -> int:
     a = sub.add_parser("collect", help="case folders -> chapter6.h5")
     a.add_argument("case_dirs", nargs="+")
     a.add_argument("--combined-dir", help="folder with <group>/profiles.h5 of seed-combined groups")
+    a.add_argument("--partial", action="store_true", help="keep cases without a profile (drawn as absent)")
     a.add_argument("-o", "--output", required=True)
     b = sub.add_parser("render", help="chapter6.h5 -> figures, summary.csv, fit_slip_correction.json")
     b.add_argument("h5")
@@ -883,7 +889,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         if args.cmd == "collect":
-            print(collect(args.case_dirs, args.output, args.combined_dir))
+            print(collect(args.case_dirs, args.output, args.combined_dir, partial=args.partial))
         elif args.cmd == "fit":
             C._dump(fit_from_runs(args.case_dirs, args.combined_dir), args.output)
         elif args.cmd == "render":

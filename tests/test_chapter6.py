@@ -135,9 +135,10 @@ def test_replica_calibration_pools_the_seed_scatter():
 
 
 def test_missing_cases_are_named():
-    cs = [_case(0.7, C6.PI5), _case(0.92, C6.PI5, status="not run")]
+    cs = [_case(0.7, C6.PI5), _case(0.92, C6.PI5, status="running")]
+    del cs[1]["profile"]
     note = C6.missing_note(cs, C6.PI5)
-    assert "0.92" in note and "0.2" in note and "0.7," not in note
+    assert "0.92 (running)" in note and "0.2" in note and "0.7," not in note
 
 
 def _read_csv(path):

@@ -175,3 +175,22 @@ rule ship:
         shell("cp {input} {output.h5} && "
               "python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} > {log} 2>&1 && "
               "python -m granpost.chapter6 provenance {output.h5} --config {params.cfg} -o {output.prov} >> {log} 2>&1")
+
+
+rule chapter6_partial:
+    """Mid-sweep look: whatever cases have a profile now, the others drawn as absent with their status
+    (snakemake chapter6_partial --forcerun chapter6_partial); <results>/chapter6_partial/."""
+    output:
+        h5=f"{R}/chapter6_partial/chapter6.h5",
+        rendered=_ch6_render_outputs(f"{R}/chapter6_partial"),
+    params:
+        outdir=f"{R}/chapter6_partial",
+        g0=TH["g0"],
+    log:
+        f"{R}/logs/chapter6_partial.log",
+    run:
+        dirs = " ".join(f"{R}/{c}" for c in CASES if Path(f"{R}/{c}/run/scene.json").exists())
+        if not dirs:
+            raise WorkflowError(f"chapter6_partial: no case of this configuration has a scene yet under {R}/")
+        shell(f"python -m granpost.chapter6 collect {dirs} --partial --combined-dir {R}/combined -o {output.h5} > {log} 2>&1 && "
+              f"python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} >> {log} 2>&1")
