@@ -120,14 +120,31 @@ def _seed_record(case_dir: Path) -> dict:
     return rec
 
 
-def _write_profile_group(g, prof) -> None:
+def combined_fig65(seed_profiles) -> dict:
+    """Fig. 6.5's per-slice ratios (each blocked as a ratio per seed) combined over seeds as granpost.replicas
+    combines fields: the mean, block errors / sqrt(R) x max(1, F) with F from the seed scatter."""
+    f65s = [p.extra.get("fig65", {}) for p in seed_profiles]
+    if not f65s or not all("nu" in f for f in f65s):
+        return {}
+    out = {}
+    R = len(f65s)
+    for k in ("nu", "sigma_over_T", "tau_over_sqrtT_du_dy"):
+        x = np.array([np.asarray(f[k], float) for f in f65s])
+        e = np.array([np.asarray(f[k + "_err"], float) for f in f65s])
+        F = replica_factor(x, e)[0] if R > 1 else 1.0
+        out[k] = x.mean(axis=0)
+        out[k + "_err"] = np.sqrt(np.mean(e ** 2, axis=0) / R) * (max(1.0, F) if np.isfinite(F) else 1.0)
+    return out
+
+
+def _write_profile_group(g, prof, fig65=None) -> None:
     cols = {}
     for k in ("y",) + PROFILE_FIELDS:
         if k in prof.fields:
             cols[k] = prof.fields[k]
         if k in prof.errors:
             cols[k + "_err"] = prof.errors[k]
-    f65 = prof.extra.get("fig65", {})
+    f65 = prof.extra.get("fig65") or fig65 or {}
     cols.update({"fig65_" + k: f65[k] for k in FIG65_FIELDS if k in f65})
     write_table(g, "slices", cols)
     sc = {}
@@ -224,7 +241,11 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
     for fname, gname in (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine")):
         p = Path(src) / fname
         if p.exists():
-            _write_profile_group(g.create_group(gname), read_profile(p))
+            f65 = None
+            if gname == "profile" and len(recs) > 1:  # granpost combine keeps no /extra: combine Fig. 6.5's here
+                seeds = [r["dir"] / "profiles.h5" for r in recs]
+                f65 = combined_fig65([read_profile(q) for q in seeds if q.exists()])
+            _write_profile_group(g.create_group(gname), read_profile(p), f65)
         elif gname == "profile" and not partial:
             raise FileNotFoundError(f"group {name}: {p} missing (collect --partial draws such a case as absent)")
     ts = g.create_group("timeseries")

@@ -194,6 +194,7 @@ def test_shipped_fixture_is_a_real_replica_run():
     for c in cases.values():
         assert len(c["seeds"]) == 2 and set(c["profile"]["replica_F"]) >= {"nu", "u", "T"}
         assert "profile_fine" in c and c["profile_fine"]["y"].size == 2 * c["profile"]["y"].size
+        assert np.isfinite(c["profile"]["fig65_sigma_over_T"]).all()  # Fig. 6.5 data survive the seed combination
         for ts in c["timeseries"].values():
             assert {"t", "T_mean", "T_global"} <= set(ts)
         assert {"richman", "neutral_nudem", "calibrated"} <= set(c["theory"])
