@@ -191,6 +191,8 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
 
     groups: dict[str, list[dict]] = {}
     for d in map(Path, case_dirs):
+        if partial and not (d / "run" / "scene.json").exists():
+            continue  # not even a scene yet: nothing to say about the case but its absence
         rec = _seed_record(d)
         sc, pa = rec["scene"], rec["params"]
         e = float(sc.get("e", pa.get("e")))
@@ -881,6 +883,35 @@ def provenance(h5, config: dict | None = None) -> dict:
                 slip_definition=SLIP_DEFINITION, trapped_layer_definition=TRAPPED_DEFINITION)
 
 
+def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None, g0: str = "thesis") -> Path:
+    """The theory of one case with the slip correction (6.29) at our fitted a, b of its psi (Fig. 6.8); no fit at
+    that psi, or no steady solution, is recorded as converged=False with the reason (never an error)."""
+    sc = json.loads(Path(scene_json).read_text())
+    a, b, msg = fit_parameters(json.loads(Path(fit_json).read_text()), sc["psi"])
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    if math.isfinite(a) and math.isfinite(b):
+        return C.solve_theory_case(scene_json, "corrected", out, log, slip_a=a, slip_b=b,
+                                   dissipation_prefactor=dissipation_prefactor, g0=g0)
+    Path(log).parent.mkdir(parents=True, exist_ok=True)
+    Path(log).write_text(f"not converged: no calibrated slip correction: {msg}\n")
+    return C.record_theory_failure(out, log, "granpost.chapter6 fit: no (a, b)", wall="calibrated",
+                                   nu_bar=sc["nu_bar"], nu_bar_source="scene")
+
+
+def ship(h5, outdir, config: dict | None = None, g0: str = "thesis") -> dict:
+    """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json."""
+    import shutil
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    dest = outdir / "chapter6.h5"
+    if Path(h5).resolve() != dest.resolve():
+        shutil.copyfile(h5, dest)
+    res = render(dest, outdir, g0=g0)
+    C._dump(provenance(dest, config), outdir / "provenance.json")
+    return res
+
+
 def _cpu_count() -> int:
     import os
 
@@ -903,6 +934,19 @@ def main(argv=None) -> int:
     f.add_argument("case_dirs", nargs="+")
     f.add_argument("--combined-dir")
     f.add_argument("-o", "--output", required=True)
+    t = sub.add_parser("theory-calibrated", help="theory with OUR fitted slip correction (wall corrected, a, b of the "
+                                                 "case's psi) -> theory.h5; a missing fit or failed solve is recorded")
+    t.add_argument("--fit", required=True, help="fit_slip_correction.json (python -m granpost.chapter6 fit)")
+    t.add_argument("--scene", required=True)
+    t.add_argument("--dissipation-prefactor", type=float, default=None)
+    t.add_argument("--g0", default="thesis")
+    t.add_argument("--log", required=True)
+    t.add_argument("-o", "--output", required=True)
+    sh = sub.add_parser("ship", help="chapter6.h5 -> OUTDIR: the h5, figures, summary, fit, results.md, provenance")
+    sh.add_argument("h5")
+    sh.add_argument("-o", "--outdir", required=True)
+    sh.add_argument("--g0", default="thesis")
+    sh.add_argument("--config-json", default="{}", help="the workflow configuration (JSON text)")
     p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
     p.add_argument("h5")
     p.add_argument("--config", help="the workflow configuration as JSON")
@@ -913,6 +957,10 @@ def main(argv=None) -> int:
             print(collect(args.case_dirs, args.output, args.combined_dir, partial=args.partial))
         elif args.cmd == "fit":
             C._dump(fit_from_runs(args.case_dirs, args.combined_dir), args.output)
+        elif args.cmd == "theory-calibrated":
+            theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0)
+        elif args.cmd == "ship":
+            ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0)
         elif args.cmd == "render":
             res = render(args.h5, args.outdir, g0=args.g0)
             print("\n".join(res["figures"].values()))

@@ -11,7 +11,7 @@
 # the "calibrated" theory of Fig. 6.8 (theory wall "corrected" with our a, b), per case in <case>/chapter6/.
 # Uses R, CASES, TH, THEORY_LABELS, config and _cases from the Snakefile; only wires (docs/CONTRACTS.md).
 import json as _json6
-import math
+import shlex as _shlex6
 
 SHIP = config.get("ship_dir", "docs/results/thesis")
 FINE_SLICES = 2 * int(config["cg"]["slices"])
@@ -100,21 +100,11 @@ rule theory_calibrated:
         f"{R}/{{case}}/chapter6/theory_calibrated.h5",
     log:
         f"{R}/{{case}}/logs/theory_calibrated.log",
-    run:
-        from granpost.chapter6 import fit_parameters
-        from granpost.compare import record_theory_failure, solve_theory_case
-
-        sc = _json6.loads(Path(input.scene).read_text())
-        a, b, msg = fit_parameters(_json6.loads(Path(input.fit).read_text()), sc["psi"])
-        pref = _cases.dissipation_prefactor(TH["dissipation_prefactor"])
-        if math.isfinite(a) and math.isfinite(b):
-            solve_theory_case(input.scene, "corrected", output[0], log[0], slip_a=a, slip_b=b,
-                              dissipation_prefactor=pref, g0=TH["g0"])
-        else:
-            Path(log[0]).parent.mkdir(parents=True, exist_ok=True)
-            Path(log[0]).write_text(f"not converged: no calibrated slip correction: {msg}\n")
-            record_theory_failure(output[0], log[0], "granpost.chapter6 fit: no (a, b)", wall="calibrated",
-                                  nu_bar=sc["nu_bar"], nu_bar_source="scene")
+    params:
+        opts=f"--dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}",
+    shell:
+        "python -m granpost.chapter6 theory-calibrated --fit {input.fit} --scene {input.scene} {params.opts} "
+        "--log {log} -o {output}"
 
 
 rule chapter6_collect:
@@ -166,15 +156,12 @@ rule ship:
     params:
         outdir=SHIP,
         g0=TH["g0"],
-        cfg=f"{CH6}/config.json",
-        config_json=_json6.dumps(config, default=str),
+        config_json=_shlex6.quote(_json6.dumps(config, default=str)),
     log:
         f"{R}/logs/ship.log",
-    run:
-        Path(params.cfg).write_text(params.config_json)
-        shell("cp {input} {output.h5} && "
-              "python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} > {log} 2>&1 && "
-              "python -m granpost.chapter6 provenance {output.h5} --config {params.cfg} -o {output.prov} >> {log} 2>&1")
+    shell:
+        "python -m granpost.chapter6 ship {input} -o {params.outdir} --g0 {params.g0} "
+        "--config-json {params.config_json} > {log} 2>&1"
 
 
 rule chapter6_partial:
@@ -185,12 +172,11 @@ rule chapter6_partial:
         rendered=_ch6_render_outputs(f"{R}/chapter6_partial"),
     params:
         outdir=f"{R}/chapter6_partial",
+        dirs=[f"{R}/{c}" for c in CASES] + EXTRA6,
+        combined=f"{R}/combined",
         g0=TH["g0"],
     log:
         f"{R}/logs/chapter6_partial.log",
-    run:
-        dirs = " ".join(f"{R}/{c}" for c in CASES if Path(f"{R}/{c}/run/scene.json").exists())
-        if not dirs:
-            raise WorkflowError(f"chapter6_partial: no case of this configuration has a scene yet under {R}/")
-        shell(f"python -m granpost.chapter6 collect {dirs} --partial --combined-dir {R}/combined -o {output.h5} > {log} 2>&1 && "
-              f"python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} >> {log} 2>&1")
+    shell:
+        "python -m granpost.chapter6 collect {params.dirs} --partial --combined-dir {params.combined} -o {output.h5} "
+        "> {log} 2>&1 && python -m granpost.chapter6 render {output.h5} -o {params.outdir} --g0 {params.g0} >> {log} 2>&1"
