@@ -77,12 +77,9 @@ def test_trapped_layer_is_the_printed_6_30():
     assert D.trapped_layer(3132, 200.0, 0.44, 0.44) == 0.0
 
 
-def test_slip_is_blocked_jointly_over_both_walls(tmp_path):
-    """Frames with the symmetric linear profile u = c + (1 - 2c) y/H, c random per frame: u_w = c at both walls
-    in every frame.  The blocked error of u_w must be the blocked error of c itself (the two walls are fully
-    correlated); independent propagation of the two wall errors would give 1/sqrt(2) of it."""
-    H, Lx, Lz, n_frames = 10.0, 6.0, 6.0, 64
-    rng = np.random.default_rng(7)
+def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7):
+    """Synthetic dumps: u = c + (1 - 2c) y/H with c random per frame (u_w = c at both walls), no contacts."""
+    rng = np.random.default_rng(seed)
     c = rng.uniform(0.05, 0.25, n_frames)
     y0 = rng.uniform(0.5, H - 0.5, 600)
     frames = []
@@ -90,7 +87,17 @@ def test_slip_is_blocked_jointly_over_both_walls(tmp_path):
         v = np.zeros((y0.size, 3))
         v[:, 0] = ck + (1 - 2 * ck) * y0 / H
         frames.append((1000 * (k + 1), atoms_array(y0, v=v, Lx=Lx, Lz=Lz, rng=rng), no_contacts()))
-    write_run(tmp_path, frames, H, Lx, Lz)
+    write_run(run_dir, frames, H, Lx, Lz, scene_extra={"e": 0.8, "psi": math.pi / 5, "seed": seed, "wall": "hex",
+                                                      "nu_bar": 0.3, "N": 600})
+    return c
+
+
+def test_slip_is_blocked_jointly_over_both_walls(tmp_path):
+    """Frames with the symmetric linear profile u = c + (1 - 2c) y/H, c random per frame: u_w = c at both walls
+    in every frame.  The blocked error of u_w must be the blocked error of c itself (the two walls are fully
+    correlated); independent propagation of the two wall errors would give 1/sqrt(2) of it."""
+    H = 10.0
+    c = _symmetric_slip_run(tmp_path, H=H)
     tr = CouetteTrajectory(numbered_files(tmp_path / "dump", "atoms.*"), numbered_files(tmp_path / "dump", "contacts.*"))
     est = D.block_estimator({"e": 0.8, "psi": math.pi / 5})
     r = CouetteProfile(tr, H=H, n_slices=20, derived=est).run().results
@@ -104,6 +111,34 @@ def test_slip_is_blocked_jointly_over_both_walls(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------ chapter6
+def test_collect_keeps_the_profile_and_the_status_of_a_run_folder(tmp_path):
+    """A case folder (synthetic dumps through granpost profile) -> chapter6.h5 -> load: the jointly blocked
+    scalars, the profile, the time series and the run status come back unchanged; no theory is no theory."""
+    from granpost.profile import write_run_profile
+
+    case = tmp_path / "e0.800_psipi5_s7"
+    run = case / "run"
+    c = _symmetric_slip_run(run)
+    (run / "run.json").write_text(json.dumps({"status": "steady", "cpu_seconds": 12.5, "wall_seconds": 20.0}))
+    t = np.arange(1, 1001) * 0.5
+    (run / "timeseries.csv").write_text("t,T_mean,T_global\n" + "\n".join(f"{a},{1e-3},{2e-2}" for a in t) + "\n")
+    (case / "case.json").write_text(json.dumps({"e": 0.8, "psi": math.pi / 5, "psi_label": "pi/5", "seed": 7}))
+    write_run_profile(run, case / "profiles.h5", n_slices=20)
+    h5 = C6.collect([case], tmp_path / "chapter6.h5")
+    cc = C6.load(h5)["e0.800_psipi5"]
+    assert cc["status"] == "steady" and cc["seeds"] == [7] and cc["cpu_seconds"] == [12.5]
+    assert C6.scalar(cc, "u_w")[0] == pytest.approx(c.mean(), abs=1e-9)
+    assert C6.scalar(cc, "u_w")[1] == pytest.approx(float(reblock(c).err), rel=1e-6)
+    assert cc["profile"]["y"].size == 20 and "profile_fine" not in cc and cc["theory"] == {}
+    ts = cc["timeseries"]["s7"]
+    assert 100 <= ts["t"].size <= C6.TS_POINTS and ts["t"][-1] == 500.0 and np.all(ts["T_global"] == 2e-2)
+    with pytest.raises(FileNotFoundError, match="profiles.h5"):
+        (case / "profiles.h5").unlink()
+        C6.collect([case], tmp_path / "x.h5")
+    cc = C6.load(C6.collect([case], tmp_path / "x.h5", partial=True))["e0.800_psipi5"]
+    assert "profile" not in cc and "e = 0.2, 0.5, 0.6, 0.7, 0.8 (steady)" in C6.missing_note([cc], C6.PI5)
+
+
 def _case(e, psi, status="steady", R=None, Rerr=0.1, seeds=None):
     sc = {} if R is None else {"slip_ratio": R, "slip_ratio_err": Rerr}
     return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=status,
