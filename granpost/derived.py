@@ -50,14 +50,16 @@ def wall_value(y, f, wall_y: float, window=WALL_WINDOW, order: int = WALL_FIT_OR
     """(6.13): the bulk profile ``f`` extrapolated to the wall plane ``wall_y`` by a least-squares polynomial of
     ``order`` over the window ``window`` (distance from the wall, d); nan if too few finite slices.
 
+    ``wall_y <= 0``: the bottom wall (the gap lies above it), else the top wall (the gap lies below).
     ``edges`` None: the points ``(y, f)`` whose ``y`` lies in the window, equal weights (for ``u`` at the
-    slices' mass centres).  ``edges`` given: each slice weighted by the length of its overlap with the window
-    and placed at the overlap's centre -- the discrete form of the continuous least-squares line over the
-    window, so that slices straddling the window's ends count by the part inside (for ``nu`` and ``T``, whose
-    layering next to a wall makes the centre-in-window selection depend on where the slice edges fall).
+    slices' mass centres).  ``edges`` given: each slice, at its centre, weighted by the length of its overlap
+    with the window -- the discrete form of the continuous least-squares line over the window, so that slices
+    straddling the window's ends count by the part inside (for ``nu`` and ``T``, whose layering next to a wall
+    makes the centre-in-window selection depend on where the slice edges fall).
     """
     f = np.asarray(f, float)
-    lo, hi = sorted((wall_y + np.sign(0.5 - (wall_y > 0)) * window[0], wall_y + np.sign(0.5 - (wall_y > 0)) * window[1]))
+    inward = 1.0 if wall_y <= 0 else -1.0
+    lo, hi = sorted((wall_y + inward * window[0], wall_y + inward * window[1]))
     if edges is None:
         x = np.asarray(y, float)
         w = window_mask(x, wall_y, window).astype(float)
