@@ -37,7 +37,7 @@ PROFILE_FIELDS = ("nu", "u", "T", "du_dy", "sigma_yy", "sigma_xy")
 FIG65_FIELDS = ("nu", "nu_err", "sigma_over_T", "sigma_over_T_err", "tau_over_sqrtT_du_dy",
                 "tau_over_sqrtT_du_dy_err")
 WALL_SCALARS = ("u_w", "u_w_bottom", "u_w_top", "u_w_slice", "nu_0", "T_0", "tau_over_sigma", "slip_ratio",
-                "slip_ratio_raw", "h", "trapped_layer", "nu_mean", "T_mean", "sigma", "tau")
+                "slip_ratio_raw", "h", "trapped_layer", "nu_mean", "T_mean", "sigma", "tau", "tau_over_sigma_wall_ts")
 SEED_SCALARS = ("u_w", "tau_over_sigma", "slip_ratio", "trapped_layer", "nu_mean")
 THEORY_FIELDS = ("y", "nu", "u", "T")
 TS_COLUMNS = ("t", "T_mean", "T_global")
@@ -387,7 +387,8 @@ def fit_parameters(fit_doc: dict, psi: float) -> tuple[float, float, str]:
 SUMMARY_COLUMNS = [
     "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "theory", "converged", "message",
     "nu_bar_theory", "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
-    "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_theory",
+    "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_wall_ts_dem",
+    "tau_over_sigma_wall_ts_dem_err", "tau_over_sigma_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_0_dem", "T_0_dem", "nu_mean_dem", "trapped_layer_dem",
     "trapped_layer_dem_err", "replica_F_u", "cpu_seconds",
 ]
@@ -403,6 +404,7 @@ def summary_rows(cases: dict) -> list[dict]:
                     cpu_seconds=float(np.nansum(c["cpu_seconds"])),
                     replica_F_u=p.get("replica_F", {}).get("u", ""))
         for key, col in (("u_w", "u_w_dem"), ("tau_over_sigma", "tau_over_sigma_dem"),
+                         ("tau_over_sigma_wall_ts", "tau_over_sigma_wall_ts_dem"),
                          ("slip_ratio", "slip_ratio_dem"), ("trapped_layer", "trapped_layer_dem")):
             base[col], base[col + "_err"] = scalar(c, key)
         base["u_w_fine_dem"], base["u_w_fine_dem_err"] = scalar(c, "u_w", "profile_fine")
@@ -794,8 +796,10 @@ def fig6_11(cases: dict, out, e: float = 0.7, psi: float = PI3) -> Path:
 
 
 def fig6_12(cases: dict, out) -> Path:
-    """Fig. 6.12: tau/sigma against e: DEM pi/5 (filled circles), pi/3 (open circles); theory with the
-    modified conditions: pi/5 calibrated slip (6.29) + (6.19) (filled squares), pi/3 u_w = q_w = 0 (open)."""
+    """Fig. 6.12: tau/sigma against e: DEM pi/5 (filled circles), pi/3 (open circles) -- the gap averages of the
+    slice stresses, blocked as a ratio; crosses: the walls' forces of the runner's time series (a denser sample
+    of the same window, a check); theory with the modified conditions: pi/5 calibrated slip (6.29) + (6.19)
+    (filled squares), pi/3 u_w = q_w = 0 (open)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     notes = []
@@ -804,6 +808,8 @@ def fig6_12(cases: dict, out) -> Path:
         cs = select(cases, psi)
         _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, color=col,
                       label=f"DEM psi={_psi_name(psi)} ({'filled' if filled else 'open'}; non-steady open, labelled)")
+        _scatter_vs_e(ax, cs, "tau_over_sigma_wall_ts", marker="x", color=col, de=0.006,
+                      label=f"DEM psi={_psi_name(psi)}, wall forces of timeseries.csv (at e + 0.006)")
         pts = {}
         for c in cs:
             # the first converged solution in the order of preference (ours, then the thesis's coefficients)
