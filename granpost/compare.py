@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.profiles import Profile, _jsonable, read_profile, write_profile
+from theory.fileio import atomic_write, write_json
+from theory.profiles import Profile, read_profile, write_profile
 
 FIELDS = ("nu", "u", "T")
 NUDEM_SUFFIX = "_nudem"
@@ -306,13 +307,7 @@ def _json_or_empty(path) -> dict:
 
 
 def cpu_seconds(run: dict) -> float:
-    for k in ("cpu_seconds", "cpu_time", "cpu_s", "cpu"):
-        if k in run:
-            try:
-                return float(run[k])
-            except (TypeError, ValueError):
-                pass
-    return float("nan")
+    return float(run["cpu_seconds"]) if "cpu_seconds" in run else float("nan")  # run.json (lammps_inputs.runner)
 
 
 def compare_case(case_dir, g0: str = "thesis") -> dict:
@@ -394,13 +389,11 @@ def summary_rows(comparisons: list[dict]) -> list[dict]:
 def write_summary(comparisons: list[dict], path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_write(path, newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, restval="")
         w.writeheader()
         for r in summary_rows(comparisons):
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    tmp.replace(path)
     return path
 
 
@@ -426,9 +419,7 @@ def fit_slip_correction(comparisons: list[dict]) -> dict:
 def _dump(obj, path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, default=_jsonable, allow_nan=True) + "\n")
-    tmp.replace(path)
+    write_json(path, obj, sort_keys=False)
 
 
 def main(argv=None) -> int:

@@ -39,8 +39,8 @@ try:  # pandas' C tokenizer is ~2.5x faster than numpy.fromstring on dump text
 except Exception:  # pragma: no cover - pandas comes with the snakemake plugin dependency
     _pd = None
 
-ATOM_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "fx", "fy", "fz")
-CONTACT_COLUMNS = ("id1", "id2", "type1", "type2", "dx", "dy", "dz", "fx", "fy", "fz")
+from lammps_inputs.formats import ATOM_COLUMNS, CONTACT_COLUMNS  # noqa: F401,E402 (the columns the readers need)
+
 
 _CHUNK = 1 << 22
 _MARK = b"ITEM: TIMESTEP"

@@ -49,6 +49,7 @@ Definitions (dimensionless units; flowing spheres = atom type 1 unless told othe
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Iterable, Iterator
 
 import numpy as np
@@ -68,10 +69,81 @@ _CI = {k: i for i, k in enumerate(_SCAL)}
 _PAIRS = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
 
 
-def hooke_contact_forces(d, typ, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1,)):
+@dataclass
+class FrameSums:
+    """The additive sums of one frame: per slice (``n_slices x len(_SLAB)``) and per frame (``_SCAL``)."""
+
+    slab: np.ndarray
+    scal: np.ndarray
+
+    def vector(self) -> np.ndarray:
+        return np.concatenate([self.slab.ravel(), self.scal])
+
+
+def _where(fr: DumpFrame) -> str:
+    return f"{fr.path}: frame {fr.index} (timestep {fr.timestep})"
+
+
+def _moment_matrix(m, y, v, vol_i) -> np.ndarray:
+    """(n_particles, 16) per-particle moments in the order of ``_SLAB[1:16]`` then the volume."""
+    M = np.empty((y.size, 16))
+    M[:, 15] = vol_i
+    M[:, 0] = m
+    M[:, 1] = m * y
+    M[:, 2] = m * y * y
+    M[:, 3:6] = m[:, None] * v
+    M[:, 6:9] = (m * y)[:, None] * v
+    mv = m[:, None] * v
+    M[:, 9] = mv[:, 0] * v[:, 0]
+    M[:, 10] = mv[:, 1] * v[:, 1]
+    M[:, 11] = mv[:, 2] * v[:, 2]
+    M[:, 12] = mv[:, 0] * v[:, 1]
+    M[:, 13] = mv[:, 0] * v[:, 2]
+    M[:, 14] = mv[:, 1] * v[:, 2]
+    return M
+
+
+@dataclass
+class Atoms:
+    """The per-atom columns of one dump frame, looked up by name (``lammps_inputs.formats.ATOM_COLUMNS``)."""
+
+    id: np.ndarray      # (n,) int
+    type: np.ndarray    # (n,) int
+    pos: np.ndarray     # (n, 3) x y z
+    vel: np.ndarray     # (n, 3) vx vy vz
+    radius: np.ndarray  # (n,)
+    force: np.ndarray   # (n, 3) fx fy fz
+
+    @classmethod
+    def from_frame(cls, fr: DumpFrame) -> "Atoms":
+        return cls(id=fr.col("id").astype(np.int64), type=fr.col("type").astype(np.int64),
+                   pos=fr.cols(("x", "y", "z")), vel=fr.cols(("vx", "vy", "vz")), radius=fr.col("radius"),
+                   force=fr.cols(("fx", "fy", "fz")))
+
+
+@dataclass
+class Contacts:
+    """The per-contact columns of one dump frame, by name (``lammps_inputs.formats.CONTACT_COLUMNS``):
+    ``branch = x_id1 - x_id2`` as dumped, ``force`` on ``id1``."""
+
+    id1: np.ndarray
+    id2: np.ndarray
+    branch: np.ndarray  # (m, 3) dx dy dz
+    force: np.ndarray   # (m, 3) fx fy fz
+
+    @classmethod
+    def from_frame(cls, fr: DumpFrame) -> "Contacts":
+        return cls(id1=fr.col("id1").astype(np.int64), id2=fr.col("id2").astype(np.int64),
+                   branch=fr.cols(("dx", "dy", "dz")), force=fr.cols(("fx", "fy", "fz")))
+
+    def take(self, rows: np.ndarray) -> "Contacts":
+        return Contacts(self.id1[rows], self.id2[rows], self.branch[rows], self.force[rows])
+
+
+def hooke_contact_forces(atoms: Atoms, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1,)):
     """The frictionless ``gran/hooke`` contact forces exactly as LAMMPS applied them in the dumped step.
 
-    ``d``: atom array (dump columns), ``r1``, ``r2``: rows of each contact's id1, id2, ``l = x_id1 - x_id2``.
+    ``atoms``: the frame's :class:`Atoms`, ``r1``, ``r2``: rows of each contact's id1, id2, ``l = x_id1 - x_id2``.
     ``f_1 = l [k_n (R_1 + R_2 - r)/r - m_eff gamma_n (v_1 - v_2).l / r^2]`` with the velocities LAMMPS used:
     the half-step ``v(t + dt/2) = v(t + dt) - (dt/2) F/m`` of integrated atoms (the dump holds ``v(t + dt)``
     and the step's ``F``), the imposed velocity of kinematically moved (glued) spheres.
@@ -82,22 +154,22 @@ def hooke_contact_forces(d, typ, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1
     relative (0.7 % at e = 0.7, n_c = 50), systematically, in a way that depends on the domain decomposition.
     The tests check these forces against LAMMPS's per-atom forces to 1e-6.
     """
-    mass_items = dict(mass).items()
+    typ = atoms.type
     mtab = np.zeros(int(typ.max()) + 1)
-    for t_, m_ in mass_items:
+    for t_, m_ in dict(mass).items():
         if int(t_) < mtab.size:
             mtab[int(t_)] = float(m_)
     m_at = mtab[typ]
     if np.any(m_at <= 0):
         raise ValueError("contact forces: an atom type without mass in the scene")
     integ = np.isin(typ, np.asarray(integrated, dtype=np.int64))
-    vh = d[:, 5:8] - np.where(integ[:, None], 0.5 * dt * d[:, 9:12] / m_at[:, None], 0.0)
+    vh = atoms.vel - np.where(integ[:, None], 0.5 * dt * atoms.force / m_at[:, None], 0.0)
     m1, m2 = m_at[r1], m_at[r2]
     meff = m1 * m2 / (m1 + m2)
     rsq = (l * l).sum(axis=1)
     r = np.sqrt(rsq)
     vnnr = ((vh[r1] - vh[r2]) * l).sum(axis=1)
-    ccel = kn * (d[r1, 8] + d[r2, 8] - r) / r - meff * gamma_n * vnnr / rsq
+    ccel = kn * (atoms.radius[r1] + atoms.radius[r2] - r) / r - meff * gamma_n * vnnr / rsq
     return ccel[:, None] * l
 
 
@@ -249,133 +321,147 @@ class CouetteProfile(AnalysisBase):
         self._duplicates = 0
 
     def _frame_sums(self, fa: DumpFrame, fc: DumpFrame | None) -> np.ndarray:
-        where = f"{fa.path}: frame {fa.index} (timestep {fa.timestep})"
+        """The additive sums of one frame (slice moments, then per-frame scalars) as one vector."""
+        atoms = Atoms.from_frame(fa)
+        self._check_box(fa)
+        sums = FrameSums(np.zeros((self.n, len(_SLAB))), np.zeros(len(_SCAL)))
+        flow = self._particle_moments(atoms, sums, _where(fa))
+        fpair = self._contact_sums(atoms, fc, fa.box, sums, _where(fa))
+        self._wall_forces(atoms, flow, fpair, sums)
+        return sums.vector()
+
+    def _check_box(self, fa: DumpFrame) -> None:
         box = fa.box
         area = (box[0, 1] - box[0, 0]) * (box[2, 1] - box[2, 0])
         if self.area is None:
             self.area, self.box = area, box.copy()
         elif abs(area - self.area) > 1e-9 * self.area:
-            raise DumpFormatError(f"{where}: box changed (area {area} vs {self.area})")
-        d = fa.data
-        typ = d[:, 1].astype(np.int64)
-        flow = typ == self.types[0]
-        fl = d[flow]
-        y = fl[:, 3]
-        v = fl[:, 5:8]
-        R = fl[:, 8]
+            raise DumpFormatError(f"{_where(fa)}: box changed (area {area} vs {self.area})")
+
+    def _particle_moments(self, atoms: Atoms, sums: "FrameSums", where: str) -> np.ndarray:
+        """Kernel-weighted mass, momentum and second moments of the flowing spheres per slice (and their
+        kinetic energy flux when a mean velocity is given); returns the mask of flowing spheres."""
+        flow = atoms.type == self.types[0]
+        y, v, R = atoms.pos[flow, 1], atoms.vel[flow], atoms.radius[flow]
         if not np.all(R > 0):
             raise DumpFormatError(f"{where}: non-positive radius")
         vol_i = (4.0 / 3.0) * math.pi * R ** 3
         m = self.rho_p * vol_i
         kv, wv = slab_weights_sparse(self.ds, self.n, y, R, "sphere")
         kW, W = (kv, wv) if self.kernel == "sphere" else slab_weights_sparse(self.ds, self.n, y, R, "point")
-        # moment matrix (n_particles, n_moments) -> (n_slices, n_moments) by one weighted bincount
-        M = np.empty((y.size, 16))
-        M[:, 15] = vol_i
-        M[:, 0] = m
-        M[:, 1] = m * y
-        M[:, 2] = m * y * y
-        M[:, 3:6] = m[:, None] * v
-        M[:, 6:9] = (m * y)[:, None] * v
-        mv = m[:, None] * v
-        M[:, 9] = mv[:, 0] * v[:, 0]
-        M[:, 10] = mv[:, 1] * v[:, 1]
-        M[:, 11] = mv[:, 2] * v[:, 2]
-        M[:, 12] = mv[:, 0] * v[:, 1]
-        M[:, 13] = mv[:, 0] * v[:, 2]
-        M[:, 14] = mv[:, 1] * v[:, 2]
-        slab = np.zeros((self.n, len(_SLAB)))
+        M = _moment_matrix(m, y, v, vol_i)
         if self.mean_velocity is not None:
             V = v - self.mean_velocity(y)
             M = np.column_stack([M, 0.5 * m * (V * V).sum(axis=1) * V[:, 1]])
-        S = accumulate(kW, W, M, self.n)
+        S = accumulate(kW, W, M, self.n)  # (n_particles, n_moments) -> (n_slices, n_moments), one product
+        slab = sums.slab
         slab[:, 1:16] = S[:, :15]
         slab[:, 0] = S[:, 15] if self.kernel == "sphere" else accumulate(kv, wv, vol_i[:, None], self.n)[:, 0]
         if self.mean_velocity is not None:
             slab[:, _SI["qk"]] = S[:, 16]
-        scal = np.zeros(len(_SCAL))
-        for k, t in ((0, self.types[1]), (3, self.types[2])):
-            scal[k:k + 3] = d[typ == t][:, 9:12].sum(axis=0)
-        scal[_CI["n_flow"]] = flow.sum()
-        scal[_CI["vol_flow"]] = vol_i.sum()
+        sums.scal[_CI["n_flow"]] = flow.sum()
+        sums.scal[_CI["vol_flow"]] = vol_i.sum()
+        return flow
 
-        # per-atom external (flat-wall) force on flowing spheres = dump force - sum of pair forces
-        ids = d[:, 0].astype(np.int64)
-        fpair = np.zeros((d.shape[0], 3))
-        if fc is not None and fc.data.shape[0]:
-            c = fc.data
-            id1 = c[:, 0].astype(np.int64)
-            id2 = c[:, 1].astype(np.int64)
-            # a pair listed twice (newton off across MPI ranks) must count once
-            key = np.minimum(id1, id2) * (int(max(id1.max(), id2.max())) + 1) + np.maximum(id1, id2)
-            uniq, first = np.unique(key, return_index=True)
-            if uniq.size < key.size:
-                self._duplicates += key.size - uniq.size
-                first.sort()
-                c, id1, id2 = c[first], id1[first], id2[first]
-            lut = np.full(max(ids.max(), id1.max(), id2.max()) + 1, -1, dtype=np.int64)
-            lut[ids] = np.arange(ids.size)
-            r1, r2 = lut[id1], lut[id2]
-            if (r1 < 0).any() or (r2 < 0).any():
-                raise DumpFormatError(f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact ids not "
-                                      f"in the atom frame {where}")
-            # branch vectors from the atom positions (the local dump's dx, dy, dz carry LAMMPS's default
-            # 6 significant digits, too few for the overlap ~1e-4 of a stiff contact), minimum image in x, z;
-            # the dump's own dx, dy, dz must agree (sign convention check)
-            l_dump = c[:, 4:7]
-            l = d[r1, 2:5] - d[r2, 2:5]
-            for ax in (0, 2):
-                Lb = box[ax, 1] - box[ax, 0]
-                l[:, ax] -= Lb * np.round(l[:, ax] / Lb)
-            f = c[:, 7:10]
-            if self.hooke is not None:
-                f_dump = f
-                f = hooke_contact_forces(d, typ, r1, r2, l, **self.hooke)
-                # the recomputed forces may differ from pair/local's only by its dashpot lag (~gamma_n dt/2)
-                dev = np.abs(f - f_dump).sum() / max(np.abs(f_dump).sum(), 1e-300)
-                self._max_force_dev = max(self._max_force_dev, dev)
-                lim = 3.0 * 0.5 * self.hooke["gamma_n"] * self.hooke["dt"] + 0.01
-                if dev > lim:
-                    raise DumpFormatError(
-                        f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): the contact forces recomputed with "
-                        f"gran/hooke (kn = {self.hooke['kn']:.6g}, gamma_n = {self.hooke['gamma_n']:.6g}) differ from "
-                        f"the dumped ones by {dev:.3g} (relative, summed), more than a dashpot lag ({lim:.3g}): the "
-                        f"scene's contact parameters or masses do not match the run")
-            y1 = d[r1, 3]
-            y2 = d[r2, 3]
-            bad = np.abs(l - l_dump).max(axis=1) > 1e-3
-            if bad.any():
-                k = int(np.argmax(bad))
-                raise DumpFormatError(
-                    f"{fc.path}: frame {fc.index} (timestep {fc.timestep}): contact {int(id1[k])}-{int(id2[k])} has "
-                    f"(dx, dy, dz) = {tuple(np.round(l_dump[k], 6))} but x_id1 - x_id2 = {tuple(np.round(l[k], 6))} "
-                    f"(minimum image): the contact dump must hold dx = x_id1 - x_id2 (docs/CONTRACTS.md)")
-            # both ends glued: not part of the flow (the contract excludes them; skip if present)
-            keep = (typ[r1] == self.types[0]) | (typ[r2] == self.types[0])
-            Rc = d[r1, 8]
-            lam = segment_weights(self.edges, y1[keep], y2[keep], Rc[keep], self.kernel)
-            fl_ = (f[keep][:, :, None] * l[keep][:, None, :]).reshape(-1, 9)  # f_i l_j
-            slab[:, 16:25] = lam @ fl_
-            if self.mean_velocity is not None:
-                # collisional energy flux: (1/2) f.(V_1 + V_2) l_y along the branch; glued spheres carry V = 0
-                Vall = np.where((typ == self.types[0])[:, None], d[:, 5:8] - self.mean_velocity(d[:, 3]), 0.0)
-                pw = 0.5 * ((f * (Vall[r1] + Vall[r2])).sum(axis=1) * l[:, 1])
-                slab[:, _SI["qc"]] = lam @ pw[keep]
-            nat = d.shape[0]
-            for k in range(3):
-                fpair[:, k] = np.bincount(r1, f[:, k], nat) - np.bincount(r2, f[:, k], nat)
-        fext = d[flow, 9:12] - fpair[flow]
-        lower = y < 0.5 * self.H
-        scal[6:9] = -fext[lower].sum(axis=0)  # force of the flow on the bottom flat wall
-        scal[9:12] = -fext[~lower].sum(axis=0)
-        return np.concatenate([slab.ravel(), scal])
+    def _contact_sums(self, atoms: Atoms, fc: DumpFrame | None, box: np.ndarray, sums: "FrameSums",
+                      where: str) -> np.ndarray:
+        """Contact stress ``f_i l_j`` spread along the branch vectors per slice (and the collisional energy
+        flux); returns the (n_atoms, 3) sum of the pair forces on each atom."""
+        fpair = np.zeros((atoms.id.size, 3))
+        if fc is None or not fc.data.shape[0]:
+            return fpair
+        con = self._unique_contacts(Contacts.from_frame(fc))
+        r1, r2 = self._contact_rows(atoms, con, fc, where)
+        l = self._branch_vectors(atoms, con, r1, r2, box, fc)
+        f = con.force if self.hooke is None else self._hooke_forces(atoms, con, r1, r2, l, fc)
+        flowing = atoms.type == self.types[0]
+        # both ends glued: not part of the flow (the contract excludes them; skip if present)
+        keep = flowing[r1] | flowing[r2]
+        lam = segment_weights(self.edges, atoms.pos[r1, 1][keep], atoms.pos[r2, 1][keep], atoms.radius[r1][keep],
+                              self.kernel)
+        sums.slab[:, 16:25] = lam @ (f[keep][:, :, None] * l[keep][:, None, :]).reshape(-1, 9)  # f_i l_j
+        if self.mean_velocity is not None:
+            # collisional energy flux: (1/2) f.(V_1 + V_2) l_y along the branch; glued spheres carry V = 0
+            Vall = np.where(flowing[:, None], atoms.vel - self.mean_velocity(atoms.pos[:, 1]), 0.0)
+            pw = 0.5 * ((f * (Vall[r1] + Vall[r2])).sum(axis=1) * l[:, 1])
+            sums.slab[:, _SI["qc"]] = lam @ pw[keep]
+        nat = atoms.id.size
+        for k in range(3):
+            fpair[:, k] = np.bincount(r1, f[:, k], nat) - np.bincount(r2, f[:, k], nat)
+        return fpair
+
+    def _unique_contacts(self, con: Contacts) -> Contacts:
+        """A pair listed twice (newton off across MPI ranks) counts once."""
+        key = np.minimum(con.id1, con.id2) * (int(max(con.id1.max(), con.id2.max())) + 1) + np.maximum(con.id1, con.id2)
+        uniq, first = np.unique(key, return_index=True)
+        if uniq.size == key.size:
+            return con
+        self._duplicates += key.size - uniq.size
+        first.sort()
+        return con.take(first)
+
+    @staticmethod
+    def _contact_rows(atoms: Atoms, con: Contacts, fc: DumpFrame, where: str):
+        ids = atoms.id
+        lut = np.full(max(ids.max(), con.id1.max(), con.id2.max()) + 1, -1, dtype=np.int64)
+        lut[ids] = np.arange(ids.size)
+        r1, r2 = lut[con.id1], lut[con.id2]
+        if (r1 < 0).any() or (r2 < 0).any():
+            raise DumpFormatError(f"{_where(fc)}: contact ids not in the atom frame {where}")
+        return r1, r2
+
+    @staticmethod
+    def _branch_vectors(atoms: Atoms, con: Contacts, r1, r2, box, fc: DumpFrame) -> np.ndarray:
+        """``l = x_id1 - x_id2`` from the atom positions (the local dump's dx, dy, dz carry LAMMPS's default
+        6 significant digits, too few for the overlap ~1e-4 of a stiff contact), minimum image in x, z; the
+        dump's own dx, dy, dz must agree (sign convention check)."""
+        l = atoms.pos[r1] - atoms.pos[r2]
+        for ax in (0, 2):
+            Lb = box[ax, 1] - box[ax, 0]
+            l[:, ax] -= Lb * np.round(l[:, ax] / Lb)
+        bad = np.abs(l - con.branch).max(axis=1) > 1e-3
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise DumpFormatError(
+                f"{_where(fc)}: contact {int(con.id1[k])}-{int(con.id2[k])} has (dx, dy, dz) = "
+                f"{tuple(np.round(con.branch[k], 6))} but x_id1 - x_id2 = {tuple(np.round(l[k], 6))} "
+                f"(minimum image): the contact dump must hold dx = x_id1 - x_id2 (docs/CONTRACTS.md)")
+        return l
+
+    def _hooke_forces(self, atoms: Atoms, con: Contacts, r1, r2, l, fc: DumpFrame) -> np.ndarray:
+        """The recomputed gran/hooke forces; they may differ from pair/local's only by its dashpot lag."""
+        f_dump = con.force
+        f = hooke_contact_forces(atoms, r1, r2, l, **self.hooke)
+        dev = np.abs(f - f_dump).sum() / max(np.abs(f_dump).sum(), 1e-300)
+        self._max_force_dev = max(self._max_force_dev, dev)
+        lim = 3.0 * 0.5 * self.hooke["gamma_n"] * self.hooke["dt"] + 0.01
+        if dev > lim:
+            raise DumpFormatError(
+                f"{_where(fc)}: the contact forces recomputed with gran/hooke (kn = {self.hooke['kn']:.6g}, "
+                f"gamma_n = {self.hooke['gamma_n']:.6g}) differ from the dumped ones by {dev:.3g} (relative, "
+                f"summed), more than a dashpot lag ({lim:.3g}): the scene's contact parameters or masses do not "
+                f"match the run")
+        return f
+
+    def _wall_forces(self, atoms: Atoms, flow: np.ndarray, fpair: np.ndarray, sums: "FrameSums") -> None:
+        """Force of the flow on each wall: on its glued spheres (their per-atom forces) and on its flat plane
+        (minus the external force on the flowing spheres = dump force - sum of pair forces), by half-gap."""
+        for k, t in ((0, self.types[1]), (3, self.types[2])):
+            sums.scal[k:k + 3] = atoms.force[atoms.type == t].sum(axis=0)
+        fext = atoms.force[flow] - fpair[flow]
+        lower = atoms.pos[flow, 1] < 0.5 * self.H
+        sums.scal[6:9] = -fext[lower].sum(axis=0)  # force of the flow on the bottom flat wall
+        sums.scal[9:12] = -fext[~lower].sum(axis=0)
 
     def _single_frame(self, frame):
-        fa, fc = frame
-        a = self._frame_sums(fa, fc)
+        a = self._frame_sums(*frame)
         self._blocker.push(a)
-        self._timesteps.append(fa.timestep)
-        # space-averaged temperature of this frame: mass-weighted mean of the local (per-slice) T
+        self._record_frame(frame[0].timestep, a)
+
+    def _record_frame(self, timestep: int, a: np.ndarray) -> None:
+        """Per-frame series: the space-averaged temperature (mass-weighted mean of the local T) and the
+        x-momentum of each half of the gap."""
+        self._timesteps.append(timestep)
         slab = a[: self.n * len(_SLAB)].reshape(self.n, len(_SLAB))
         with np.errstate(all="ignore"):
             Tij, S0, _, _ = self._temperature(slab)

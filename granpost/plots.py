@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -23,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from granpost import compare as C
+from lammps_inputs.timeseries import read_timeseries
 from theory.profiles import read_profile
 
 WALL_COLORS = {"richman": "tab:red", "corrected": "tab:green", "neutral": "tab:blue"}
@@ -257,20 +257,6 @@ def plot_collapse(cmps, out, g0="thesis"):
         ax.legend(fontsize=6)
     fig.suptitle(f"collapse on the kinetic functions (thesis Fig. 6.5), g0={g0}")
     _save(fig, out)
-
-
-def read_timeseries(path) -> dict[str, np.ndarray]:
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
-        return {}
-    out = {}
-    for k in rows[0]:
-        try:
-            out[k] = np.array([float(r[k]) for r in rows])
-        except (TypeError, ValueError):
-            continue
-    return out
 
 
 def plot_temperature_time(cmps, out):

@@ -18,16 +18,17 @@ Scalars (in ``/scalars``, each with ``<name>_err`` and ``<name>_n_eff``):
 """
 from __future__ import annotations
 
-import csv
 import json
 import math
 import platform
-import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from lammps_inputs.formats import TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
+from lammps_inputs.timeseries import read_timeseries
 from theory.profiles import Profile, write_profile
 
 from .blocking import StreamingBlocker, reblock
@@ -45,30 +46,6 @@ SCALAR_UNITS = {
 }
 
 
-def _get(d: dict, *keys, default=None):
-    for k in keys:
-        cur = d
-        ok = True
-        for part in k.split("."):
-            if isinstance(cur, dict) and part in cur:
-                cur = cur[part]
-            else:
-                ok = False
-                break
-        if ok and cur is not None:
-            return cur
-    return default
-
-
-def _window(run: dict) -> tuple[float, float] | None:
-    w = _get(run, "production_window", "production", "window.production", "steady_window")
-    if isinstance(w, dict):
-        w = [_get(w, "t0", "start"), _get(w, "t1", "end", "stop")]
-    if isinstance(w, (list, tuple)) and len(w) == 2 and all(isinstance(v, (int, float)) for v in w):
-        return float(w[0]), float(w[1])
-    return None
-
-
 def _git_commit() -> str:
     import subprocess
 
@@ -77,26 +54,6 @@ def _git_commit() -> str:
                               text=True, timeout=10).stdout.strip() or "unknown"
     except Exception:
         return "unknown"
-
-
-def read_timeseries(path: Path) -> dict[str, np.ndarray]:
-    """``timeseries.csv`` as columns (float arrays); lines starting with '#' are comments."""
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.reader(ln for ln in fh if not ln.startswith("#")) if r]
-    if not rows:
-        return {}
-    head = [h.strip() for h in rows[0]]
-    data = np.array([[float(v) if v.strip() not in ("", "nan", "None") else np.nan for v in r] for r in rows[1:]],
-                    dtype=float).reshape(-1, len(head))
-    return {h: data[:, i] for i, h in enumerate(head)}
-
-
-def _find(cols: dict, *cands) -> np.ndarray | None:
-    low = {k.lower(): k for k in cols}
-    for c in cands:
-        if c.lower() in low:
-            return cols[low[c.lower()]]
-    return None
 
 
 def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
@@ -146,61 +103,112 @@ def haff_fit(t: np.ndarray, T: np.ndarray) -> dict[str, float]:
     return out
 
 
-def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,
-                min_blocks: int = 8, flux: bool = False) -> tuple[Profile, CouetteProfile]:
-    """Coarse-grain a run directory; ``flux=True`` adds the energy flux ``q`` (a second pass over the dumps,
-    about the mean velocity of the first)."""
+@dataclass
+class RunInputs:
+    """What ``profile_run`` reads from a run directory besides the dumps' content."""
+
+    run_dir: Path
+    scene: dict
+    run: dict
+    H: float
+    dt: float | None
+    nu_bar: float | None
+    atoms: list[Path]
+    contacts: list[Path]
+    window: tuple[float, float] | None  # production window (run.json), None: all dump frames
+    hooke: dict | None                  # contact model for recomputing the forces (None: the dump's forces)
+    force_source: str
+
+
+def production_window(run: dict) -> tuple[float, float] | None:
+    """The finished production window ``[t0, t1]`` of ``run.json`` (``production.t0``, ``production.t1``)."""
+    prod = run.get("production") or {}
+    if "t0" in prod and "t1" in prod:
+        return float(prod["t0"]), float(prod["t1"])
+    return None
+
+
+def hooke_from_scene(scene: dict, dt: float | None) -> tuple[dict | None, str]:
+    """The frictionless gran/hooke contact model of scene.json's ``contact`` record (``kn``, ``gamma_n``,
+    ``mass_flow``, ``mass_glued``) for :func:`granpost.fields.hooke_contact_forces`, and how forces are obtained."""
+    con = scene.get("contact")
+    if not isinstance(con, dict) or dt is None:
+        return None, "contact dump fx fy fz (as written by compute pair/local)"
+    missing = [k for k in ("kn", "gamma_n", "mass_flow", "mass_glued") if k not in con]
+    if missing:
+        raise ValueError(f"scene.json: the contact record lacks {missing} (needed to recompute the contact forces)")
+    kn, gn, mg = float(con["kn"]), float(con["gamma_n"]), float(con["mass_glued"])
+    hooke = {"kn": kn, "gamma_n": gn, "dt": float(dt),
+             "mass": {TYPE_FLOW: float(con["mass_flow"]), TYPE_BOTTOM: mg, TYPE_TOP: mg}, "integrated": (TYPE_FLOW,)}
+    return hooke, (f"recomputed frictionless gran/hooke forces at the half-step velocities LAMMPS applied them with "
+                   f"(kn = {kn:.6g}, gamma_n = {gn:.6g}, dt = {float(dt):.6g}); contact dump used for pairs and "
+                   f"branch vectors")
+
+
+def read_run_inputs(run_dir: str | Path) -> RunInputs:
+    """scene.json, run.json and the dump file lists of a run directory (docs/CONTRACTS.md)."""
     run_dir = Path(run_dir)
     scene_path = run_dir / "scene.json"
     if not scene_path.exists():
         raise FileNotFoundError(f"{scene_path} not found (a run directory needs scene.json, docs/CONTRACTS.md)")
     scene = json.loads(scene_path.read_text())
     run = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
-    H = _get(scene, "H", "box.H")
-    if H is None:
+    if scene.get("H") is None:
         raise ValueError(f"{scene_path}: no 'H'")
-    dt = _get(scene, "dt", "dem.dt")
-    V = float(_get(scene, "V", "U_top", default=1.0))
-    nu_bar = _get(scene, "nu_bar", "nu_bar_realized")
     atoms = numbered_files(run_dir / "dump", "atoms.*")
     contacts = numbered_files(run_dir / "dump", "contacts.*")
     if not atoms:
         raise FileNotFoundError(f"{run_dir / 'dump'}: no atoms.* dump files")
     if not contacts:
         raise FileNotFoundError(f"{run_dir / 'dump'}: no contacts.* dump files (needed for the contact stress)")
-    window = _window(run)
-    hooke, force_source = None, "contact dump fx fy fz (as written by compute pair/local)"
-    deck = (run_dir / "in.couette").read_text() if (run_dir / "in.couette").exists() else ""
-    con = scene.get("contact", {}) if isinstance(scene.get("contact"), dict) else {}
-    m_ps = re.search(r"^\s*pair_style\s+gran/hooke\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)", deck, re.M)
-    if m_ps and dt:
-        kn, kt, gn, gt, xmu = m_ps.groups()
-        frictionless = float(xmu) == 0.0
-        if frictionless:
-            mf = float(con.get("mass_flow", math.pi / 6))
-            mg = float(con.get("mass_glued", mf))
-            hooke = {"kn": float(kn), "gamma_n": float(gn), "dt": float(dt), "mass": {1: mf, 2: mg, 3: mg},
-                     "integrated": (1,)}
-            force_source = (f"recomputed frictionless gran/hooke forces at the half-step velocities LAMMPS applied "
-                            f"them with (kn = {float(kn):.6g}, gamma_n = {float(gn):.6g}, dt = {float(dt):.6g}); "
-                            f"contact dump used for pairs and branch vectors")
-    traj = CouetteTrajectory(atoms, contacts, window=window, dt=dt)
-    hint = len(atoms) if len(atoms) > 1 else None
+    dt = scene.get("dt")
+    hooke, force_source = hooke_from_scene(scene, dt)
+    return RunInputs(run_dir=run_dir, scene=scene, run=run, H=float(scene["H"]), dt=dt, nu_bar=scene.get("nu_bar"),
+                     atoms=atoms, contacts=contacts, window=production_window(run), hooke=hooke,
+                     force_source=force_source)
+
+
+def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,
+                min_blocks: int = 8, flux: bool = False) -> tuple[Profile, CouetteProfile]:
+    """Coarse-grain a run directory; ``flux=True`` adds the energy flux ``q`` (a second pass over the dumps,
+    about the mean velocity of the first)."""
+    ri = read_run_inputs(run_dir)
+    traj = CouetteTrajectory(ri.atoms, ri.contacts, window=ri.window, dt=ri.dt)
+    hint = len(ri.atoms) if len(ri.atoms) > 1 else None
+
     def analysis(mean_velocity=None):
-        return CouetteProfile(traj, H=float(H), n_slices=n_slices, kernel=kernel, U_top=V, nu_bar=nu_bar,
-                              n_frames=hint, min_blocks=min_blocks, hooke=hooke,
+        return CouetteProfile(traj, H=ri.H, n_slices=n_slices, kernel=kernel, U_top=TOP_WALL_VELOCITY,
+                              nu_bar=ri.nu_bar, n_frames=hint, min_blocks=min_blocks, hooke=ri.hooke,
                               mean_velocity=mean_velocity).run(progress=progress)
 
     an = analysis()
     if flux:  # second pass: fluctuations about the first pass's mean velocity profile
-        an = analysis(mean_velocity_from(an.results, float(H)))
+        an = analysis(mean_velocity_from(an.results, ri.H))
     r = an.results
+    fields, errors = _fields_and_errors(r, flux)
+    scalars = _scalars(r, ri.H)
+    extra = _extra(an, flux, ri.dt)
+    _momentum_drift(r, an.area, ri.dt, min_blocks, scalars, extra)
+    ts_info = _timeseries_scalars(ri.run_dir / "timeseries.csv", ri.window, min_blocks, scalars, extra)
+    if "haff_exponent" not in scalars and extra["frames"].get("t") is not None:
+        scalars.update(haff_fit(extra["frames"]["t"], r["T_bar"]))
+        ts_info["haff_source"] = "dump frames (production window)"
+    prof = Profile(source="dem", fields=fields, errors=errors, scalars=scalars,
+                   attrs=_attrs(ri, an, kernel, flux), provenance=_provenance(ri, r, ts_info), extra=extra)
+    prof.validate()
+    return prof, an
 
+
+def _fields_and_errors(r: dict, flux: bool):
     fields = {"y": r["fields"]["y"]}
     errors = {}
     for k in STANDARD + (("q",) if flux else ()):
         fields[k] = r["fields"][k]
         errors[k] = r["errors"][k]
+    return fields, errors
+
+
+def _scalars(r: dict, H: float) -> dict[str, Any]:
     scalars: dict[str, Any] = {}
     for k, v in r["scalars"].items():
         scalars[k] = v
@@ -211,11 +219,16 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     scalars["u_w"] = 0.5 * (scalars["u_slip_bottom"] + scalars["u_slip_top"])
     scalars["u_w_err"] = 0.5 * math.hypot(scalars["u_slip_bottom_err"], scalars["u_slip_top_err"])
     scalars["H"] = float(H)
+    return scalars
 
+
+def _extra(an: CouetteProfile, flux: bool, dt: float | None) -> dict[str, dict[str, np.ndarray]]:
+    r = an.results
+    more = EXTRA_FIELDS + (("q_kin", "q_coll") if flux else ())
     extra: dict[str, dict[str, np.ndarray]] = {
         "slices": {"y_edges": an.edges, "y_lo": an.edges[:-1], "y_hi": an.edges[1:]},
-        "fields": {k: r["fields"][k] for k in EXTRA_FIELDS + (("q_kin", "q_coll") if flux else ())},
-        "fields_err": {k: r["errors"][k] for k in EXTRA_FIELDS + (("q_kin", "q_coll") if flux else ())},
+        "fields": {k: r["fields"][k] for k in more},
+        "fields_err": {k: r["errors"][k] for k in more},
         "n_eff": {k: r["n_eff"][k] for k in STANDARD + EXTRA_FIELDS},
         "fig65": {"nu": r["fields"]["nu"], "nu_err": r["errors"]["nu"],
                   "sigma_over_T": r["fields"]["sigma_over_T"], "sigma_over_T_err": r["errors"]["sigma_over_T"],
@@ -225,112 +238,121 @@ def profile_run(run_dir: str | Path, n_slices: int = 20, kernel: str = "sphere",
     }
     if dt is not None:
         extra["frames"]["t"] = r["timesteps"] * float(dt)
+    return extra
 
-    # steadiness of the mean flow: drift of the x-momentum of each half of the gap. In a steady state it is
-    # zero; otherwise the momentum balance reads dP_lower/dt / A = tau(y_half) - tau_wall_bottom, and the
-    # shear-stress profile is not flat (the stresses are right, the run is not steady).
-    if dt is not None and r["n_frames"] >= 16:
-        tt = r["timesteps"] * float(dt)
-        for j, name in ((0, "lower"), (1, "upper")):
-            P = r["Px_halves"][:, j] / an.area
-            if np.ptp(tt) > 0:
-                coef = np.polyfit(tt - tt.mean(), P, 1)
-                resid = P - np.polyval(coef, tt - tt.mean())
-                br = reblock(resid, min_blocks)
-                n_eff = max(float(br.n_eff), 2.0)
-                se = float(np.sqrt(resid.var(ddof=2) / n_eff / ((tt - tt.mean()) ** 2).mean())) if n_eff > 2 else float("nan")
-                scalars[f"dPx_dt_{name}_per_area"] = float(coef[0])
-                scalars[f"dPx_dt_{name}_per_area_err"] = se
-        extra["frames"]["Px_lower_per_area"] = r["Px_halves"][:, 0] / an.area
-        extra["frames"]["Px_upper_per_area"] = r["Px_halves"][:, 1] / an.area
-        if "dPx_dt_lower_per_area" in scalars:
-            d, e = scalars["dPx_dt_lower_per_area"], scalars["dPx_dt_lower_per_area_err"]
-            scalars["x_momentum_drift_significant"] = bool(abs(d) > 3 * e and abs(d) > 0.05 * abs(scalars["tau"]))
 
-    # timeseries.csv: wall stresses over the production window, T_mean over the whole run (Haff fit)
-    ts_path = run_dir / "timeseries.csv"
+def _momentum_drift(r: dict, area: float, dt: float | None, min_blocks: int, scalars: dict, extra: dict) -> None:
+    """Steadiness of the mean flow: drift of the x-momentum of each half of the gap. In a steady state it is
+    zero; otherwise the momentum balance reads dP_lower/dt / A = tau(y_half) - tau_wall_bottom, and the
+    shear-stress profile is not flat (the stresses are right, the run is not steady)."""
+    if dt is None or r["n_frames"] < 16:
+        return
+    tt = r["timesteps"] * float(dt)
+    for j, name in ((0, "lower"), (1, "upper")):
+        P = r["Px_halves"][:, j] / area
+        if np.ptp(tt) > 0:
+            coef = np.polyfit(tt - tt.mean(), P, 1)
+            resid = P - np.polyval(coef, tt - tt.mean())
+            br = reblock(resid, min_blocks)
+            n_eff = max(float(br.n_eff), 2.0)
+            se = float(np.sqrt(resid.var(ddof=2) / n_eff / ((tt - tt.mean()) ** 2).mean())) if n_eff > 2 else float("nan")
+            scalars[f"dPx_dt_{name}_per_area"] = float(coef[0])
+            scalars[f"dPx_dt_{name}_per_area_err"] = se
+    extra["frames"]["Px_lower_per_area"] = r["Px_halves"][:, 0] / area
+    extra["frames"]["Px_upper_per_area"] = r["Px_halves"][:, 1] / area
+    if "dPx_dt_lower_per_area" in scalars:
+        d, e = scalars["dPx_dt_lower_per_area"], scalars["dPx_dt_lower_per_area_err"]
+        scalars["x_momentum_drift_significant"] = bool(abs(d) > 3 * e and abs(d) > 0.05 * abs(scalars["tau"]))
+
+
+# scalars from timeseries.csv and the runner's columns they come from (lammps_inputs.timeseries.TS_CSV): wall
+# stresses already per area, with this module's signs (compression positive; shear positive when transmitted
+# from the moving wall)
+TS_WALL_STRESSES = {"sigma_wall_bottom_ts": "sigma_bottom", "sigma_wall_top_ts": "sigma_top",
+                    "tau_wall_bottom_ts": "tau_bottom", "tau_wall_top_ts": "tau_top"}
+
+
+def _timeseries_scalars(ts_path: Path, window, min_blocks: int, scalars: dict, extra: dict) -> dict[str, Any]:
+    """timeseries.csv: wall stresses over the production window, T_mean over the whole run (Haff fit)."""
     ts_info: dict[str, Any] = {"present": ts_path.exists()}
-    if ts_path.exists():
-        cols = read_timeseries(ts_path)
-        t = _find(cols, "t", "time")
-        Tm = _find(cols, "T_mean", "T_bar", "Tmean")
-        if t is not None:
-            extra["timeseries"] = {k.replace("/", "_"): v for k, v in cols.items()}
-            sel = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t <= window[1])
-            # the runner's columns (lammps_inputs.runner.TS_CSV): wall stresses already per area, with this
-            # module's signs (compression positive; shear positive when transmitted from the moving wall)
-            series = {}
-            for mine, theirs in (("sigma_wall_bottom_ts", "sigma_bottom"), ("sigma_wall_top_ts", "sigma_top"),
-                                 ("tau_wall_bottom_ts", "tau_bottom"), ("tau_wall_top_ts", "tau_top")):
-                col = _find(cols, theirs)
-                if col is not None:
-                    series[mine] = col[sel]
-            ts_info["wall_stress_columns"] = sorted(series)
-            if len(series) == 4 and sel.sum() >= 16:
-                series["sigma_wall_ts"] = 0.5 * (series["sigma_wall_bottom_ts"] + series["sigma_wall_top_ts"])
-                series["tau_wall_ts"] = 0.5 * (series["tau_wall_bottom_ts"] + series["tau_wall_top_ts"])
-                for k, x in series.items():
-                    br = reblock(x, min_blocks)
-                    scalars[k], scalars[k + "_err"] = float(br.value), float(br.err)
-                    scalars[k + "_n_eff"] = float(br.n_eff)
-                scalars["tau_over_sigma_wall_ts"] = scalars["tau_wall_ts"] / scalars["sigma_wall_ts"]
-                sb = StreamingBlocker(lambda m: np.array([m[0] / m[1]]))
-                for a_, b_ in zip(series["tau_wall_ts"], series["sigma_wall_ts"]):
-                    sb.push(np.array([a_, b_]))
-                br = sb.result(min_blocks)
-                scalars["tau_over_sigma_wall_ts_err"] = float(br.err[0])
-            if Tm is not None:
-                scalars.update(haff_fit(t, Tm))
-                ts_info["haff_source"] = "timeseries.csv T_mean (whole run)"
-    if "haff_exponent" not in scalars and extra["frames"].get("t") is not None:
-        scalars.update(haff_fit(extra["frames"]["t"], r["T_bar"]))
-        ts_info["haff_source"] = "dump frames (production window)"
+    if not ts_path.exists():
+        return ts_info
+    cols = read_timeseries(ts_path)
+    if "t" not in cols:
+        return ts_info
+    t = cols["t"]
+    extra["timeseries"] = {k.replace("/", "_"): v for k, v in cols.items()}
+    sel = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t <= window[1])
+    series = {mine: cols[theirs][sel] for mine, theirs in TS_WALL_STRESSES.items() if theirs in cols}
+    ts_info["wall_stress_columns"] = sorted(series)
+    if len(series) == 4 and sel.sum() >= 16:
+        _wall_stress_scalars(series, min_blocks, scalars)
+    if "T_mean" in cols:
+        scalars.update(haff_fit(t, cols["T_mean"]))
+        ts_info["haff_source"] = "timeseries.csv T_mean (whole run)"
+    return ts_info
 
+
+def _wall_stress_scalars(series: dict, min_blocks: int, scalars: dict) -> None:
+    series["sigma_wall_ts"] = 0.5 * (series["sigma_wall_bottom_ts"] + series["sigma_wall_top_ts"])
+    series["tau_wall_ts"] = 0.5 * (series["tau_wall_bottom_ts"] + series["tau_wall_top_ts"])
+    for k, x in series.items():
+        br = reblock(x, min_blocks)
+        scalars[k], scalars[k + "_err"] = float(br.value), float(br.err)
+        scalars[k + "_n_eff"] = float(br.n_eff)
+    scalars["tau_over_sigma_wall_ts"] = scalars["tau_wall_ts"] / scalars["sigma_wall_ts"]
+    sb = StreamingBlocker(lambda m: np.array([m[0] / m[1]]))
+    for a_, b_ in zip(series["tau_wall_ts"], series["sigma_wall_ts"]):
+        sb.push(np.array([a_, b_]))
+    br = sb.result(min_blocks)
+    scalars["tau_over_sigma_wall_ts_err"] = float(br.err[0])
+
+
+def _attrs(ri: RunInputs, an: CouetteProfile, kernel: str, flux: bool) -> dict[str, Any]:
+    r = an.results
     conv = r["converged"]
-    n_eff_min = {k: float(np.nanmin(r["n_eff"][k])) for k in STANDARD}
-    attrs = {
-        "H": float(H),
+    return {
+        "H": ri.H,
         "n_slices": an.n,
         "slice_thickness": an.ds,
         "kernel": kernel,
         "energy_flux": ("q = kinetic sum_i w m |V|^2 V_y / 2 + collisional sum_c lambda f.(V_1 + V_2) l_y / 2, per slice "
                         "volume, V = v - u(y) with u(y) from a first pass (interpolated between slice mass centres); "
                         "glued spheres carry V = 0" if flux else "not computed (--flux)"),
-        "contact_forces": force_source,
+        "contact_forces": ri.force_source,
         "contact_force_max_rel_deviation_from_dump": float(r["max_contact_force_deviation"]),
         "duplicate_contacts_dropped": int(r["duplicate_contacts_dropped"]),
         "n_frames": r["n_frames"],
-        "n_eff_min": n_eff_min,
+        "n_eff_min": {k: float(np.nanmin(r["n_eff"][k])) for k in STANDARD},
         "blocking_converged": {k: bool(np.all(conv[k])) for k in STANDARD},
         "area": an.area,
         "box": an.box.tolist(),
-        "window": list(window) if window is not None else "all dump frames",
-        "run_status": run.get("status", "unknown"),
-        "lammps_version": _get(scene, "lammps_version", "lammps.version", default="unknown"),
-        "units": {**{k: v for k, v in SCALAR_UNITS.items()}, "lengths": "d", "velocities": "V",
-                  "stress": "rho_p V^2", "temperature": "V^2", "time": "d/V"},
-        "scene": scene,
+        "window": list(ri.window) if ri.window is not None else "all dump frames",
+        "run_status": ri.run.get("status", "unknown"),
+        "lammps_version": ri.scene.get("lammps_version", "unknown"),
+        "units": {**SCALAR_UNITS, "lengths": "d", "velocities": "V", "stress": "rho_p V^2", "temperature": "V^2",
+                  "time": "d/V"},
+        "scene": ri.scene,
         "stress_sign": "compression positive; sigma_xy = -P_xy > 0 for the shear transmitted from the moving top wall",
         "slip_definition": "wall-slice linear fit u = ubar + b (y - c) extrapolated to y=0 / y=H",
         "T_definition": "fluctuations about the within-slice linear mean velocity (no shear bias)",
     }
-    prov = {
+
+
+def _provenance(ri: RunInputs, r: dict, ts_info: dict) -> dict[str, Any]:
+    return {
         "generator": "granpost.profile.profile_run",
-        "run_dir": str(run_dir.resolve()),
-        "atom_files": len(atoms),
-        "contact_files": len(contacts),
+        "run_dir": str(ri.run_dir.resolve()),
+        "atom_files": len(ri.atoms),
+        "contact_files": len(ri.contacts),
         "first_timestep": int(r["timesteps"][0]),
         "last_timestep": int(r["timesteps"][-1]),
-        "run_json": run,
+        "run_json": ri.run,
         "timeseries": ts_info,
         "granpost_commit": _git_commit(),
         "python": platform.python_version(),
         "numpy": np.__version__,
     }
-    prof = Profile(source="dem", fields=fields, errors=errors, scalars=scalars, attrs=attrs, provenance=prov,
-                   extra=extra)
-    prof.validate()
-    return prof, an
 
 
 def write_run_profile(run_dir, output, n_slices: int = 20, kernel: str = "sphere", progress: bool = False,

@@ -32,9 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-TYPE_FLOW, TYPE_BOTTOM, TYPE_TOP = 1, 2, 3
-ATOM_COLUMNS = "id type x y z vx vy vz radius fx fy fz".split()
-CONTACT_COLUMNS = "id1 id2 type1 type2 dx dy dz fx fy fz".split()
+from .formats import ATOM_COLUMNS, CONTACT_COLUMNS, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP  # noqa: F401 (re-exported)
+
 # fix ave/time columns (after the step), in this order
 TS_COLUMNS = ["bot_glued_fx", "bot_glued_fy", "top_glued_fx", "top_glued_fy",
               "bot_flat_fx", "bot_flat_fy", "top_flat_fx", "top_flat_fy", "T_flow_lmp"]

@@ -28,7 +28,6 @@ from __future__ import annotations
 import ctypes
 import json
 import math
-import os
 import resource
 import signal
 import subprocess
@@ -37,11 +36,13 @@ from pathlib import Path
 
 import numpy as np
 
+from theory.fileio import atomic_path, write_json
+
 from . import deck as _deck
 from . import engine
 from . import steady as _steady
-
-SPHERE_MASS = math.pi / 6.0
+from .formats import SPHERE_MASS
+from .timeseries import write_timeseries
 TOP_VELOCITY = 1.0          # the deck moves the top glued spheres at V = 1 (lammps_inputs.deck)
 
 
@@ -76,20 +77,6 @@ def _real_lmp(cmd: list[str]) -> list[str]:
             out = out[:i - 1] + [str(real)] + out[i + 2:]
             break
     return out
-
-
-def _write_json(path, obj):
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=_default) + "\n")
-    os.replace(tmp, path)
-
-
-def _default(x):
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    raise TypeError(type(x))
 
 
 def _g(x) -> str:
@@ -186,21 +173,6 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
     }
 
 
-TS_CSV = ["t", "step", "T_mean", "T_flow", "bot_fx", "bot_fy", "top_fx", "top_fy",
-          "tau_bottom", "tau_top", "sigma_bottom", "sigma_top", "bot_flat_fy", "top_flat_fy", "T_global", "E_flow"]
-
-
-def write_timeseries(path: Path, s: dict, t_production_start: float | None):
-    phase = np.zeros(len(s["t"]), dtype=int) if t_production_start is None else (s["t"] > t_production_start + 1e-12).astype(int)
-    cols = [s[k] for k in TS_CSV] + [phase]
-    arr = np.column_stack(cols)
-    header = ",".join(TS_CSV + ["production"])
-    tmp = Path(str(path) + ".tmp")
-    np.savetxt(tmp, arr, delimiter=",", header=header, comments="",
-               fmt=["%.8g", "%d"] + ["%.8g"] * (len(TS_CSV) - 2) + ["%d"])
-    os.replace(tmp, path)
-
-
 def production_profile(s: dict, scene: dict, t0: float) -> dict:
     """Simple slice averages over samples with t > t0: nu, u (mass-weighted), T (from the local T)."""
     sel = s["t"] > t0 + 1e-12
@@ -244,7 +216,7 @@ class Runner:
                 "t_max": self.t_max, "cpu_seconds": 0.0, "wall_seconds": 0.0, "atom_steps": 0}
 
     def _save(self, st):
-        _write_json(self.state_path, st)
+        write_json(self.state_path, st)
 
     # ------------------------------------------------------------------ one chunk
     def _run_chunk(self, k: int, nsteps: int, dump_every: int) -> dict:
@@ -437,10 +409,9 @@ class Runner:
         t0 = st["production"]["t0"]
         write_timeseries(self.dir / "timeseries.csv", s, t0)
         prof = production_profile(s, sc, t0)
-        tmp = self.dir / "production_profile.csv.tmp"
-        np.savetxt(tmp, np.column_stack([prof["y"], prof["nu"], prof["u"], prof["T"]]), delimiter=",",
-                   header="y,nu,u,T", comments="", fmt="%.8g")
-        os.replace(tmp, self.dir / "production_profile.csv")
+        with atomic_path(self.dir / "production_profile.csv") as tmp:
+            np.savetxt(tmp, np.column_stack([prof["y"], prof["nu"], prof["u"], prof["T"]]), delimiter=",",
+                       header="y,nu,u,T", comments="", fmt="%.8g")
         sel = s["t"] > t0 + 1e-12
         nb = 8 if sel.sum() >= 16 else max(2, int(sel.sum()) // 2)
         pv = {}

@@ -14,18 +14,18 @@ the key and its allowed range), then
 """
 from __future__ import annotations
 
-import json
 import math
 import numbers
-import os
 from pathlib import Path
 
 import numpy as np
 
+from theory.fileio import write_json
+
 from . import deck as _deck
+from .formats import SPHERE_MASS
 
 PI = math.pi
-SPHERE_MASS = PI / 6.0
 
 # key: (default, description of the allowed range) -- "REQUIRED" marks keys without default
 SCENE_KEYS = {
@@ -169,26 +169,6 @@ def fr_on_profile(nu, T, kn):
     return float(np.min(kinetic.f_r_temperature(np.asarray(nu), np.asarray(T), float(kn), 1.0, 1.0)))
 
 
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
-def _write_json(path, obj):
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(_jsonable(obj), indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
-
-
 def auto_chunk_time(n_atoms: int, dt: float, steady_window: float) -> float:
     """Checkpoint interval: about 2e7 atom-steps per chunk (~5-20 s of CPU), between 2 and 50 d/V, and at
     most a quarter of the steady window (the criterion is tested after every chunk)."""
@@ -328,5 +308,5 @@ def make_scene(params: dict, outdir) -> dict:
         "lammps_version": engine.version(),
         "notes": notes,
     }
-    _write_json(outdir / "scene.json", scene)
+    write_json(outdir / "scene.json", scene, nonfinite_to_null=True)
     return scene

@@ -59,6 +59,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .formats import SPHERE_MASS, SPHERE_VOLUME
+
 
 def block_means(x: np.ndarray, n_blocks: int) -> np.ndarray:
     """Means of ``n_blocks`` consecutive equal blocks along axis 0 (the tail remainder is dropped at the start)."""
@@ -256,7 +258,7 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
 
     # momentum drift of each half-gap: d/dt of its x-momentum per wall area is the imbalance between the
     # wall's shear stress and the interior one at mid-gap (momentum balance), so it must vanish
-    m = np.pi / 6.0
+    m = SPHERE_MASS
     area = slice_volume / max(np.diff(np.asarray(slice_y, float)).mean(), 1e-12) if len(slice_y) > 1 else np.inf
     ns = C.shape[1]
     lower = np.arange(ns) < ns // 2
@@ -272,7 +274,7 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     add("momentum_drift", max(abs(rates[k]) / (tol * tau_scale + 2 * errs[k]), max(errs) / (tol * tau_scale)), 1.0)
     vals.update(dP_dt_lower=rates[0], dP_dt_lower_err=errs[0], dP_dt_upper=rates[1], dP_dt_upper_err=errs[1])
 
-    nu_of = lambda n: n * (np.pi / 6.0) / slice_volume  # noqa: E731
+    nu_of = lambda n: n * SPHERE_VOLUME / slice_volume  # noqa: E731
     nu1, nu2, nua = nu_of(n1), nu_of(n2), nu_of(nall)
     occ_all = (nall >= 1) & (nall[::-1] >= 1)
     asym = lambda nu: float(np.max(np.abs(nu - nu[::-1])))  # noqa: E731

@@ -123,7 +123,7 @@ def test_20_and_40_slices_agree_and_nu_integrates_to_N(prof20, run_dir):
 def test_contact_dump_sign_convention_against_lammps_forces(run_dir):
     """Per-atom forces in the atom dump = sum of contact forces (f on id1, -f on id2) away from the flat walls,
     once the dump's forces are brought back to the half-step velocities LAMMPS applied them with."""
-    from granpost.fields import hooke_contact_forces
+    from granpost.fields import Atoms, hooke_contact_forces
 
     scene = json.loads((run_dir / "scene.json").read_text())
     H = scene["H"]
@@ -147,7 +147,7 @@ def test_contact_dump_sign_convention_against_lammps_forces(run_dir):
             Lb = fa.box[ax, 1] - fa.box[ax, 0]
             l[:, ax] -= Lb * np.round(l[:, ax] / Lb)
         np.testing.assert_allclose(l, fc.cols(["dx", "dy", "dz"]), atol=1e-5)
-        f = hooke_contact_forces(fa.data, fa.col("type").astype(int), r1, r2, l, **dp)
+        f = hooke_contact_forces(Atoms.from_frame(fa), r1, r2, l, **dp)
         tot = np.zeros((ids.size, 3))
         raw = np.zeros((ids.size, 3))
         for k in range(3):

@@ -13,7 +13,7 @@ from granpost.dumpio import DumpFormatError, iter_dump, numbered_files
 from granpost.fields import CouetteProfile, CouetteTrajectory
 from granpost.kernels import segment_weights, slab_weights
 from granpost.profile import profile_run
-from test_granpost_helpers import atoms_array, no_contacts, write_run
+from synthetic_runs import atoms_array, no_contacts, write_run
 
 
 def _analyse(run_dir, H, n_slices, kernel="sphere"):
@@ -283,12 +283,11 @@ def test_hooke_recompute_rejects_scene_that_does_not_match_the_dump(tmp_path):
     # overlap 0.05 with k_n = 2000 -> 100; the dump claims 10 (a run with another stiffness)
     a[0, 9:12], a[1, 9:12] = [0, 10.0, 0], [0, -10.0, 0]
     c = np.array([[1, 2, 1, 1, 0.0, 0.95, 0.0, 0.0, 10.0, 0.0]])
-    extra = {"contact": {"mass_flow": math.pi / 6, "mass_glued": 1.27, "gamma_n": 5.0}}
-    rd = write_run(tmp_path, [(0, a, c)], H, Lx, Lz, scene_extra=extra)
-    (rd / "in.couette").write_text("pair_style gran/hooke 2000.0 0.0 5.0 0.0 0.0 0\n")
+    contact = {"kn": 2000.0, "gamma_n": 5.0, "mass_flow": math.pi / 6, "mass_glued": 1.27}
+    rd = write_run(tmp_path, [(0, a, c)], H, Lx, Lz, scene_extra={"contact": contact})
     with pytest.raises(DumpFormatError, match="do not match the run"):
         profile_run(rd, n_slices=4)
     # with the dump's own stiffness (k_n = 200, no dashpot) the recomputed force is the dumped one
-    (rd / "in.couette").write_text("pair_style gran/hooke 200.0 0.0 0.0 0.0 0.0 0\n")
+    rd = write_run(tmp_path, [(0, a, c)], H, Lx, Lz, scene_extra={"contact": {**contact, "kn": 200.0, "gamma_n": 0.0}})
     p, an = profile_run(rd, n_slices=4)
     assert abs(p["sigma_yy"].sum() * (Lx * Lz * H / 4) - 10.0 * 0.95) < 1e-9

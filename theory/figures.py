@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
 from pathlib import Path
 
 import numpy as np
 
 from . import simple_shear as ss
+from .fileio import atomic_write
 from .materials import frictionless, steel_1mm
 
 SIGMAS = (10.0, 1e3, 1e5, 1e7)                 # Pa, Figs. 5.5-5.10
@@ -47,8 +47,7 @@ def _write_csv(path: Path, rows: list[dict], comment: str = ""):
         for k in r:
             if k not in keys:
                 keys.append(k)
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_write(path, newline="") as fh:
         if comment:
             for line in comment.strip().splitlines():
                 fh.write(f"# {line}\n")
@@ -56,7 +55,6 @@ def _write_csv(path: Path, rows: list[dict], comment: str = ""):
         w.writeheader()
         for r in rows:
             w.writerow({k: (f"{v:.10g}" if isinstance(v, (float, np.floating)) else v) for k, v in r.items()})
-    os.replace(tmp, path)
 
 
 def _rows(curve: str, **cols):

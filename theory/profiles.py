@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+
+from .fileio import atomic_path
 
 SCHEMA = "granular-profile"
 SCHEMA_VERSION = 1
@@ -107,40 +108,30 @@ def write_profile(path: str | os.PathLike, profile: Profile) -> Path:
     profile.validate()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["schema"] = SCHEMA
-            f.attrs["schema_version"] = SCHEMA_VERSION
-            f.attrs["source"] = profile.source
-            f.attrs["provenance"] = json.dumps(profile.provenance, default=_jsonable)
-            for k, v in profile.attrs.items():
-                _set_attr(f, k, v)
-            for name, arr in profile.fields.items():
-                ds = f.create_dataset(name, data=np.asarray(arr, dtype=float))
-                units, desc = FIELD_UNITS.get(name, ("", ""))
-                ds.attrs["units"], ds.attrs["description"] = units, desc
-            for name, arr in profile.errors.items():
-                ds = f.create_dataset(name + "_err", data=np.asarray(arr, dtype=float))
-                ds.attrs["units"] = FIELD_UNITS.get(name, ("", ""))[0]
-                ds.attrs["description"] = f"standard error of {name}"
-            g = f.create_group("scalars")
-            for k, v in profile.scalars.items():
-                _set_attr(g, k, v)
-            for gname, datasets in profile.extra.items():
-                eg = f.require_group(f"extra/{gname}")
-                for k, v in datasets.items():
-                    eg.create_dataset(k, data=np.asarray(v))
-            f.attrs["complete"] = True
-            f.flush()
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path, fsync=True) as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["schema"] = SCHEMA
+        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["source"] = profile.source
+        f.attrs["provenance"] = json.dumps(profile.provenance, default=_jsonable)
+        for k, v in profile.attrs.items():
+            _set_attr(f, k, v)
+        for name, arr in profile.fields.items():
+            ds = f.create_dataset(name, data=np.asarray(arr, dtype=float))
+            units, desc = FIELD_UNITS.get(name, ("", ""))
+            ds.attrs["units"], ds.attrs["description"] = units, desc
+        for name, arr in profile.errors.items():
+            ds = f.create_dataset(name + "_err", data=np.asarray(arr, dtype=float))
+            ds.attrs["units"] = FIELD_UNITS.get(name, ("", ""))[0]
+            ds.attrs["description"] = f"standard error of {name}"
+        g = f.create_group("scalars")
+        for k, v in profile.scalars.items():
+            _set_attr(g, k, v)
+        for gname, datasets in profile.extra.items():
+            eg = f.require_group(f"extra/{gname}")
+            for k, v in datasets.items():
+                eg.create_dataset(k, data=np.asarray(v))
+        f.attrs["complete"] = True
+        f.flush()
     return path
 
 

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from granpost.dumpio import ATOM_COLUMNS, CONTACT_COLUMNS, write_dump
+from granpost.dumpio import write_dump
+from lammps_inputs.formats import ATOM_COLUMNS, CONTACT_COLUMNS
 
 ATOM_FMT = ["%d", "%d"] + ["%.12g"] * 10
 CONTACT_FMT = ["%d"] * 4 + ["%.12g"] * 6
