@@ -73,6 +73,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
+from .formats import SPHERE_VOLUME
+
 __all__ = ["Geometry", "build_geometry", "hex_lattice", "hex_cell", "fit_box", "pocket_depth", "hex_pocket_depth",
            "centre_pocket_depth", "hex_centre_pocket_depth", "nu_bar_of",
            "PSI_MIN", "PSI_MAX", "NU_MAX"]
@@ -80,7 +82,6 @@ __all__ = ["Geometry", "build_geometry", "hex_lattice", "hex_cell", "fit_box", "
 PSI_MIN = math.pi / 6.0
 PSI_MAX = math.pi / 3.0
 NU_MAX = 0.636            # random close packing: nu_bar must be below
-SPHERE_VOL = math.pi / 6.0
 _TOL = 1e-9
 
 
@@ -127,39 +128,66 @@ def pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01, n_c
     """
     xz = np.asarray(xz, dtype=float) % np.array([Lx, Lz])
     img = _images(xz, Lx, Lz, 3.0)
-    img3 = np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]])
-    tree3 = cKDTree(img3)
+    admissible = _Admissible(img, Lx, Lz)
+    # candidate body centres on edges (ii) and vertices (iii), restricted to the base cell +- 0.5
+    pts = _edge_centres(img, Lx, Lz, n_circle, admissible) + [_vertex_centres(img, admissible)]
+    E = np.concatenate(pts) if pts else np.zeros((0, 3))
+    deepest_centre = float(E[:, 1].min()) if len(E) else math.nan
+    # fold candidates into the base cell (columns wrap with minimum image)
+    E[:, 0] %= Lx
+    E[:, 2] %= Lz
+    E = E[E[:, 1] < 0.5]
+    nx = max(4, int(round(Lx / n_grid)))
+    nz = max(4, int(round(Lz / n_grid)))
+    cols = _column_grid(Lx, Lz, nx, nz)
+    ymin = _material_floor(cols, img, E, Lx, Lz, admissible)
+    delta = float(np.mean(-ymin))
+    if return_map:
+        return delta, ymin.reshape(nx, nz), deepest_centre
+    return delta
 
-    def admissible(c: np.ndarray) -> np.ndarray:
-        """Centre admissible (and within 1 of the base cell, where all its neighbours are among the images)."""
+
+class _Admissible:
+    """Whether flowing-sphere centres are admissible: at distance >= 1 from every glued centre (images ``img`` at
+    y = -1/2), above the flat wall, and within 1 of the base cell (where all their neighbours are images)."""
+
+    def __init__(self, img: np.ndarray, Lx: float, Lz: float):
+        self.tree = cKDTree(np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]]))
+        self.Lx, self.Lz = Lx, Lz
+
+    def __call__(self, c: np.ndarray) -> np.ndarray:
         if len(c) == 0:
             return np.zeros(0, bool)
-        d, _ = tree3.query(c, k=1)
-        near_cell = (c[:, 0] > -1.0) & (c[:, 0] < Lx + 1.0) & (c[:, 2] > -1.0) & (c[:, 2] < Lz + 1.0)
+        d, _ = self.tree.query(c, k=1)
+        near_cell = (c[:, 0] > -1.0) & (c[:, 0] < self.Lx + 1.0) & (c[:, 2] > -1.0) & (c[:, 2] < self.Lz + 1.0)
         return near_cell & (d >= 1.0 - _TOL) & (c[:, 1] >= -0.5 - _TOL)
 
-    # candidate body centres on edges (ii) and vertices (iii), restricted to the base cell +- 0.5
-    tree2 = cKDTree(img)
-    pairs = tree2.query_pairs(2.0 - 1e-12, output_type="ndarray")
-    pts = []
-    if len(pairs):
-        gi, gj = img[pairs[:, 0]], img[pairs[:, 1]]
-        mid = 0.5 * (gi + gj)
-        inside = ((mid[:, 0] > -1.5) & (mid[:, 0] < Lx + 1.5) & (mid[:, 1] > -1.5) & (mid[:, 1] < Lz + 1.5))
-        gi, gj, mid = gi[inside], gj[inside], mid[inside]
-        dd = np.linalg.norm(gj - gi, axis=1)
-        r = np.sqrt(np.maximum(1.0 - 0.25 * dd ** 2, 0.0))
-        u = (gj - gi) / dd[:, None]
-        perp = np.column_stack([-u[:, 1], u[:, 0]])                 # horizontal, normal to the pair axis
-        th = np.linspace(0.0, math.pi, n_circle // 2 + 1)          # upper half circle (y >= -0.5)
-        cx = mid[:, None, 0] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 0]
-        cz = mid[:, None, 1] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 1]
-        cy = -0.5 + r[:, None] * np.sin(th)[None, :]
-        c = np.column_stack([cx.ravel(), cy.ravel(), cz.ravel()])
-        c = c[c[:, 1] < 0.5]
-        pts.append(c[admissible(c)])
-    tri = Delaunay(img)
-    P = img[tri.simplices]                                          # (nt, 3, 2)
+
+def _edge_centres(img, Lx, Lz, n_circle, admissible) -> list[np.ndarray]:
+    """(ii) admissible centres sampled on the intersection circles of two glued spheres' exclusion spheres."""
+    pairs = cKDTree(img).query_pairs(2.0 - 1e-12, output_type="ndarray")
+    if not len(pairs):
+        return []
+    gi, gj = img[pairs[:, 0]], img[pairs[:, 1]]
+    mid = 0.5 * (gi + gj)
+    inside = ((mid[:, 0] > -1.5) & (mid[:, 0] < Lx + 1.5) & (mid[:, 1] > -1.5) & (mid[:, 1] < Lz + 1.5))
+    gi, gj, mid = gi[inside], gj[inside], mid[inside]
+    dd = np.linalg.norm(gj - gi, axis=1)
+    r = np.sqrt(np.maximum(1.0 - 0.25 * dd ** 2, 0.0))
+    u = (gj - gi) / dd[:, None]
+    perp = np.column_stack([-u[:, 1], u[:, 0]])                 # horizontal, normal to the pair axis
+    th = np.linspace(0.0, math.pi, n_circle // 2 + 1)          # upper half circle (y >= -0.5)
+    cx = mid[:, None, 0] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 0]
+    cz = mid[:, None, 1] + r[:, None] * np.cos(th)[None, :] * perp[:, None, 1]
+    cy = -0.5 + r[:, None] * np.sin(th)[None, :]
+    c = np.column_stack([cx.ravel(), cy.ravel(), cz.ravel()])
+    c = c[c[:, 1] < 0.5]
+    return [c[admissible(c)]]
+
+
+def _vertex_centres(img, admissible) -> np.ndarray:
+    """(iii) admissible triple points: Delaunay triangles' circumcentres raised by ``sqrt(1 - R^2)``."""
+    P = img[Delaunay(img).simplices]                                # (nt, 3, 2)
     ax, az = P[:, 0, 0], P[:, 0, 1]
     bx, bz = P[:, 1, 0] - ax, P[:, 1, 1] - az
     qx, qz = P[:, 2, 0] - ax, P[:, 2, 1] - az
@@ -170,23 +198,20 @@ def pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01, n_c
     R2 = ux ** 2 + uz ** 2
     ok &= R2 <= 1.0 + _TOL
     v = np.column_stack([ax + ux, -0.5 + np.sqrt(np.maximum(1.0 - R2, 0.0)), az + uz])[ok]
-    pts.append(v[admissible(v)])
-    E = np.concatenate(pts) if pts else np.zeros((0, 3))
-    deepest_centre = float(E[:, 1].min()) if len(E) else math.nan
-    # fold candidates into the base cell (columns wrap with minimum image)
-    E[:, 0] %= Lx
-    E[:, 2] %= Lz
-    E = E[E[:, 1] < 0.5]
+    return v[admissible(v)]
 
-    nx = max(4, int(round(Lx / n_grid)))
-    nz = max(4, int(round(Lz / n_grid)))
-    gx = (np.arange(nx) + 0.5) * Lx / nx
-    gz = (np.arange(nz) + 0.5) * Lz / nz
-    X, Z = np.meshgrid(gx, gz, indexing="ij")
-    cols = np.column_stack([X.ravel(), Z.ravel()])
-    ymin = np.zeros(len(cols))                                       # columns are all covered from y = 0 up
+
+def _column_grid(Lx: float, Lz: float, nx: int, nz: int) -> np.ndarray:
+    """(nx nz, 2) midpoints of a column grid over the periodic wall."""
+    X, Z = np.meshgrid((np.arange(nx) + 0.5) * Lx / nx, (np.arange(nz) + 0.5) * Lz / nz, indexing="ij")
+    return np.column_stack([X.ravel(), Z.ravel()])
+
+
+def _material_floor(cols, img, E, Lx, Lz, admissible) -> np.ndarray:
+    """Lowest point ``y_min`` of flowing-sphere material per column (columns are covered from y = 0 up)."""
+    ymin = np.zeros(len(cols))
     # (i) points on a glued sphere's upper surface whose touching centre is admissible
-    d, k = tree2.query(cols, k=1)
+    d, k = cKDTree(img).query(cols, k=1)
     near = d < 0.5
     g = img[k[near]]
     py = -0.5 + np.sqrt(0.25 - d[near] ** 2)
@@ -203,11 +228,7 @@ def pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01, n_c
             ie, ic, rho = sdm["i"], sdm["j"], sdm["v"]
             cand = E[ie, 1] - np.sqrt(np.maximum(0.25 - rho ** 2, 0.0))
             np.minimum.at(ymin, ic, cand)
-    ymin = np.maximum(ymin, -1.0)                                    # flat wall
-    delta = float(np.mean(-ymin))
-    if return_map:
-        return delta, ymin.reshape(nx, nz), deepest_centre
-    return delta
+    return np.maximum(ymin, -1.0)                                    # flat wall
 
 
 def centre_pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.01) -> float:
@@ -220,8 +241,7 @@ def centre_pocket_depth(xz: np.ndarray, Lx: float, Lz: float, n_grid: float = 0.
     xz = np.asarray(xz, dtype=float) % np.array([Lx, Lz])
     nx = max(4, int(round(Lx / n_grid)))
     nz = max(4, int(round(Lz / n_grid)))
-    X, Z = np.meshgrid((np.arange(nx) + 0.5) * Lx / nx, (np.arange(nz) + 0.5) * Lz / nz, indexing="ij")
-    cols = np.column_stack([X.ravel(), Z.ravel()])
+    cols = _column_grid(Lx, Lz, nx, nz)
     tree = cKDTree(xz, boxsize=[Lx, Lz])
     k = min(len(xz), 8)
     d, _ = tree.query(cols, k=k, distance_upper_bound=1.0)
@@ -289,36 +309,65 @@ def _rsa_disks(n: int, Lx: float, Lz: float, rng: np.random.Generator, max_round
     return acc
 
 
+class _Checkerboard:
+    """Independent sets of a cell grid for vectorized hard-particle Monte Carlo (cells >= 1 + 2 step_max).
+
+    Pass ``par`` of a sweep selects the cells whose index has parity bit ``k`` of ``par`` along axis ``k``,
+    and one random particle per such cell: moved particles then sit two cells apart and cannot meet. Along a
+    periodic axis with an odd cell count the last cell would neighbour cell 0 across the period: it is skipped.
+    """
+
+    def __init__(self, n_cells: tuple[int, ...], periodic: tuple[bool, ...]):
+        self.n_cells, self.periodic = n_cells, periodic
+        self.passes = 2 ** len(n_cells)
+
+    def movers(self, cells: tuple[np.ndarray, ...], par: int, rng: np.random.Generator) -> np.ndarray:
+        """Indices of the particles to move in pass ``par`` (``cells``: each particle's cell index per axis)."""
+        sel = np.ones(cells[0].shape, bool)
+        for k, (c, n, per) in enumerate(zip(cells, self.n_cells, self.periodic)):
+            sel &= (c % 2) == ((par >> k) & 1)
+            if per and n % 2:
+                sel &= c < n - 1
+        idx = np.flatnonzero(sel)
+        if len(idx) == 0:
+            return idx
+        idx = idx[rng.permutation(len(idx))]
+        key = cells[0][idx]
+        for c, n in zip(cells[1:], self.n_cells[1:]):
+            key = key * n + c[idx]
+        _, first = np.unique(key, return_index=True)
+        return idx[first]
+
+    @staticmethod
+    def clear(points: np.ndarray, new: np.ndarray, mv: np.ndarray, box: np.ndarray) -> np.ndarray:
+        """Whether each proposed centre ``new[i]`` (of particle ``mv[i]`` among ``points``) keeps a distance
+        >= 1 (one diameter) from every other point (periodic ``box``)."""
+        dd, kk = cKDTree(points, boxsize=box).query(new, k=2)
+        other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
+        return other >= 1.0
+
+
 def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rng: np.random.Generator) -> np.ndarray:
-    """Hard-disk Monte Carlo (diameter 1) in a periodic box, vectorized like :func:`_mc_sweeps` (independent
-    sets from the 4 parity classes of a cell grid with cells >= 1 + 2 step); never creates an overlap."""
+    """Hard-disk Monte Carlo (diameter 1) in a periodic box on a :class:`_Checkerboard` (4 passes a sweep);
+    never creates an overlap."""
     pos = xz.copy()
     box = np.array([Lx, Lz])
     cell = 1.0 + 2.0 * step
     ncx, ncz = int(Lx // cell), int(Lz // cell)
     if ncx < 2 or ncz < 2:
         raise ValueError(f"box {Lx:.3f} x {Lz:.3f} too small for a disordered wall")
+    board = _Checkerboard((ncx, ncz), (True, True))
     for _ in range(sweeps):
-        for par in range(4):
+        for par in range(board.passes):
             ix = np.minimum((pos[:, 0] / (Lx / ncx)).astype(int), ncx - 1)
             iz = np.minimum((pos[:, 1] / (Lz / ncz)).astype(int), ncz - 1)
-            sel = ((ix % 2) == (par & 1)) & ((iz % 2) == (par >> 1))
-            if ncx % 2:
-                sel &= ix < ncx - 1
-            if ncz % 2:
-                sel &= iz < ncz - 1
-            idx = np.flatnonzero(sel)
-            if len(idx) == 0:
+            mv = board.movers((ix, iz), par, rng)
+            if len(mv) == 0:
                 continue
-            idx = idx[rng.permutation(len(idx))]
-            _, first = np.unique((ix * ncz + iz)[idx], return_index=True)
-            mv = idx[first]
             ang = rng.random(len(mv)) * 2 * math.pi
             r = step * np.sqrt(rng.random(len(mv)))
             new = (pos[mv] + np.column_stack([r * np.cos(ang), r * np.sin(ang)])) % box
-            dd, kk = cKDTree(pos, boxsize=box).query(new, k=2)
-            other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
-            ok = other >= 1.0
+            ok = board.clear(pos, new, mv, box)
             pos[mv[ok]] = new[ok]
     return pos
 
@@ -367,9 +416,8 @@ def _ball_jitter(n: int, r: float, rng: np.random.Generator) -> np.ndarray:
 
 def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sweeps: int, step: float,
                rng: np.random.Generator, obstacles: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-    """Hard-sphere Monte Carlo (diameter 1) without overlaps, vectorized: each pass moves an independent set
-    of particles (one parity class of a cell grid with cells >= 1 + 2 step_max, so moved particles cannot
-    meet); a move is accepted if the new centre clears all other particles' current centres and stays in
+    """Hard-sphere Monte Carlo (diameter 1) without overlaps on a :class:`_Checkerboard` (8 passes a sweep): a
+    move is accepted if the new centre clears all other particles' current centres, stays in
     ``ylo <= y <= yhi`` and clears the fixed ``obstacles`` (glued spheres). The step adapts towards 30-50 %
     acceptance. Returns (positions, last acceptance)."""
     if sweeps <= 0 or len(pos) < 2:
@@ -381,37 +429,25 @@ def _mc_sweeps(pos: np.ndarray, Lx: float, Lz: float, ylo: float, yhi: float, sw
     ncy = max(1, int((yhi - ylo + 1.0) // cell))
     if ncx < 2 or ncz < 2:
         return pos, math.nan
+    board = _Checkerboard((ncx, ncy, ncz), (True, False, True))
     box = np.array([Lx, yhi - ylo + 10.0, Lz])
     shift = np.array([0.0, 5.0 - ylo, 0.0])
     acc_rate = math.nan
     for _ in range(sweeps):
         n_try = n_acc = 0
-        for par in range(8):
-            px, py, pz = par & 1, (par >> 1) & 1, (par >> 2) & 1
+        for par in range(board.passes):
             ix = np.minimum((pos[:, 0] / (Lx / ncx)).astype(int), ncx - 1)
             iz = np.minimum((pos[:, 2] / (Lz / ncz)).astype(int), ncz - 1)
             iy = np.clip(((pos[:, 1] - ylo + 0.5) / cell).astype(int), 0, ncy - 1)
-            sel = ((ix % 2) == px) & ((iz % 2) == pz) & ((iy % 2) == py)
-            # odd cell counts: the last cell would neighbour cell 0 across the period -> skip it
-            if ncx % 2:
-                sel &= ix < ncx - 1
-            if ncz % 2:
-                sel &= iz < ncz - 1
-            idx = np.flatnonzero(sel)
-            if len(idx) == 0:
+            mv = board.movers((ix, iy, iz), par, rng)
+            if len(mv) == 0:
                 continue
-            idx = idx[rng.permutation(len(idx))]
-            _, first = np.unique(((ix * ncy + iy) * ncz + iz)[idx], return_index=True)
-            mv = idx[first]
             new = pos[mv] + _ball_jitter(len(mv), step, rng)
             new[:, 0] %= Lx
             new[:, 2] %= Lz
             ok = (new[:, 1] >= ylo) & (new[:, 1] <= yhi)
             allp = pos if obstacles is None else np.concatenate([pos, obstacles])
-            tree = cKDTree(allp + shift, boxsize=box)
-            dd, kk = tree.query(new + shift, k=2)
-            other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
-            ok &= other >= 1.0
+            ok &= board.clear(allp + shift, new + shift, mv, box)
             pos[mv[ok]] = new[ok]
             n_try += len(mv)
             n_acc += int(ok.sum())
@@ -511,7 +547,7 @@ def _num(name, v, lo=None, hi=None, lo_open=True, hi_open=True):
 def nu_bar_of(N: int, psi: float, H: float, area: float, definition: str = "centre") -> float:
     """``nu_bar`` of N flowing spheres between hexagonal walls of bumpiness psi, wall area ``area``."""
     delta = hex_centre_pocket_depth(psi) if definition == "centre" else hex_pocket_depth(psi)
-    return N * SPHERE_VOL / (area * (H + 2.0 * delta))
+    return N * SPHERE_VOLUME / (area * (H + 2.0 * delta))
 
 
 def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex", init="rest", seed=0,
@@ -522,7 +558,32 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
     positive (or too small for the scene), nu_bar outside (0, 0.636), N < 1 or more spheres than fit, wall or
     init unknown, init="theory" without a valid profile.
     """
+    psi, H, Lx_req, Lz_req, nu_bar, N = _checked_inputs(psi, H, Lx, Lz, nu_bar, N, wall, init, nu_definition)
+    seed = int(seed)
+    rng = np.random.default_rng(seed)
     notes: list[str] = []
+    w = _walls(psi, Lx_req, Lz_req, wall, nu_definition, pocket_grid, rng, notes)
+    delta = w.delta_c if nu_definition == "centre" else w.delta_m
+    A = w.Lx * w.Lz
+    V_acc = A * (H + 2.0 * delta)
+    N, nu_real = _sphere_count(N, nu_bar, V_acc)
+    pos = _initial_positions(N, w, H, init, profile, mc_sweeps, rng, notes)
+    vel = _initial_velocities(pos, init, H, profile, rng)
+    pos_b = np.column_stack([w.xz_b[:, 0], np.full(len(w.xz_b), -0.5), w.xz_b[:, 1]])
+    pos_t = np.column_stack([w.xz_t[:, 0], np.full(len(w.xz_t), H + 0.5), w.xz_t[:, 1]])
+    notes.append(f"nu_bar = {nu_real:.4f} with pocket depth delta = {delta:.4f} per wall "
+                 f"(slab-only concentration {N * SPHERE_VOLUME / (A * H):.4f})")
+    return Geometry(psi_requested=psi, psi=psi, s=w.s, wall=wall, n_x=w.n_x if wall == "hex" else 0,
+                    n_z=w.n_z if wall == "hex" else 0, H=H, Lx_requested=Lx_req, Lz_requested=Lz_req, Lx=w.Lx,
+                    Lz=w.Lz, xlo=0.0, xhi=w.Lx, ylo=-1.0, yhi=H + 1.0, zlo=0.0, zhi=w.Lz, N=N, n_glued=len(w.xz_b),
+                    pocket_depth=delta, pocket_depth_centre=w.delta_c, pocket_depth_material=w.delta_m,
+                    nu_definition=nu_definition, accessible_volume=V_acc, nu_bar=nu_real,
+                    nu_slab=N * SPHERE_VOLUME / (A * H), init=init, seed=seed, pos_flow=pos, vel_flow=vel,
+                    pos_bottom=pos_b, pos_top=pos_t, notes=tuple(notes))
+
+
+def _checked_inputs(psi, H, Lx, Lz, nu_bar, N, wall, init, nu_definition):
+    """The scene's inputs as numbers, or ValueError naming the parameter and its allowed range."""
     psi = _num("psi", psi)
     if not (PSI_MIN - _TOL <= psi <= PSI_MAX + _TOL):
         raise ValueError(f"psi must be in [pi/6, pi/3] = [{PSI_MIN:.6f}, {PSI_MAX:.6f}] (got {psi!r}): below pi/6 "
@@ -546,9 +607,42 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
         if isinstance(N, bool) or int(N) != N or N < 1:
             raise ValueError(f"N must be an integer >= 1 (got {N!r})")
         N = int(N)
-    seed = int(seed)
-    rng = np.random.default_rng(seed)
+    return psi, H, Lx_req, Lz_req, nu_bar, N
 
+
+def _sphere_count(N, nu_bar, V_acc) -> tuple[int, float]:
+    """N (from nu_bar if not given) and the realized nu_bar = N (pi/6) / V_acc, which must be below NU_MAX."""
+    if N is None:
+        N = int(round(nu_bar * V_acc / SPHERE_VOLUME))
+        if N < 1:
+            raise ValueError(f"nu_bar = {nu_bar} gives N = 0 in this box")
+    nu_real = N * SPHERE_VOLUME / V_acc
+    if not nu_real < NU_MAX:
+        raise ValueError(f"N = {N} gives nu_bar = {nu_real:.4f}; N must give nu_bar in (0, {NU_MAX}) "
+                         f"(N < {int(NU_MAX * V_acc / SPHERE_VOLUME)})")
+    return N, nu_real
+
+
+# ----------------------------------------------------------------------------------------------
+# walls
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class _Walls:
+    """The realized box and the glued layers (horizontal centres), with their centre / material pocket depths."""
+
+    s: float
+    n_x: int
+    n_z: int
+    Lx: float
+    Lz: float
+    xz_b: np.ndarray
+    xz_t: np.ndarray
+    delta_c: float
+    delta_m: float
+
+
+def _walls(psi, Lx_req, Lz_req, wall, nu_definition, pocket_grid, rng, notes) -> _Walls:
+    """Box fitted to the hexagonal lattice of spacing ``2 sin(psi)``, then the two glued layers."""
     s = 2.0 * math.sin(psi)
     n_x, n_z = fit_box(s, Lx_req, Lz_req)
     Lx_r = n_x * s
@@ -563,8 +657,6 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
     if wall == "hex":
         delta_c = hex_centre_pocket_depth(round(psi, 15))
         delta_m = hex_pocket_depth(round(psi, 15), pocket_grid) if nu_definition == "material" else math.nan
-        xz_b = xz
-        xz_t = xz
         notes.append(f"hex walls: {n_x} x {n_z} = {n_x * n_z} glued spheres per wall, s = {s:.6f}, "
                      f"psi = {psi:.6f} realized exactly")
         thesis = {round(math.pi / 5, 6): 170, round(math.pi / 3, 6): 77}.get(round(psi, 6))
@@ -572,147 +664,152 @@ def build_geometry(psi, H=18.0, Lx=20.0, Lz=10.0, nu_bar=None, N=None, wall="hex
             notes.append(f"the thesis used {thesis} per wall in 20 x 10 at this psi; {thesis} = 7 x 11 needs an odd "
                          f"number of rows, which is not periodic; same count density here "
                          f"({n_x * n_z / (Lx_r * Lz_r):.4f} vs {thesis / 200:.4f} per unit area)")
-    else:
-        n = n_x * n_z
-        xz_b = _disordered_layer(xz, Lx_r, Lz_r, rng)
-        xz_t = _disordered_layer(xz, Lx_r, Lz_r, rng)
-        cb = centre_pocket_depth(xz_b, Lx_r, Lz_r, n_grid=0.02)
-        ct = centre_pocket_depth(xz_t, Lx_r, Lz_r, n_grid=0.02)
-        delta_c = 0.5 * (cb + ct)
-        delta_m = math.nan
-        if nu_definition == "material":
-            db = pocket_depth(xz_b, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
-            dtp = pocket_depth(xz_t, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
-            delta_m = 0.5 * (db + dtp)
-        # deepest admissible centre: the hole with the largest empty circle (Delaunay circumradius)
-        deep = []
-        for q in (xz_b, xz_t):
-            im = _images(q, Lx_r, Lz_r, 3.0)
-            P = im[Delaunay(im).simplices]
-            a_ = np.linalg.norm(P[:, 1] - P[:, 2], axis=1)
-            b_ = np.linalg.norm(P[:, 0] - P[:, 2], axis=1)
-            c_ = np.linalg.norm(P[:, 0] - P[:, 1], axis=1)
-            area2 = np.abs((P[:, 1, 0] - P[:, 0, 0]) * (P[:, 2, 1] - P[:, 0, 1])
-                           - (P[:, 1, 1] - P[:, 0, 1]) * (P[:, 2, 0] - P[:, 0, 0]))
-            inside = (P.mean(axis=1)[:, 0] > 0) & (P.mean(axis=1)[:, 0] < Lx_r) & (P.mean(axis=1)[:, 1] > 0) \
-                & (P.mean(axis=1)[:, 1] < Lz_r)
-            R = (a_ * b_ * c_ / np.maximum(2 * area2, 1e-300))[inside]
-            deep.append(float(-0.5 + math.sqrt(max(0.0, 1.0 - min(1.0, R.max() ** 2)))))
-        notes.append(f"disordered walls: {n} glued spheres per wall (random sequential addition, or the lattice melted by hard-disk MC; hex count "
-                     f"density of psi); centre pocket depths bottom {cb:.4f}, top {ct:.4f} (mean used); lowest "
-                     f"flowing centre over the largest hole y = {deep[0]:.3f} (bottom; top mirrored {deep[1]:.3f})")
-        if min(deep) <= -0.5 + 1e-9:
-            notes.append("some holes of the disordered walls are large enough for flowing spheres to reach the flat "
-                         "walls (centre at y = -0.5); they may be trapped there")
-    delta = delta_c if nu_definition == "centre" else delta_m
-    A = Lx_r * Lz_r
-    V_acc = A * (H + 2.0 * delta)
-    ylo_c, yhi_c = 0.5, H - 0.5
-    if N is None:
-        N = int(round(nu_bar * V_acc / SPHERE_VOL))
-        if N < 1:
-            raise ValueError(f"nu_bar = {nu_bar} gives N = 0 in this box")
-    nu_real = N * SPHERE_VOL / V_acc
-    if not nu_real < NU_MAX:
-        raise ValueError(f"N = {N} gives nu_bar = {nu_real:.4f}; N must give nu_bar in (0, {NU_MAX}) "
-                         f"(N < {int(NU_MAX * V_acc / SPHERE_VOL)})")
+        return _Walls(s, n_x, n_z, Lx_r, Lz_r, xz, xz, delta_c, delta_m)
+    xz_b = _disordered_layer(xz, Lx_r, Lz_r, rng)
+    xz_t = _disordered_layer(xz, Lx_r, Lz_r, rng)
+    cb = centre_pocket_depth(xz_b, Lx_r, Lz_r, n_grid=0.02)
+    ct = centre_pocket_depth(xz_t, Lx_r, Lz_r, n_grid=0.02)
+    delta_m = math.nan
+    if nu_definition == "material":
+        db = pocket_depth(xz_b, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
+        dtp = pocket_depth(xz_t, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
+        delta_m = 0.5 * (db + dtp)
+    deep = [_deepest_hole_centre(q, Lx_r, Lz_r) for q in (xz_b, xz_t)]
+    notes.append(f"disordered walls: {n_x * n_z} glued spheres per wall (random sequential addition, or the lattice "
+                 f"melted by hard-disk MC; hex count density of psi); centre pocket depths bottom {cb:.4f}, top "
+                 f"{ct:.4f} (mean used); lowest flowing centre over the largest hole y = {deep[0]:.3f} (bottom; top "
+                 f"mirrored {deep[1]:.3f})")
+    if min(deep) <= -0.5 + 1e-9:
+        notes.append("some holes of the disordered walls are large enough for flowing spheres to reach the flat "
+                     "walls (centre at y = -0.5); they may be trapped there")
+    return _Walls(s, n_x, n_z, Lx_r, Lz_r, xz_b, xz_t, 0.5 * (cb + ct), delta_m)
 
-    # --- flowing spheres: lattice sites --------------------------------------------------------------
+
+def _deepest_hole_centre(q: np.ndarray, Lx: float, Lz: float) -> float:
+    """Lowest admissible flowing centre of a layer: over the hole with the largest empty circle (Delaunay
+    circumradius R), at ``y = -1/2 + sqrt(1 - R^2)``."""
+    im = _images(q, Lx, Lz, 3.0)
+    P = im[Delaunay(im).simplices]
+    a_ = np.linalg.norm(P[:, 1] - P[:, 2], axis=1)
+    b_ = np.linalg.norm(P[:, 0] - P[:, 2], axis=1)
+    c_ = np.linalg.norm(P[:, 0] - P[:, 1], axis=1)
+    area2 = np.abs((P[:, 1, 0] - P[:, 0, 0]) * (P[:, 2, 1] - P[:, 0, 1])
+                   - (P[:, 1, 1] - P[:, 0, 1]) * (P[:, 2, 0] - P[:, 0, 0]))
+    centre = P.mean(axis=1)
+    inside = (centre[:, 0] > 0) & (centre[:, 0] < Lx) & (centre[:, 1] > 0) & (centre[:, 1] < Lz)
+    R = (a_ * b_ * c_ / np.maximum(2 * area2, 1e-300))[inside]
+    return float(-0.5 + math.sqrt(max(0.0, 1.0 - min(1.0, R.max() ** 2))))
+
+
+# ----------------------------------------------------------------------------------------------
+# initial positions and velocities of the flowing spheres
+# ----------------------------------------------------------------------------------------------
+def _initial_positions(N, w: _Walls, H, init, profile, mc_sweeps, rng, notes) -> np.ndarray:
+    """Jittered FCC sites in ``0.5 <= y <= H - 0.5`` (following ``profile`` nu for init='theory'), then hard-sphere
+    Monte Carlo in the whole accessible space (not for init='theory': it would flatten nu(y))."""
+    ylo_c, yhi_c = 0.5, H - 0.5
     a_min = math.sqrt(2.0) * (1.0 + 1e-6)
-    sites, nn = _fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, a_min)
+    sites, nn = _fcc_sites(w.Lx, w.Lz, ylo_c, yhi_c, a_min)
     if len(sites) < N or nn < 1.0:
         raise ValueError(f"N = {N} spheres do not fit in the gap 0.5 <= y <= H - 0.5 of this box "
                          f"(at most {len(sites)} on the densest lattice used; lower N or nu_bar)")
     if init == "theory":
-        if profile is None or not all(k in profile for k in ("y", "nu", "u", "T")):
-            raise ValueError("profile must be a dict with keys y, nu, u, T for init='theory'")
-        py = np.asarray(profile["y"], float)
-        pn = np.asarray(profile["nu"], float)
-        if np.any(pn < 0) or not np.any(pn > 0) or np.any(np.asarray(profile["T"], float) < 0):
-            raise ValueError("profile nu must be >= 0 (not all zero) and profile T >= 0")
-        order = np.argsort(py)
-        w = np.interp(sites[:, 1], py[order], pn[order])
-        # allocate N over the lattice layers in proportion to nu(y_layer) x (sites in layer), capped by the
-        # layer's capacity (largest remainder, overflow redistributed), then pick sites at random per layer
-        layers, inv = np.unique(np.round(sites[:, 1], 9), return_inverse=True)
-        cap = np.bincount(inv, minlength=len(layers))
-        wl = np.bincount(inv, weights=w, minlength=len(layers))          # = nu(y_l) * cap_l
-        if np.count_nonzero(w > 0) < N:
-            raise ValueError(f"profile nu is positive at fewer lattice sites than N = {N}")
-        alloc = np.zeros(len(layers), int)
-        free = wl > 0
-        for _ in range(len(layers) + 1):
-            left = N - alloc.sum()
-            if left <= 0:
-                break
-            share = np.where(free, wl, 0.0)
-            exact = left * share / share.sum()
-            add = np.minimum(np.floor(exact).astype(int), cap - alloc)
-            rem = left - add.sum()
-            if rem > 0:
-                frac = np.where(free & (alloc + add < cap), exact - np.floor(exact), -1.0)
-                top = np.argsort(-frac)[:rem]
-                add[top[frac[top] >= 0]] += 1
-            alloc += add
-            free &= alloc < cap
-        if alloc.sum() != N:
-            raise ValueError(f"could not distribute N = {N} over the lattice following profile nu")
-        pick = np.concatenate([rng.choice(np.flatnonzero(inv == l), size=alloc[l], replace=False)
-                               for l in np.flatnonzero(alloc)])
-        pos = sites[pick]
-        jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
+        pos = sites[_sites_following_profile(sites, profile, N, rng)]
     else:
-        # the largest lattice spacing with N / occupancy sites (occupancy 0.8 if the densest lattice allows:
-        # random vacancies; else as many as needed), more room for jitter and Monte Carlo moves
-        need = N / 0.8 if len(sites) >= N / 0.8 else N
-        lo_a, hi_a = a_min, a_min * 3.0
-        for _ in range(50):
-            mid = 0.5 * (lo_a + hi_a)
-            if len(_fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, mid)[0]) >= need:
-                lo_a = mid
-            else:
-                hi_a = mid
-        sites, nn = _fcc_sites(Lx_r, Lz_r, ylo_c, yhi_c, lo_a)
-        pick = rng.choice(len(sites), size=N, replace=False)
-        pos = sites[pick]
-        jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
+        sites, nn = _spaced_sites(N, w.Lx, w.Lz, ylo_c, yhi_c, a_min, len(sites))
+        pos = sites[rng.choice(len(sites), size=N, replace=False)]
+    jit = 0.5 * (nn - 1.0) * (1.0 - 1e-9)
     if jit > 0:
-        dj = _ball_jitter(N, jit, rng)
-        pos = pos + dj
+        pos = pos + _ball_jitter(N, jit, rng)
         pos[:, 1] = np.clip(pos[:, 1], ylo_c, yhi_c)
-        pos[:, 0] %= Lx_r
-        pos[:, 2] %= Lz_r
+        pos[:, 0] %= w.Lx
+        pos[:, 2] %= w.Lz
     if mc_sweeps and init != "theory":
         # Monte Carlo in the whole accessible space: centres may enter the wall pockets (counted in nu_bar)
-        obst = np.concatenate([np.column_stack([xz_b[:, 0], np.full(len(xz_b), -0.5), xz_b[:, 1]]),
-                               np.column_stack([xz_t[:, 0], np.full(len(xz_t), H + 0.5), xz_t[:, 1]])])
-        pos, acc = _mc_sweeps(pos, Lx_r, Lz_r, -0.5, H + 0.5, int(mc_sweeps), 0.25, rng, obstacles=obst)
+        obst = np.concatenate([np.column_stack([w.xz_b[:, 0], np.full(len(w.xz_b), -0.5), w.xz_b[:, 1]]),
+                               np.column_stack([w.xz_t[:, 0], np.full(len(w.xz_t), H + 0.5), w.xz_t[:, 1]])])
+        pos, acc = _mc_sweeps(pos, w.Lx, w.Lz, -0.5, H + 0.5, int(mc_sweeps), 0.25, rng, obstacles=obst)
         n_pock = int(np.sum((pos[:, 1] < 0.5) | (pos[:, 1] > H - 0.5)))
         notes.append(f"initial state: jittered FCC sites in 0.5 <= y <= H - 0.5, then {int(mc_sweeps)} hard-sphere "
                      f"MC sweeps in the whole accessible space, glued spheres as obstacles (last acceptance "
                      f"{acc:.2f}; {n_pock} centres in the wall pockets)")
     elif mc_sweeps and init == "theory":
         notes.append("init='theory': no Monte Carlo relaxation (it would flatten the nu(y) profile)")
+    return pos
+
+
+def _spaced_sites(N, Lx, Lz, ylo, yhi, a_min, n_densest) -> tuple[np.ndarray, float]:
+    """The largest FCC spacing with N / occupancy sites (occupancy 0.8 if the densest lattice allows: random
+    vacancies; else as many as needed): more room for jitter and Monte Carlo moves."""
+    need = N / 0.8 if n_densest >= N / 0.8 else N
+    lo_a, hi_a = a_min, a_min * 3.0
+    for _ in range(50):
+        mid = 0.5 * (lo_a + hi_a)
+        if len(_fcc_sites(Lx, Lz, ylo, yhi, mid)[0]) >= need:
+            lo_a = mid
+        else:
+            hi_a = mid
+    return _fcc_sites(Lx, Lz, ylo, yhi, lo_a)
+
+
+def _sites_following_profile(sites, profile, N, rng) -> np.ndarray:
+    """Indices of N sites drawn with probability proportional to the profile's nu(y): N is allocated over the
+    lattice layers in proportion to nu(y_layer) x (sites in layer), capped by the layer's capacity (largest
+    remainder, overflow redistributed), then sites are picked at random per layer."""
+    if profile is None or not all(k in profile for k in ("y", "nu", "u", "T")):
+        raise ValueError("profile must be a dict with keys y, nu, u, T for init='theory'")
+    py = np.asarray(profile["y"], float)
+    pn = np.asarray(profile["nu"], float)
+    if np.any(pn < 0) or not np.any(pn > 0) or np.any(np.asarray(profile["T"], float) < 0):
+        raise ValueError("profile nu must be >= 0 (not all zero) and profile T >= 0")
+    order = np.argsort(py)
+    w = np.interp(sites[:, 1], py[order], pn[order])
+    layers, inv = np.unique(np.round(sites[:, 1], 9), return_inverse=True)
+    cap = np.bincount(inv, minlength=len(layers))
+    wl = np.bincount(inv, weights=w, minlength=len(layers))          # = nu(y_l) * cap_l
+    if np.count_nonzero(w > 0) < N:
+        raise ValueError(f"profile nu is positive at fewer lattice sites than N = {N}")
+    alloc = _largest_remainder(N, wl, cap)
+    return np.concatenate([rng.choice(np.flatnonzero(inv == l), size=alloc[l], replace=False)
+                           for l in np.flatnonzero(alloc)])
+
+
+def _largest_remainder(N: int, weight: np.ndarray, cap: np.ndarray) -> np.ndarray:
+    """N items over bins in proportion to ``weight``, at most ``cap`` per bin (overflow redistributed)."""
+    alloc = np.zeros(len(weight), int)
+    free = weight > 0
+    for _ in range(len(weight) + 1):
+        left = N - alloc.sum()
+        if left <= 0:
+            break
+        share = np.where(free, weight, 0.0)
+        exact = left * share / share.sum()
+        add = np.minimum(np.floor(exact).astype(int), cap - alloc)
+        rem = left - add.sum()
+        if rem > 0:
+            frac = np.where(free & (alloc + add < cap), exact - np.floor(exact), -1.0)
+            top = np.argsort(-frac)[:rem]
+            add[top[frac[top] >= 0]] += 1
+        alloc += add
+        free &= alloc < cap
+    if alloc.sum() != N:
+        raise ValueError(f"could not distribute N = {N} over the lattice following profile nu")
+    return alloc
+
+
+def _initial_velocities(pos, init, H, profile, rng) -> np.ndarray:
+    """rest: zero; linear: ``u_x = y/H`` (0 at the bottom wall, V = 1 at the top); theory: ``u(y) e_x`` plus a
+    Maxwellian of temperature ``T(y)``."""
     if init == "rest":
+        return np.zeros_like(pos)
+    if init == "linear":
         vel = np.zeros_like(pos)
-    elif init == "linear":
-        vel = np.zeros_like(pos)
-        vel[:, 0] = np.clip(pos[:, 1] / H, 0.0, 1.0)      # 0 at the bottom wall, V = 1 at the top
-    else:
-        order = np.argsort(profile["y"])
-        pyy = np.asarray(profile["y"], float)[order]
-        u = np.interp(pos[:, 1], pyy, np.asarray(profile["u"], float)[order])
-        T = np.interp(pos[:, 1], pyy, np.asarray(profile["T"], float)[order])
-        vel = rng.normal(size=pos.shape) * np.sqrt(T)[:, None]
-        vel[:, 0] += u
-    pos_b = np.column_stack([xz_b[:, 0], np.full(len(xz_b), -0.5), xz_b[:, 1]])
-    pos_t = np.column_stack([xz_t[:, 0], np.full(len(xz_t), H + 0.5), xz_t[:, 1]])
-    notes.append(f"nu_bar = {nu_real:.4f} with pocket depth delta = {delta:.4f} per wall "
-                 f"(slab-only concentration {N * SPHERE_VOL / (A * H):.4f})")
-    return Geometry(psi_requested=psi, psi=psi, s=s, wall=wall, n_x=n_x if wall == "hex" else 0,
-                    n_z=n_z if wall == "hex" else 0, H=H, Lx_requested=Lx_req, Lz_requested=Lz_req, Lx=Lx_r,
-                    Lz=Lz_r, xlo=0.0, xhi=Lx_r, ylo=-1.0, yhi=H + 1.0, zlo=0.0, zhi=Lz_r, N=N, n_glued=len(xz_b),
-                    pocket_depth=delta, pocket_depth_centre=delta_c, pocket_depth_material=delta_m,
-                    nu_definition=nu_definition, accessible_volume=V_acc, nu_bar=nu_real, nu_slab=N * SPHERE_VOL / (A * H),
-                    init=init, seed=seed, pos_flow=pos, vel_flow=vel, pos_bottom=pos_b, pos_top=pos_t,
-                    notes=tuple(notes))
+        vel[:, 0] = np.clip(pos[:, 1] / H, 0.0, 1.0)
+        return vel
+    order = np.argsort(profile["y"])
+    pyy = np.asarray(profile["y"], float)[order]
+    u = np.interp(pos[:, 1], pyy, np.asarray(profile["u"], float)[order])
+    T = np.interp(pos[:, 1], pyy, np.asarray(profile["T"], float)[order])
+    vel = rng.normal(size=pos.shape) * np.sqrt(T)[:, None]
+    vel[:, 0] += u
+    return vel
