@@ -114,94 +114,106 @@ def _parse_block(block: bytes, n: int, ncol: int, where: str) -> np.ndarray:
     return flat.reshape(n, ncol)
 
 
+class _FrameSplitter:
+    """The decompressed byte stream of one dump file cut into frames (each starting with 'ITEM: TIMESTEP').
+
+    ``read1`` returns what could be decompressed so far, so a truncated stream still yields its complete frames
+    and the error names the frame it cuts into (``pending_error``, raised where the cut is met)."""
+
+    def __init__(self, fh):
+        self.fh = fh
+        self.buf = b""
+        self.eof = False
+        self.pending_error: str | None = None
+
+    def fill(self) -> bool:
+        if self.eof:
+            return False
+        try:
+            chunk = self.fh.read1(_CHUNK) if hasattr(self.fh, "read1") else self.fh.read(_CHUNK)
+        except (EOFError, OSError, zlib.error) as exc:
+            self.pending_error = f"compressed stream is truncated or corrupt ({type(exc).__name__}: {exc})"
+            self.eof = True
+            return False
+        if not chunk:
+            self.eof = True
+            return False
+        self.buf += chunk
+        return True
+
+    def fail_if_pending(self, where: str) -> None:
+        if self.pending_error is not None:
+            raise DumpFormatError(f"{where}: {self.pending_error}")
+
+    def next_frame(self, where: str) -> bytes | None:
+        """The bytes of the next frame, None at the end of the file; ``where`` names the position in errors."""
+        while len(self.buf) < 64 and self.fill():
+            pass
+        if not self.buf.strip():
+            self.fail_if_pending(where)
+            return None
+        if self.buf.find(_MARK) != 0:
+            raise DumpFormatError(f"{where}: expected 'ITEM: TIMESTEP', found {self.buf[:40]!r}")
+        search_from = len(_MARK)
+        while True:  # the end of this frame: the next frame marker or the end of the file
+            end = self.buf.find(b"\n" + _MARK, search_from)
+            if end >= 0:
+                end += 1
+                break
+            search_from = max(len(_MARK), len(self.buf) - len(_MARK) - 1)
+            if not self.fill():
+                end = len(self.buf)
+                self.fail_if_pending(where)
+                break
+        frame, self.buf = self.buf[:end], self.buf[end:]
+        return frame
+
+
+def _parse_header(lines: list[bytes], where: str, last_ts) -> tuple[int, int, np.ndarray, tuple[str, ...], str]:
+    """(timestep, rows, box (3, 2), column names, where-with-timestep) of a frame's 9 header lines."""
+    if len(lines) < 9:
+        raise DumpFormatError(f"{where} (after timestep {last_ts}): truncated header")
+    try:
+        ts = int(lines[1])
+        where += f" (timestep {ts})"
+        if not lines[2].startswith(b"ITEM: NUMBER OF"):
+            raise ValueError("no 'ITEM: NUMBER OF' line")
+        n = int(lines[3])
+        if not lines[4].startswith(b"ITEM: BOX BOUNDS"):
+            raise ValueError("no 'ITEM: BOX BOUNDS' line")
+        box = np.array([[float(v) for v in lines[5 + k].split()[:2]] for k in range(3)])
+        head = lines[8].decode().split()
+        if head[:2] not in (["ITEM:", "ATOMS"], ["ITEM:", "ENTRIES"]):
+            raise ValueError(f"no 'ITEM: ATOMS/ENTRIES' line: {lines[8][:60]!r}")
+    except (ValueError, IndexError, UnicodeDecodeError) as exc:
+        raise DumpFormatError(f"{where}: malformed header ({exc})") from None
+    return ts, n, box, tuple(head[2:]), where
+
+
 def iter_dump(path: str | Path, required: Sequence[str] | None = None) -> Iterator[DumpFrame]:
     """Yield the frames of one LAMMPS text dump (``.gz`` or plain), streaming.
 
-    ``required``: column names that must be present (else :class:`DumpFormatError` listing the missing ones).
+    ``required``: column names that must be present, in any order (else :class:`DumpFormatError` listing the
+    missing ones); readers then take columns by name (:meth:`DumpFrame.col`).
     """
     path = Path(path)
     fh = _open(path)
-    buf = b""
-    eof = False
-    index = 0
-    last_ts = None
-
-    pending_error = None
-
-    def fill() -> bool:
-        nonlocal buf, eof, pending_error
-        if eof:
-            return False
-        try:
-            # read1: returns what could be decompressed so far, so a truncated stream still yields its
-            # complete frames and the error can name the frame it cuts into
-            chunk = fh.read1(_CHUNK) if hasattr(fh, "read1") else fh.read(_CHUNK)
-        except (EOFError, OSError, zlib.error) as exc:
-            pending_error = f"compressed stream is truncated or corrupt ({type(exc).__name__}: {exc})"
-            eof = True
-            return False
-        if not chunk:
-            eof = True
-            return False
-        buf += chunk
-        return True
-
-    def fail_if_pending(where: str) -> None:
-        if pending_error is not None:
-            raise DumpFormatError(f"{where}: {pending_error}")
-
+    stream = _FrameSplitter(fh)
+    index, last_ts = 0, None
     try:
         while True:
-            while len(buf) < 64 and fill():
-                pass
-            if not buf.strip():
-                fail_if_pending(f"{path}: frame {index} (after timestep {last_ts})")
+            frame = stream.next_frame(f"{path}: frame {index} (after timestep {last_ts})")
+            if frame is None:
                 return
-            start = buf.find(_MARK)
-            if start != 0:
-                raise DumpFormatError(f"{path}: frame {index} (after timestep {last_ts}): expected 'ITEM: TIMESTEP', "
-                                      f"found {buf[:40]!r}")
-            # find the end of this frame: the next frame marker or end of file
-            search_from = len(_MARK)
-            while True:
-                end = buf.find(b"\n" + _MARK, search_from)
-                if end >= 0:
-                    end += 1
-                    break
-                search_from = max(len(_MARK), len(buf) - len(_MARK) - 1)
-                if not fill():
-                    end = len(buf)
-                    fail_if_pending(f"{path}: frame {index} (after timestep {last_ts})")
-                    break
-            frame, buf = buf[:end], buf[end:]
-            where = f"{path}: frame {index}"
             lines = frame.split(b"\n", 9)
-            if len(lines) < 9:
-                raise DumpFormatError(f"{where} (after timestep {last_ts}): truncated header")
-            try:
-                ts = int(lines[1])
-                where += f" (timestep {ts})"
-                if not lines[2].startswith(b"ITEM: NUMBER OF"):
-                    raise ValueError("no 'ITEM: NUMBER OF' line")
-                n = int(lines[3])
-                if not lines[4].startswith(b"ITEM: BOX BOUNDS"):
-                    raise ValueError("no 'ITEM: BOX BOUNDS' line")
-                box = np.array([[float(v) for v in lines[5 + k].split()[:2]] for k in range(3)])
-                head = lines[8].decode().split()
-                if head[:2] not in (["ITEM:", "ATOMS"], ["ITEM:", "ENTRIES"]):
-                    raise ValueError(f"no 'ITEM: ATOMS/ENTRIES' line: {lines[8][:60]!r}")
-                columns = tuple(head[2:])
-            except (ValueError, IndexError, UnicodeDecodeError) as exc:
-                raise DumpFormatError(f"{where}: malformed header ({exc})") from None
+            ts, n, box, columns, where = _parse_header(lines, f"{path}: frame {index}", last_ts)
             if required is not None:
                 missing = [c for c in required if c not in columns]
                 if missing:
                     raise DumpFormatError(
-                        f"{where}: missing columns {missing} (has {list(columns)}; needs {list(required)})"
-                    )
+                        f"{where}: missing columns {missing} (has {list(columns)}; needs {list(required)})")
             block = lines[9] if len(lines) > 9 else b""
-            data = _parse_block(block, n, len(columns), where)
-            yield DumpFrame(ts, box, columns, data, str(path), index)
+            yield DumpFrame(ts, box, columns, _parse_block(block, n, len(columns), where), str(path), index)
             last_ts = ts
             index += 1
     finally:

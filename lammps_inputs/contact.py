@@ -52,13 +52,15 @@ from typing import Callable, Mapping
 import numpy as np
 from scipy.optimize import brentq
 
+from .formats import SPHERE_MASS
+
 __all__ = [
     "MASS", "GROUPS", "Contact", "gamma_from_e", "contact_duration", "replica_restitution",
     "collision_restitution", "fr_from_profile", "choose_kn", "contact_model",
     "group_commands", "property_commands", "motion_commands", "interaction_commands",
 ]
 
-MASS = math.pi / 6.0            # mass of a flowing sphere (diameter 1, density 1)
+MASS = SPHERE_MASS              # mass of a flowing sphere (diameter 1, density 1), lammps_inputs.formats
 RHO_GLUED_IDEAL = 1.0 + math.sqrt(2.0)
 GROUPS = {"flow": "type 1", "bottom": "type 2", "top": "type 3", "glued": "type 2 3"}
 N_PHASE = 512                   # onset phases averaged in the calibration (midpoint rule)

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .formats import ATOM_COLUMNS, CONTACT_COLUMNS, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP  # noqa: F401 (re-exported)
+from .formats import ATOM_COLUMNS, CONTACT_COLUMNS, TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
 
 # fix ave/time columns (after the step), in this order
 TS_COLUMNS = ["bot_glued_fx", "bot_glued_fy", "top_glued_fx", "top_glued_fy",
@@ -122,21 +122,14 @@ def deck_text(*, interaction_lines: list[str], H: float, box, n_slices: int, sam
     if sample_every % force_every:
         raise ValueError(f"sample_every = {sample_every} must be a multiple of force_every = {force_every}")
     lines_int, wall_ids = flat_wall_fixes(interaction_lines, H)
-    ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
-    width = (yhi_s - ylo_s) / n_slices
-    if wall_ids.get("bottom"):
-        flat_b = f"compute fwb flow reduce sum f_{wall_ids['bottom']}[2] f_{wall_ids['bottom']}[3]"
-        fb = "c_fwb[1] c_fwb[2]"
-    else:
-        flat_b, fb = "variable zero equal 0.0", "v_zero v_zero"
-    if wall_ids.get("top"):
-        flat_t = f"compute fwt flow reduce sum f_{wall_ids['top']}[2] f_{wall_ids['top']}[3]"
-        ft = "c_fwt[1] c_fwt[2]"
-    else:
-        flat_t, ft = "variable zero equal 0.0", "v_zero v_zero"
-    flat_notes = ("# flat-wall forces: per-atom 'contacts' array of fix wall/gran (columns 2-4 = force on the"
-                  " sphere from the plane);\n# the force on the wall is minus it (the runner flips the sign).")
-    txt = f"""# in.couette -- granular Couette flow (lammps_inputs.deck); dimensionless: d = 1, rho_p = 1, V = 1.
+    return (_deck_start(header, default_nsteps, sample_every) + "\n".join(lines_int) + "\n"
+            + _deck_motion_and_forces(dt, wall_ids, force_every, sample_every, wall_area)
+            + _deck_local_fields(H, n_slices) + _deck_dumps() + _deck_run(sample_every))
+
+
+def _deck_start(header: str, default_nsteps: int, sample_every: int) -> str:
+    """Variables, units, atom style and the start from data.couette or the previous chunk's restart."""
+    return f"""# in.couette -- granular Couette flow (lammps_inputs.deck); dimensionless: d = 1, rho_p = 1, V = 1.
 {header}
 # Run by hand in this folder:  lmp -in in.couette   (starts from data.couette, runs ${{nsteps}} steps).
 # The runner passes: -var chunk K -var prev K-1 -var nsteps N -var dump_every D  (prev < 0: from data.couette)
@@ -158,8 +151,25 @@ if "${{prev}} < 0" then "read_data data.couette" else "read_restart restart/rst.
 
 # ---- interactions (lammps_inputs.contact): pair style, exclusions, time step, flat walls, groups
 """
-    txt += "\n".join(lines_int) + "\n"
-    txt += f"""
+
+
+def _flat_wall_forces(wall_ids: dict) -> tuple[str, str, str, str]:
+    """Commands summing the flat-wall forces of each wall (or a zero variable) and their fix ave/time inputs."""
+    out = []
+    for side, cid in (("bottom", "fwb"), ("top", "fwt")):
+        if wall_ids.get(side):
+            out += [f"compute {cid} flow reduce sum f_{wall_ids[side]}[2] f_{wall_ids[side]}[3]", f"c_{cid}[1] c_{cid}[2]"]
+        else:
+            out += ["variable zero equal 0.0", "v_zero v_zero"]
+    return tuple(out)
+
+
+def _deck_motion_and_forces(dt, wall_ids, force_every, sample_every, wall_area) -> str:
+    """Neighbour lists, integration and kinematic walls, and the sampled wall forces (fix ave/time)."""
+    flat_b, fb, flat_t, ft = _flat_wall_forces(wall_ids)
+    flat_notes = ("# flat-wall forces: per-atom 'contacts' array of fix wall/gran (columns 2-4 = force on the"
+                  " sphere from the plane);\n# the force on the wall is minus it (the runner flips the sign).")
+    return f"""
 neighbor        0.15 bin
 neigh_modify    delay 0 every 1 check yes
 # time step dt = {dt:.17g} (set with the interactions above)
@@ -167,7 +177,7 @@ neigh_modify    delay 0 every 1 check yes
 # ---- motion: flowing spheres integrated, glued spheres moved kinematically (never integrated)
 fix             integrate flow nve/sphere
 fix             movebottom bottom move linear 0.0 0.0 0.0 units box
-fix             movetop top move linear 1.0 0.0 0.0 units box
+fix             movetop top move linear {TOP_WALL_VELOCITY!r} 0.0 0.0 units box
 
 # ---- wall forces: force of the flow on the glued spheres (only flow-glued pairs interact)
 compute         fgb bottom reduce sum fx fy
@@ -180,29 +190,53 @@ compute         Tflow flow temp
 fix             wallforce all ave/time {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} c_fgb[1] c_fgb[2] c_fgt[1] c_fgt[2] {fb} {ft} c_Tflow file chunks/ts.${{chunk}}.txt format " %.12g"
 # wall area (Lx Lz) = {wall_area:.17g}
 
-# ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
+"""
+
+
+def _deck_local_fields(H: float, n_slices: int) -> str:
+    """Instantaneous per-slice count, mean velocity and mean |v|^2 of the flowing spheres (fix ave/chunk)."""
+    ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
+    width = (yhi_s - ylo_s) / n_slices
+    return f"""# ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
 compute         slab flow chunk/atom bin/1d y {ylo_s:.17g} {width:.17g} bound y {ylo_s:.17g} {yhi_s:.17g} units box discard no
 variable        v2 atom vx*vx+vy*vy+vz*vz
 fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
 
-# ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
-variable        first equal step+1
-compute         cpl all property/local patom1 patom2 ptype1 ptype2 cutoff radius
-compute         cpf all pair/local dx dy dz fx fy fz cutoff radius
-if "${{dump_every}} > 0" then &
-  "dump atoms all custom/gz ${{dump_every}} dump/atoms.*.gz id type x y z vx vy vz radius fx fy fz" &
-  "dump_modify atoms sort id pbc yes delay ${{first}} format float %.10g" &
-  "dump contacts all local/gz ${{dump_every}} dump/contacts.*.gz c_cpl[1] c_cpl[2] c_cpl[3] c_cpl[4] c_cpf[1] c_cpf[2] c_cpf[3] c_cpf[4] c_cpf[5] c_cpf[6]" &
-  "dump_modify contacts delay ${{first}} format float %.10g colname 1 id1 colname 2 id2 colname 3 type1 colname 4 type2 colname 5 dx colname 6 dy colname 7 dz colname 8 fx colname 9 fy colname 10 fz"
+"""
 
-thermo_style    custom step time c_Tflow c_fgt[1] c_fgt[2] cpu spcpu
+
+# the contact dump: its first four columns from compute property/local, the rest from compute pair/local
+_PROPERTY_LOCAL = ("patom1", "patom2", "ptype1", "ptype2")
+
+
+def _deck_dumps() -> str:
+    """Production dumps (dump_every > 0): all atoms and all contacts at the same timesteps, columns named as in
+    :mod:`lammps_inputs.formats`."""
+    n_prop = len(_PROPERTY_LOCAL)
+    pair_local = CONTACT_COLUMNS[n_prop:]
+    refs = [f"c_cpl[{i}]" for i in range(1, n_prop + 1)] + [f"c_cpf[{i}]" for i in range(1, len(pair_local) + 1)]
+    colnames = " ".join(f"colname {i} {name}" for i, name in enumerate(CONTACT_COLUMNS, 1))
+    return f"""# ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
+variable        first equal step+1
+compute         cpl all property/local {' '.join(_PROPERTY_LOCAL)} cutoff radius
+compute         cpf all pair/local {' '.join(pair_local)} cutoff radius
+if "${{dump_every}} > 0" then &
+  "dump atoms all custom/gz ${{dump_every}} dump/atoms.*.gz {' '.join(ATOM_COLUMNS)}" &
+  "dump_modify atoms sort id pbc yes delay ${{first}} format float %.10g" &
+  "dump contacts all local/gz ${{dump_every}} dump/contacts.*.gz {' '.join(refs)}" &
+  "dump_modify contacts delay ${{first}} format float %.10g {colnames}"
+
+"""
+
+
+def _deck_run(sample_every: int) -> str:
+    return f"""thermo_style    custom step time c_Tflow c_fgt[1] c_fgt[2] cpu spcpu
 thermo          {max(int(sample_every) * 10, 1)}
 thermo_modify   norm no lost error
 
 run             ${{nsteps}}
 write_restart   restart/rst.${{chunk}}
 """
-    return txt
 
 
 def slice_centres(H: float, n_slices: int) -> np.ndarray:

@@ -23,7 +23,7 @@ import numpy as np
 from theory.fileio import write_json
 
 from . import deck as _deck
-from .formats import SPHERE_MASS
+from .formats import SPHERE_DIAMETER, SPHERE_MASS, TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
 
 PI = math.pi
 
@@ -203,22 +203,37 @@ def flat_walls_needed(geom) -> dict:
 def make_scene(params: dict, outdir) -> dict:
     """Validate ``params``, build the scene in ``outdir`` and return the scene dict (also scene.json)."""
     p = validate_params(params)
-    from .contact import contact_model, interaction_commands
     from .geometry import build_geometry
-    from . import engine
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    notes = []
-
+    notes: list[str] = []
     gkw = dict(psi=p["psi"], H=p["H"], Lx=p["Lx"], Lz=p["Lz"], nu_bar=p["nu_bar"], N=p["N"], wall=p["wall"],
                seed=p["seed"])
     geom = build_geometry(init="rest" if p["init"] == "theory" else p["init"], **gkw)
     nu_bar = float(geom.nu_bar)
-
-    # ---- stiffness from the theory's profile (or the floor when the theory has no solution)
     th = _theory(p, nu_bar) if (p["kn"] is None or p["init"] == "theory") else {"converged": False,
                                                                                "message": "not needed (kn given)"}
+    contact, stiff = _stiffness(p, th, notes)
+    if p["init"] == "theory":
+        if not th["converged"]:
+            raise ValueError(f"parameter 'init' = 'theory' needs a converged theory profile, but the theory "
+                             f"for this case did not converge: {th['message']}")
+        geom = build_geometry(init="theory", profile={"y": th["y"], "nu": th["nu"], "u": th["u"], "T": th["T"]},
+                              **gkw)
+    if p["init"] == "rest":
+        _note_unreachable_rest(geom, p["H"], notes)
+    deck, counts, flat = _write_deck(p, geom, contact, nu_bar, outdir)
+    scene = _scene_record(p, geom, contact, stiff, deck, counts, flat, nu_bar, notes)
+    write_json(outdir / "scene.json", scene, nonfinite_to_null=True)
+    return scene
+
+
+def _stiffness(p: dict, th: dict, notes: list) -> tuple:
+    """The contact model: k_n given, or from the theory's profile (f_r tolerance and k_n/sigma floor), or the
+    contact model's floor when the theory has no solution; and the record of how it was chosen."""
+    from .contact import contact_model
+
     ckw = dict(nc=p["nc"], fr_tol=p["fr_tol"], kn_over_sigma_min=p["kn_over_sigma_min"])
     stiff = {"theory_wall": p["theory_wall"], "theory_converged": th["converged"], "theory_message": th["message"]}
     if p["kn"] is not None:
@@ -238,48 +253,61 @@ def make_scene(params: dict, outdir) -> dict:
     stiff.update(kn=float(contact.kn), why=str(getattr(contact, "why", "")))
     if p["kn"] is None and th["converged"]:
         stiff["kn_over_sigma"] = float(contact.kn) / th["sigma"] if th["sigma"] > 0 else None
+    return contact, stiff
 
-    if p["init"] == "theory":
-        if not th["converged"]:
-            raise ValueError(f"parameter 'init' = 'theory' needs a converged theory profile, but the theory "
-                             f"for this case did not converge: {th['message']}")
-        geom = build_geometry(init="theory", profile={"y": th["y"], "nu": th["nu"], "u": th["u"], "T": th["T"]},
-                              **gkw)
 
-    if p["init"] == "rest":
-        pf = np.asarray(geom.pos_flow, float).reshape(-1, 3)
-        if len(pf) and pf[:, 1].max() <= p["H"] - 0.5 + 1e-9:
-            notes.append(f"init = 'rest' with every flowing centre at y <= H - 0.5 (max {pf[:, 1].max():.4g}): no "
-                         f"flowing sphere is within reach of the moving glued spheres (centres at y = H + 0.5) and "
-                         f"there is no gravity, so nothing will ever move (the runner will report not_steady)")
+def _note_unreachable_rest(geom, H: float, notes: list) -> None:
+    pf = np.asarray(geom.pos_flow, float).reshape(-1, 3)
+    if len(pf) and pf[:, 1].max() <= H - 0.5 + 1e-9:
+        notes.append(f"init = 'rest' with every flowing centre at y <= H - 0.5 (max {pf[:, 1].max():.4g}): no "
+                     f"flowing sphere is within reach of the moving glued spheres (centres at y = H + 0.5) and "
+                     f"there is no gravity, so nothing will ever move (the runner will report not_steady)")
 
-    # ---- deck settings
+
+def _write_deck(p: dict, geom, contact, nu_bar: float, outdir: Path) -> tuple[dict, dict, dict]:
+    """Write data.couette and in.couette; returns the deck settings (scene.json's ``deck``), the atom counts and
+    whether the flat walls are included."""
+    from .contact import interaction_commands
+
     dt = float(contact.dt)
     n_slices = p["n_slices"] or _deck.default_n_slices(p["H"])
     force_every = max(1, int(round(p["nc"] / 5.0)))
     sample_every = _deck.sample_steps(dt, p["sample_time"], force_every)
-    (xlo, xhi), (ylo, yhi), (zlo, zhi) = _deck._box(geom)
-    area = (xhi - xlo) * (zhi - zlo)
+    (xlo, xhi), _, (zlo, zhi) = _deck._box(geom)
     n_atoms = len(np.atleast_2d(geom.pos_flow)) + len(np.atleast_2d(geom.pos_bottom)) + len(np.atleast_2d(geom.pos_top))
     chunk_time = p["chunk_time"] or auto_chunk_time(n_atoms, dt, p["steady_window"])
     chunk_steps = max(sample_every, int(round(chunk_time / dt / sample_every)) * sample_every)
-    glued_density = float(contact.rho_glued)
-    counts = _deck.write_data(outdir / "data.couette", geom, glued_density)
+    counts = _deck.write_data(outdir / "data.couette", geom, float(contact.rho_glued))
     flat = flat_walls_needed(geom)
-    lines = interaction_commands(contact, p["H"], top_velocity=1.0, flat_walls=flat["needed"])
+    lines = interaction_commands(contact, p["H"], top_velocity=TOP_WALL_VELOCITY, flat_walls=flat["needed"])
     if isinstance(lines, str):
         lines = lines.splitlines()
     header = (f"# e = {p['e']}, psi = {p['psi']:.10g}, H = {p['H']:g}, N = {counts['n_flow']}, nu_bar = {nu_bar:.6g}, "
               f"k_n = {contact.kn:.6g}, dt = {dt:.6g} (t_c/{p['nc']:g})")
     text = _deck.deck_text(interaction_lines=list(lines), H=p["H"], box=geom.box, n_slices=n_slices,
-                           sample_every=sample_every, default_nsteps=chunk_steps, dt=dt, wall_area=area,
-                           header=header, force_every=force_every)
+                           sample_every=sample_every, default_nsteps=chunk_steps, dt=dt,
+                           wall_area=(xhi - xlo) * (zhi - zlo), header=header, force_every=force_every)
     (outdir / "in.couette").write_text(text)
+    deck = {"n_slices": n_slices, "force_every": force_every, "slice_lo": -0.5, "slice_hi": p["H"] + 0.5,
+            "sample_every": sample_every, "sample_time": sample_every * dt, "chunk_steps": chunk_steps,
+            "chunk_time": chunk_steps * dt,
+            "T_mean_definition": "T_mean = sum_s n_s T_s / N: mass-weighted average over slices of the local "
+                                 "temperature T_s = (<|v|^2>_s - |<v>_s|^2)/3 (instantaneous, per sample)",
+            "wall_force_definition": "force of the flowing spheres on each wall (glued spheres + flat plane), "
+                                     "averaged over each sample interval; per area = / wall_area"}
+    return deck, counts, flat
 
+
+def _scene_record(p, geom, contact, stiff, deck, counts, flat, nu_bar, notes) -> dict:
+    """The content of scene.json (docs/CONTRACTS.md)."""
+    from . import engine
+
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = _deck._box(geom)
     gd = geom.as_dict() if hasattr(geom, "as_dict") else {}
     cd = contact.as_dict() if hasattr(contact, "as_dict") else {k: getattr(contact, k) for k in
                                                                  ("kn", "gamma", "t_c", "dt") if hasattr(contact, k)}
-    scene = {
+    glued_density = float(contact.rho_glued)
+    return {
         "params": p,
         "e": p["e"], "psi": float(geom.psi), "psi_requested": p["psi"], "H": p["H"], "wall": p["wall"],
         "init": p["init"], "seed": p["seed"],
@@ -287,26 +315,19 @@ def make_scene(params: dict, outdir) -> dict:
         "nu_bar": nu_bar,
         "nu_bar_definition": gd.get("nu_bar_definition", ""),
         "box": {"xlo": xlo, "xhi": xhi, "ylo": ylo, "yhi": yhi, "zlo": zlo, "zhi": zhi},
-        "Lx": xhi - xlo, "Lz": zhi - zlo, "wall_area": area,
+        "Lx": xhi - xlo, "Lz": zhi - zlo, "wall_area": (xhi - xlo) * (zhi - zlo),
         "geometry": gd,
         "contact": cd,
         "kn": float(contact.kn), "gamma_n": float(contact.gamma_n),
         "gamma_n_wall": float(contact.gamma_n_wall),
-        "t_c": float(contact.t_c), "dt": dt, "glued_density": glued_density,
+        "t_c": float(contact.t_c), "dt": float(contact.dt), "glued_density": glued_density,
         "stiffness": stiff,
         "flat_walls": flat,
-        "atom_types": {"1": "flowing", "2": "bottom glued", "3": "top glued"},
+        "atom_types": {str(TYPE_FLOW): "flowing", str(TYPE_BOTTOM): "bottom glued", str(TYPE_TOP): "top glued"},
         "masses": {"flowing": SPHERE_MASS, "glued": SPHERE_MASS * glued_density},
-        "diameter": 1.0,
+        "diameter": SPHERE_DIAMETER,
         "atoms": counts,
-        "deck": {"n_slices": n_slices, "force_every": force_every, "slice_lo": -0.5, "slice_hi": p["H"] + 0.5, "sample_every": sample_every,
-                 "sample_time": sample_every * dt, "chunk_steps": chunk_steps, "chunk_time": chunk_steps * dt,
-                 "T_mean_definition": "T_mean = sum_s n_s T_s / N: mass-weighted average over slices of the local "
-                                      "temperature T_s = (<|v|^2>_s - |<v>_s|^2)/3 (instantaneous, per sample)",
-                 "wall_force_definition": "force of the flowing spheres on each wall (glued spheres + flat plane), "
-                                          "averaged over each sample interval; per area = / wall_area"},
+        "deck": deck,
         "lammps_version": engine.version(),
         "notes": notes,
     }
-    write_json(outdir / "scene.json", scene, nonfinite_to_null=True)
-    return scene
