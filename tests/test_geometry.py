@@ -105,16 +105,23 @@ def test_nu_bar_round_trip():
 
 
 # ------------------------------------------------------------------------------------------ pocket depths
+def _sampled_centres(cell, Lx, Lz, n, seed):
+    """Uniform random centres in the unit cell for -1/2 <= y < 1/2 and their distance to the nearest glued centre
+    (glued layer at y = -1/2, periodic images): (tree of glued centres, centres, distances, generator)."""
+    img = _images(cell, Lx, Lz, 3.0)
+    tree = cKDTree(np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]]))
+    rng = np.random.default_rng(seed)
+    c = np.column_stack([rng.random(n) * Lx, -0.5 + rng.random(n), rng.random(n) * Lz])
+    d, _ = tree.query(c)
+    return tree, c, d, rng
+
+
 @pytest.mark.parametrize("psi", [PSI_MIN, PI5, PI3])
 def test_centre_pocket_depth_against_monte_carlo(psi):
     """delta_c = volume of admissible centres below y = 1/2 per unit area; unbiased MC estimate."""
     cell, Lx, Lz = hex_cell(2 * math.sin(psi))
-    img = _images(cell, Lx, Lz, 3.0)
-    tree = cKDTree(np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]]))
-    rng = np.random.default_rng(0)
-    n = 400_000
-    c = np.column_stack([rng.random(n) * Lx, -0.5 + rng.random(n), rng.random(n) * Lz])
-    d, _ = tree.query(c)
+    tree, c, d, _ = _sampled_centres(cell, Lx, Lz, 400_000, seed=0)
+    n = len(c)
     frac = np.mean(d >= 1.0)
     sig = math.sqrt(frac * (1 - frac) / n)
     assert abs(hex_centre_pocket_depth(psi) - frac) < 4 * sig + 1e-5
@@ -144,12 +151,7 @@ def test_material_pocket_depth(psi):
     assert abs(d1 - d2) < 2e-3 * max(d2, 0.1)
     s = 2 * math.sin(psi)
     cell, Lx, Lz = hex_cell(s)
-    img = _images(cell, Lx, Lz, 3.0)
-    tree = cKDTree(np.column_stack([img[:, 0], np.full(len(img), -0.5), img[:, 1]]))
-    rng = np.random.default_rng(1)
-    n = 200_000
-    c = np.column_stack([rng.random(n) * Lx, -0.5 + rng.random(n), rng.random(n) * Lz])
-    d, _ = tree.query(c)
+    tree, c, d, rng = _sampled_centres(cell, Lx, Lz, 200_000, seed=1)
     c = c[d >= 1.0]
     # exact triple points: hole centres (circumcentres of the lattice triangles) raised by sqrt(1 - s^2/3)
     h = -0.5 + math.sqrt(max(0.0, 1 - s * s / 3))

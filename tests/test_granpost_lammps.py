@@ -7,13 +7,14 @@ convention against LAMMPS's own per-atom forces.
 """
 from __future__ import annotations
 
+import gzip
 import json
 import math
-import subprocess
-import sys
+import shutil
 
 import numpy as np
 import pytest
+from project_cli import run_module
 
 from granpost.dumpio import iter_dump, numbered_files
 from granpost.profile import profile_run
@@ -29,8 +30,8 @@ def run_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("lmp")
     (d / "case.json").write_text(json.dumps(CASE))
     rd = d / "R"
-    for cmd in (["scene", "--params", str(d / "case.json"), "-o", str(rd)], ["run", str(rd)]):
-        p = subprocess.run([sys.executable, "-m", "lammps_inputs", *cmd], capture_output=True, text=True, timeout=300)
+    for cmd in (["scene", "--params", d / "case.json", "-o", rd], ["run", rd]):
+        p = run_module("lammps_inputs", *cmd)
         assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     return rd
 
@@ -38,8 +39,7 @@ def run_dir(tmp_path_factory):
 @pytest.fixture(scope="module")
 def prof20(run_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("p") / "profiles.h5"
-    p = subprocess.run([sys.executable, "-m", "granpost", "profile", str(run_dir), "-o", str(out), "--slices", "20",
-                        "--no-progress"], capture_output=True, text=True, timeout=300)
+    p = run_module("granpost", "profile", run_dir, "-o", out, "--slices", "20", "--no-progress")
     assert p.returncode == 0, p.stderr[-3000:]
     return read_profile(out)
 
@@ -163,3 +163,49 @@ def test_contact_dump_sign_convention_against_lammps_forces(run_dir):
     assert checked > 100
     # without the correction the dump's contact forces are off by ~ gamma_n dt / 2 (0.7 %): detectable
     assert worst_raw > 1e-3 * np.abs(f).max()
+
+
+def _reorder_columns(src, dst, order):
+    """Rewrite a gzipped LAMMPS text dump with its columns in the order ``order`` (names): header and every
+    data row permuted as text, so the values are the very same strings."""
+    lines = gzip.decompress(src.read_bytes()).decode().split("\n")
+    out, i = [], 0
+    while i < len(lines) and lines[i]:
+        head = lines[i + 8].split()
+        cols = head[2:]
+        perm = [cols.index(c) for c in order]
+        n = int(lines[i + 3])
+        out += lines[i:i + 8] + [" ".join(head[:2] + [cols[k] for k in perm])]
+        out += [" ".join(row.split()[k] for k in perm) for row in lines[i + 9:i + 9 + n]]
+        i += 9 + n
+    dst.write_bytes(gzip.compress(("\n".join(out) + "\n").encode()))
+
+
+def test_dump_columns_are_read_by_name(run_dir, tmp_path):
+    """The same real dumps with their columns in another order (velocities reversed ``vz vy vx``, forces and
+    positions moved, contact columns shuffled) give the very same profiles: granpost reads columns by name."""
+    n_files = 40
+    runs = {}
+    for tag in ("as_run", "reordered"):
+        d = tmp_path / tag
+        (d / "dump").mkdir(parents=True)
+        for f in ("scene.json", "run.json", "timeseries.csv"):
+            shutil.copy(run_dir / f, d / f)
+        runs[tag] = d
+    atom_order = ("fz", "fy", "fx", "radius", "vz", "vy", "vx", "type", "z", "y", "x", "id")
+    contact_order = ("fx", "dy", "id2", "type2", "fz", "dx", "id1", "type1", "fy", "dz")
+    for kind, order in (("atoms", atom_order), ("contacts", contact_order)):
+        for f in numbered_files(run_dir / "dump", f"{kind}.*")[:n_files]:
+            shutil.copy(f, runs["as_run"] / "dump" / f.name)
+            _reorder_columns(f, runs["reordered"] / "dump" / f.name, order)
+    fr = next(iter_dump(runs["reordered"] / "dump" / numbered_files(run_dir / "dump", "atoms.*")[0].name))
+    assert fr.columns == atom_order and fr.columns != next(iter_dump(numbered_files(run_dir / "dump", "atoms.*")[0])).columns
+    p_run, _ = profile_run(runs["as_run"], n_slices=10)
+    p_re, _ = profile_run(runs["reordered"], n_slices=10)
+    assert np.max(np.abs(p_run["u"])) > 0.2          # a sheared flow (positional reading of vy vx would give u ~ 0)
+    for k in p_run.fields:
+        np.testing.assert_array_equal(p_re[k], p_run[k], err_msg=k)
+    for k in p_run.errors:
+        np.testing.assert_array_equal(p_re.errors[k], p_run.errors[k], err_msg=k)
+    for k, v in p_run.scalars.items():
+        assert p_re.scalars[k] == v or (v != v and p_re.scalars[k] != p_re.scalars[k]), k

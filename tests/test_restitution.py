@@ -125,6 +125,7 @@ _REPLICA_KIND = {"flow": "flow", "glued": "glued", "glued_moving": "glued", "wal
 
 
 @pytest.mark.parametrize("e", E_VALUES)
+@pytest.mark.lammps
 def test_restitution_all_collision_kinds(e):
     c = contact_model(e, kn=KN, nc=50)
     measured, phases = _run_collisions(c)
@@ -136,6 +137,7 @@ def test_restitution_all_collision_kinds(e):
         assert abs(em.mean() - e) < 2e-3, (kind, em.mean(), e)
 
 
+@pytest.mark.lammps
 def test_uncalibrated_dashpot_is_off_and_replica_predicts_it():
     """Continuous-time dashpots at t_c/50 and e = 0.2: the phase-averaged flow-flow restitution misses e by
     more than the tolerance (measured ~ -7e-3), and the replica reproduces LAMMPS for these dashpots too:
@@ -150,6 +152,7 @@ def test_uncalibrated_dashpot_is_off_and_replica_predicts_it():
     assert abs(measured["wall"].mean() - e) > 2e-3
 
 
+@pytest.mark.lammps
 def test_calibrated_contact_reports_spread_and_glued_density():
     c = contact_model(0.7, kn=KN, nc=50)
     assert abs(c.rho_glued - (1 + math.sqrt(2))) < 0.05          # close to the continuous-time ideal
@@ -159,6 +162,7 @@ def test_calibrated_contact_reports_spread_and_glued_density():
         assert abs(c.e_mean[kind] - 0.7) < 1e-6
 
 
+@pytest.mark.lammps
 def test_restitution_independent_of_stiffness():
     """Dimensionless: at the thesis's k_n = 2e5 (dt 10x smaller) the calibrated e comes out the same."""
     c = contact_model(0.7, kn=2e5, nc=50)
@@ -240,6 +244,7 @@ def _oblique_energy_restitution(contact, vt):
     return np.sqrt(1.0 - lost)
 
 
+@pytest.mark.lammps
 def test_oblique_collisions_finite_stiffness():
     """Measured limitation: with tangential relative velocity the line of centres turns by ~ v_t t_c during
     the contact and the energy-based restitution rises above e by ~ (v_t/v_n) v_t t_c. At the thesis's

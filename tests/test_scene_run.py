@@ -233,6 +233,7 @@ def test_kill_and_resume_gives_the_same_result(runs, tmp_path):
     assert (d / "run.json").stat().st_mtime_ns == before and "nothing to do" in msgs[-1]
 
 
+@pytest.mark.lammps
 def test_lammps_failure_raises_with_log_path(tmp_path):
     d = tmp_path / "broken"
     scene.make_scene(_case(init="linear", t_max=20.0, t_production=5.0, steady_window=5.0), d)

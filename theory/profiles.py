@@ -24,6 +24,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .fileio import atomic_path
+from .fileio import json_default as _jsonable  # the one JSON encoder (theory.fileio)
 
 SCHEMA = "granular-profile"
 SCHEMA_VERSION = 1
@@ -79,16 +80,6 @@ class Profile:
             lack = [k for k in REQUIRED_DEM if k != "y" and k not in self.errors]
             if lack:
                 raise ValueError(f"DEM profile needs standard errors for {lack}")
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, Path):
-        return str(x)
-    raise TypeError(f"not JSON serializable: {type(x)}")
 
 
 def _set_attr(obj, key: str, value: Any) -> None:
