@@ -32,7 +32,7 @@ Definitions (dimensionless units; flowing spheres = atom type 1 unless told othe
   has its contact point at ``y <= 0``, this equals "segment to the contact point": the wall side of the
   contact is outside the gap either way. Flat-wall contacts (``fix wall/gran``) act on spheres centred
   below 0 (above H) and do not enter any slice; their force is still part of the wall force (below).
-* contact forces: for a frictionless ``gran/hooke`` run (deck and scene known) they are recomputed exactly as
+* contact forces: for a frictionless ``gran/hooke`` run (scene.json with its ``contact`` record) they are recomputed exactly as
   LAMMPS applied them (:func:`hooke_contact_forces`; the contact dump's own forces carry a dashpot lag of
   ``-ln(e)/n_c``), with branch vectors from the atom positions; otherwise the dump's ``fx fy fz`` are used.
 * energy flux (optional, ``mean_velocity`` given, e.g. from a first pass): ``q = q_kin + q_coll``,
@@ -233,13 +233,23 @@ class CouetteTrajectory:
                                       f"matching atom frame (atom dumps end early)")
 
 
+class Results(dict):
+    """The analysis results: a dict whose keys are also attributes (as MDAnalysis's ``Results``)."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
 class AnalysisBase:
     """Minimal MDAnalysis-style driver: ``run()`` calls ``_prepare``, ``_single_frame`` per frame, ``_conclude``."""
 
     def __init__(self, trajectory: Iterable, n_frames: int | None = None):
         self._trajectory = trajectory
         self.n_frames_hint = n_frames
-        self.results: dict = {}
+        self.results = Results()
 
     def run(self, progress: bool = False):
         # the per-frame matrix products are small (slices x particles): OpenBLAS's thread pool (sized to the
@@ -581,7 +591,7 @@ class CouetteProfile(AnalysisBase):
             scalar_err[k] = float(res.err[off + j])
             scalar_neff[k] = float(res.n_eff[off + j])
             conv[k] = bool(res.converged[off + j])
-        self.results = dict(fields=fields, errors=errors, n_eff=neff, converged=conv, scalars=scalars,
+        self.results = Results(fields=fields, errors=errors, n_eff=neff, converged=conv, scalars=scalars,
                             scalar_errors=scalar_err, scalar_n_eff=scalar_neff, n_frames=res.n_frames,
                             timesteps=np.asarray(self._timesteps), T_bar=np.asarray(self._Tbar),
                             Px_halves=np.asarray(self._Px).reshape(-1, 2),

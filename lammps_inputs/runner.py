@@ -41,9 +41,10 @@ from theory.fileio import atomic_path, write_json
 from . import deck as _deck
 from . import engine
 from . import steady as _steady
-from .formats import SPHERE_MASS
+from .formats import SPHERE_MASS, TOP_WALL_VELOCITY
 from .timeseries import write_timeseries
-TOP_VELOCITY = 1.0          # the deck moves the top glued spheres at V = 1 (lammps_inputs.deck)
+
+TOP_VELOCITY = TOP_WALL_VELOCITY  # the deck moves the top glued spheres at V = 1 (lammps_inputs.formats)
 
 
 class LammpsError(RuntimeError):
