@@ -9,9 +9,10 @@ Modules (see each docstring for the definitions and derivations):
   ``reblock``): value, standard error, effective sample number, convergence flag.
 * :mod:`granpost.fields`   -- ``CouetteTrajectory`` (paired atom/contact frames), ``CouetteProfile`` (MDAnalysis-style
   analysis: nu, u, T and parts without shear bias, stress = kinetic + contact (Babic), wall forces, slip,
-  energy flux), ``hooke_contact_forces`` (contact forces exactly as LAMMPS applied them).
+  energy flux), ``Atoms``/``Contacts`` (a frame's columns by name, ``lammps_inputs.formats``),
+  ``hooke_contact_forces`` (contact forces exactly as LAMMPS applied them).
 * :mod:`granpost.profile`  -- ``profile_run(RUN_DIR)`` -> ``theory.profiles.Profile`` with scalars, provenance;
-  ``write_run_profile`` (atomic); ``haff_fit``.
+  ``read_run_inputs`` (scene.json, run.json, dump lists); ``write_run_profile`` (atomic); ``haff_fit``.
 * ``python -m granpost profile RUN_DIR -o profiles.h5 [--slices 20] [--kernel sphere|point] [--flux]``;
   ``python -m granpost compare ...`` -> :mod:`granpost.compare`.
 """

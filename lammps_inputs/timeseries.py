@@ -47,7 +47,7 @@ def read_timeseries(path: str | Path) -> dict[str, np.ndarray]:
     head = [h.strip() for h in rows[0][1]]
     for i, r in rows[1:]:
         if len(r) != len(head):
-            raise ValueError(f"{path}: data line {i} has {len(r)} cells, the header {len(head)} ({head})")
+            raise ValueError(f"{path}: line {i} has {len(r)} cells, the header {len(head)} ({head})")
     data = np.array([[float(v) if v.strip() not in ("", "nan", "None") else np.nan for v in r] for _, r in rows[1:]],
                     dtype=float).reshape(-1, len(head))
     return {h: data[:, i] for i, h in enumerate(head)}
