@@ -153,7 +153,7 @@ def test_dumps_have_contract_columns_and_sign_convention(runs):
     for pa, pc in zip(atoms[:20], conts[:20]):
         sa, ca, box, A = _read_frames(pa, "atoms")
         sc_, cc, _, C = _read_frames(pc, "contacts")
-        assert ca == deck.ATOM_COLUMNS and cc == deck.CONTACT_COLUMNS and sa == sc_
+        assert tuple(ca) == deck.ATOM_COLUMNS and tuple(cc) == deck.CONTACT_COLUMNS and sa == sc_
         assert len(A) == sc["atoms"]["n_atoms"]
         n_contacts += len(C)
         if len(C) == 0:
