@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 #: fixtures (in any test module) that run LAMMPS: every test using one of them is a ``lammps`` test
-LAMMPS_FIXTURES = {"runs", "run_dir", "prof20", "rest_run", "linear_run"}
+LAMMPS_FIXTURES = {"runs", "run_dir", "prof20", "rest_run", "linear_run", "smoke_run"}
 
 
 def pytest_collection_modifyitems(config, items):
