@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.fileio import atomic_write, write_json
+from theory.io import atomic_write, write_json_atomic
 from theory.profiles import Profile, read_profile, write_profile
 
 FIELDS = ("nu", "u", "T")
@@ -432,7 +432,7 @@ def fit_slip_correction(comparisons: list[dict]) -> dict:
 def _dump(obj, path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_json(path, obj, sort_keys=False)
+    write_json_atomic(path, obj)
 
 
 def solve_theory_case(scene_path, wall: str, out, log, *, dem=None, slip_a=7.3, slip_b=8.6,

@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from theory.fileio import write_json
+from theory.io import write_json_atomic
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
             obj = json.loads(args.text)
             if not isinstance(obj, dict):
                 raise ValueError("--json: not a JSON object")
-            write_json(args.output, obj)
+            write_json_atomic(args.output, obj, sort_keys=True)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -21,7 +21,7 @@ import math
 import re
 from pathlib import Path
 
-from theory.fileio import write_json, write_text
+from theory.io import write_json_atomic, write_text
 
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -251,7 +251,7 @@ def write_json_if_changed(params: dict, path) -> bool:
 
 
 def write_case_json(params: dict, path) -> None:
-    write_json(path, params)
+    write_json_atomic(path, params, sort_keys=True)
 
 
 def fit_layout(ranks: int, threads: int, granted: int) -> tuple[int, int]:

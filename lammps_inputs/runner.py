@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.fileio import atomic_path, write_json
+from theory.io import atomic_path, write_json_atomic
 
 from . import deck as _deck
 from . import engine
@@ -229,8 +229,8 @@ class Runner:
 
     def _save(self, st):
         st["t_max"] = self.t_max
-        write_json(self.state_path, st)
-        write_json(self.dir / "run.json", st)
+        write_json_atomic(self.state_path, st, sort_keys=True)
+        write_json_atomic(self.dir / "run.json", st, sort_keys=True)
 
     # ------------------------------------------------------------------ one chunk
     def _run_chunk(self, k: int, nsteps: int, dump_every: int) -> dict:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.fileio import write_json
+from theory.io import write_json_atomic
 
 from . import deck as _deck
 from .formats import SPHERE_DIAMETER, SPHERE_MASS, TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
@@ -225,7 +225,7 @@ def make_scene(params: dict, outdir) -> dict:
         _note_unreachable_rest(geom, p["H"], notes)
     deck, counts, flat = _write_deck(p, geom, contact, nu_bar, outdir)
     scene = _scene_record(p, geom, contact, stiff, deck, counts, flat, nu_bar, notes)
-    write_json(outdir / "scene.json", scene, nonfinite_to_null=True)
+    write_json_atomic(outdir / "scene.json", scene, sort_keys=True, nonfinite_to_null=True)
     return scene
 
 

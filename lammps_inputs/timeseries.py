@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.fileio import atomic_path
+from theory.io import atomic_path
 
 TS_CSV = ["t", "step", "T_mean", "T_flow", "bot_fx", "bot_fy", "top_fx", "top_fy",
           "tau_bottom", "tau_top", "sigma_bottom", "sigma_top", "bot_flat_fy", "top_flat_fy", "T_global", "E_flow"]

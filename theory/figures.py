@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import simple_shear as ss
-from .fileio import atomic_write
+from .io import atomic_write
 from .materials import frictionless, steel_1mm
 
 SIGMAS = (10.0, 1e3, 1e5, 1e7)                 # Pa, Figs. 5.5-5.10

@@ -19,12 +19,11 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from .fileio import atomic_path
-from .fileio import json_default as _jsonable  # the one JSON encoder (theory.fileio)
+from theory.io import atomic_path, jsonable
 
 SCHEMA = "granular-profile"
 SCHEMA_VERSION = 1
@@ -82,13 +81,17 @@ class Profile:
                 raise ValueError(f"DEM profile needs standard errors for {lack}")
 
 
+#: kept as an alias of :func:`theory.io.jsonable` until granpost imports the public name
+_jsonable = jsonable
+
+
 def _set_attr(obj, key: str, value: Any) -> None:
     if value is None:
         value = "None"
     if isinstance(value, (dict, list, tuple)) and not (
         isinstance(value, (list, tuple)) and all(isinstance(v, (int, float, np.number)) for v in value)
     ):
-        value = json.dumps(value, default=_jsonable)
+        value = json.dumps(value, default=jsonable)
     obj.attrs[key] = value
 
 
@@ -103,7 +106,7 @@ def write_profile(path: str | os.PathLike, profile: Profile) -> Path:
         f.attrs["schema"] = SCHEMA
         f.attrs["schema_version"] = SCHEMA_VERSION
         f.attrs["source"] = profile.source
-        f.attrs["provenance"] = json.dumps(profile.provenance, default=_jsonable)
+        f.attrs["provenance"] = json.dumps(profile.provenance, default=jsonable)
         for k, v in profile.attrs.items():
             _set_attr(f, k, v)
         for name, arr in profile.fields.items():

@@ -1,4 +1,4 @@
-"""theory.fileio: the one atomic writer and JSON conversion (lammps_inputs.timeseries' reader beside it)."""
+"""theory.io: the one atomic writer and JSON conversion (lammps_inputs.timeseries' reader beside it)."""
 from __future__ import annotations
 
 import json
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from lammps_inputs.timeseries import TS_CSV, read_timeseries, write_timeseries
-from theory.fileio import atomic_write, to_json_types, write_json, write_text
+from theory.io import atomic_write, to_json_types, write_json_atomic, write_text
 
 
 def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
@@ -29,11 +29,11 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
 
 def test_json_numpy_values_and_strict_nonfinite(tmp_path):
     obj = {"a": np.float64(0.1), "b": np.arange(3), 2: (np.int64(4), float("nan")), "c": np.float32(1.5)}
-    f = write_json(tmp_path / "x.json", obj, nonfinite_to_null=True)
+    f = write_json_atomic(tmp_path / "x.json", obj, nonfinite_to_null=True)
     assert json.loads(f.read_text()) == {"2": [4, None], "a": 0.1, "b": [0, 1, 2], "c": 1.5}
     assert to_json_types({"t": (1, np.inf)}) == {"t": [1, math.inf]}
     # without the strict option NaN stays NaN (the runner's run.json, read back by Python)
-    g = write_json(tmp_path / "y.json", {"v": np.float64("nan")})
+    g = write_json_atomic(tmp_path / "y.json", {"v": np.float64("nan")})
     assert math.isnan(json.loads(g.read_text())["v"])
 
 

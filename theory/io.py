@@ -1,11 +1,11 @@
-"""Writing result files safely, defined once: atomic replacement and the JSON conversion of numpy values.
+"""Atomic file writes and the one JSON encoder of the project (numpy scalars/arrays, paths), defined once.
 
 Every file a step of the project writes (scene.json, run.json, timeseries.csv, profile HDF5 files, compare
 records, CSV tables) appears complete or not at all: it is written to a temporary file in the same folder and
 renamed over the target (``os.replace``, atomic on POSIX); on any error the temporary file is removed and an
 existing target is left as it was.
 
-JSON: :func:`json_default` is the ``default=`` hook of :func:`json.dumps` for numpy scalars and arrays and paths;
+JSON: :func:`jsonable` is the ``default=`` hook of :func:`json.dumps` for numpy scalars and arrays and paths;
 :func:`to_json_types` converts a whole structure (also keys to str, tuples to lists and, when asked, non-finite
 floats to ``null``, for strict JSON readers).
 """
@@ -21,7 +21,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_path", "atomic_write", "write_text", "write_json", "json_default", "to_json_types"]
+__all__ = ["atomic_path", "atomic_write", "write_text", "write_json_atomic", "jsonable", "to_json_types"]
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -65,8 +65,8 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     return Path(path)
 
 
-def json_default(x: Any) -> Any:
-    """``json.dumps(..., default=json_default)``: numpy scalars -> Python numbers, arrays -> lists, paths -> str."""
+def jsonable(x: Any) -> Any:
+    """``default=`` hook of :func:`json.dumps`: numpy scalars -> Python scalars, arrays -> lists, paths -> str."""
     if isinstance(x, np.generic):
         return x.item()
     if isinstance(x, np.ndarray):
@@ -78,22 +78,23 @@ def json_default(x: Any) -> Any:
 
 def to_json_types(x: Any, nonfinite_to_null: bool = False) -> Any:
     """``x`` with every value a JSON type (dict keys str, tuples lists, numpy values converted as in
-    :func:`json_default`); ``nonfinite_to_null``: nan and inf become None (strict JSON)."""
+    :func:`jsonable`); ``nonfinite_to_null``: nan and inf become None (strict JSON)."""
     if isinstance(x, dict):
         return {str(k): to_json_types(v, nonfinite_to_null) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [to_json_types(v, nonfinite_to_null) for v in x]
     if isinstance(x, (np.ndarray, np.generic, Path)):
-        return to_json_types(json_default(x), nonfinite_to_null)
+        return to_json_types(jsonable(x), nonfinite_to_null)
     if nonfinite_to_null and isinstance(x, float) and not math.isfinite(x):
         return None
     return x
 
 
-def write_json(path: str | os.PathLike, obj: Any, *, nonfinite_to_null: bool = False, indent: int | None = 2,
-               sort_keys: bool = True, **dumps_kw) -> Path:
-    """Write ``obj`` as JSON (with a final newline) to ``path`` atomically; returns the path."""
+def write_json_atomic(path: str | os.PathLike, obj: Any, *, indent: int | None = 2, sort_keys: bool = False,
+                      nonfinite_to_null: bool = False) -> Path:
+    """Write ``obj`` as JSON (final newline) to ``path`` atomically; returns the path. NaN is written as NaN
+    (Python's reading) unless ``nonfinite_to_null`` (strict JSON: null)."""
     if nonfinite_to_null:
         obj = to_json_types(obj, nonfinite_to_null=True)
-    text = json.dumps(obj, indent=indent, sort_keys=sort_keys, default=json_default, **dumps_kw) + "\n"
+    text = json.dumps(obj, indent=indent, sort_keys=sort_keys, default=jsonable, allow_nan=True) + "\n"
     return write_text(path, text)
