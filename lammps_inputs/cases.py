@@ -21,13 +21,16 @@ import math
 import re
 from pathlib import Path
 
+from . import runcontrol as _runcontrol
+
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
 #: config keys (section, key) that define a scene -> case.json (with e, psi, seed per case)
 SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init"),
                      "dem": ("kn", "fr_tol", "kn_over_sigma_min", "nc")}
-#: config keys of section ``dem`` that control the run, not the scene -> run_control.json
-RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "dump_every")
+#: config keys of section ``dem`` that control the run, not the scene -> run_control.json (defined by the runner's
+#: run control, lammps_inputs.runcontrol, which refuses any other key)
+RUN_CONTROL_KEYS = tuple(_runcontrol.RUN_CONTROL_KEYS)
 #: config keys of section ``dem`` passed as command-line flags of the LAMMPS job (its MPI/OpenMP layout)
 LAYOUT_KEYS = ("ranks", "threads")
 

@@ -6,6 +6,7 @@ import csv
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -346,6 +347,30 @@ def test_raised_t_max_and_new_slices_resume_the_run_without_a_new_scene(smoke_ru
     assert grown >= 1
 
 
+def test_missing_production_dumps_are_recomputed_from_the_checkpoint(smoke_run):
+    """Products Snakemake removed (e.g. after a failed job) come back: the production window is run again from the
+    checkpoint at its start and gives the same profile (every decision is a function of completed chunks)."""
+    wd, r, _ = smoke_run
+    d = wd / "results" / "smoke" / SMOKE_CASES[0] / "run"
+    st0 = json.loads((d / "state.json").read_text())
+    prof0 = (d / "production_profile.csv").read_text()
+    n_dumps = len(list((d / "dump").glob("atoms.*")))
+    shutil.rmtree(d / "dump")
+    p = subprocess.run([sys.executable, "-m", "lammps_inputs", "run", str(d), "--control",
+                        str(d.parent / "run_control.json")], env=env(), capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "production rewound to its start" in p.stdout and "production dumps missing" in p.stdout
+    st = json.loads((d / "state.json").read_text())
+    assert st["finished"] and st["step"] == st0["step"] and st["production"]["step0"] == st0["production"]["step0"]
+    assert len(list((d / "dump").glob("atoms.*"))) == n_dumps
+    assert (d / "production_profile.csv").read_text() == prof0
+    out = subprocess.run([sys.executable, "-m", "lammps_inputs", "status", str(wd / "results" / "smoke")],
+                         env=env(), capture_output=True, text=True, check=True).stdout
+    print(out)
+    for case in SMOKE_CASES:
+        assert re.search(rf"^{case}\s+finished: \w+\s+\d+ / \d+", out, re.M), out
+
+
 FUZZ_VALUES = ["not-a-valid-value", 0.5, 3, True, [1], {"k": 1}, None]
 
 
@@ -507,6 +532,11 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     assert done is not None, "could not catch the workflow between the two LAMMPS runs"
     killed = [c for c in SMOKE_CASES if c != done][0]
     run_before = (res / done / "run" / "run.json").read_text()
+    from lammps_inputs.status import case_status
+
+    row = case_status(res / killed)            # the status command's row of the interrupted run
+    assert row["phase"].startswith(("transient", "production")) and row["t"] > 0 and row["cpu_s"] > 0, row
+    assert row["eta_s"] is not None and row["eta_s"] > 0, row
     # a hard kill leaves Snakemake's lock behind; --unlock is the documented way to clear it
     smk("--unlock", "--directory", wd, "--configfile", SMOKE, check=True)
     r = smk("--cores", 2, "--directory", wd, "--configfile", SMOKE, "--rerun-incomplete", timeout=600)
