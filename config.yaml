@@ -3,7 +3,7 @@
 # Measured from a fresh clone: 31 min 30 s wall on this 2-core machine while other benchmarks shared it
 # (LAMMPS 0.5-0.6 CPU s per d/V); e = 0.95 steady at t = 366 d/V, e = 0.9 at t = 630, e = 0.8 NOT steady by
 # t = 800 (its dense core still compacts; reported not_steady, README "Slow core compaction"). Raise dem.t_max
-# to give e = 0.8 time. A narrower box was tried and is NOT the default: benchmarks/box_size.py could not show
+# to give e = 0.8 time (the finished runs resume from their checkpoints, no scene is rebuilt). A narrower box was tried and is NOT the default: benchmarks/box_size.py could not show
 # its profiles unchanged within errors (benchmarks/results/box_size.txt).
 #
 # Every key, its allowed range and its default are in workflow/schemas/config.schema.yaml (the ONE place

@@ -239,10 +239,13 @@ class Runner:
         self.log = log or (lambda msg: print(msg, flush=True))
         self.state_path = self.dir / _control.STATE_FILE       # the state; run.json is its copy (the product)
         p["t_max"] = self.t_max
-        # checkpoint interval: the scene's, at most a quarter of the steady window (tested after every chunk)
+        # checkpoint interval: the scene's; an automatic one at most a quarter of the run control's steady window
+        # (as scene.auto_chunk_time does for the scene's own window; the criterion is tested after every chunk)
         sample = int(self.scene["deck"]["sample_every"])
-        quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
-        self.chunk_steps = max(sample, min(int(self.scene["deck"]["chunk_steps"]), quarter or sample))
+        self.chunk_steps = int(self.scene["deck"]["chunk_steps"])
+        if self.scene["params"].get("chunk_time") is None:
+            quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
+            self.chunk_steps = max(sample, min(self.chunk_steps, quarter))
 
     # ------------------------------------------------------------------ state
     def _load_state(self) -> dict:
