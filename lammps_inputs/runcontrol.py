@@ -172,5 +172,31 @@ def reconcile(st: dict, p: dict, rundir, dt: float, log=print) -> dict:
     elif in_production and ("dump_every" in changed or _production_dumps(rundir) == 0):
         _rewind_production(rundir, st, "dump_every changed" if "dump_every" in changed else
                            "production dumps missing", log)
+    _sweep_stale_dumps(rundir, st, log)
     st["control"] = new
     return st
+
+
+def _dump_step(f: Path) -> int | None:
+    try:
+        return int(f.name.split(".")[1])
+    except (IndexError, ValueError):
+        return None
+
+
+def _sweep_stale_dumps(rundir: Path, st: dict, log) -> None:
+    """Dumps that do not belong to the current production window (e.g. an old window Snakemake restored after a
+    failed rerun) move to superseded/, so that the profiles never mix two windows."""
+    d = rundir / "dump"
+    if not d.is_dir():
+        return
+    step0 = st["production"]["step0"] if st.get("phase") == "production" and "production" in st else None
+    stale = [f for f in d.iterdir() if step0 is None or (_dump_step(f) is not None and _dump_step(f) < step0)]
+    if stale:
+        dest = rundir / "superseded" / f"stale.{len(st.get('superseded', []))}"
+        dest.mkdir(parents=True, exist_ok=True)
+        for f in stale:
+            shutil.move(str(f), dest / f.name)
+        st.setdefault("superseded", []).append({"why": "dumps outside the current production window",
+                                                "dumps": len(stale), "status": st.get("status_transient")})
+        log(f"[runner] {len(stale)} dump files outside the current production window moved to {dest.name}")
