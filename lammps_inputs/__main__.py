@@ -1,6 +1,6 @@
 """Command lines of the Couette DEM package.
 
-    python -m lammps_inputs scene --params case.json -o RUN_DIR
+    python -m lammps_inputs scene --params case.json -o RUN_DIR [--replace]
     python -m lammps_inputs run RUN_DIR [--control run_control.json] [--ranks R] [--threads T] [--cores C]
                                         [--mpi LAUNCHER] [--t-max T]
     python -m lammps_inputs status RESULTS_DIR [--json]
@@ -21,6 +21,9 @@ def _parser() -> argparse.ArgumentParser:
     a = sub.add_parser("scene", help="write data.couette, in.couette and scene.json for a case")
     a.add_argument("--params", required=True, help="JSON file with the case keys (docs/CONTRACTS.md)")
     a.add_argument("-o", "--outdir", required=True, help="run directory to create")
+    a.add_argument("--replace", action="store_true",
+                   help="if OUTDIR holds a scene of other scene keys, remove it (and its LAMMPS run) first; a scene of "
+                        "the same scene keys is kept with its run (run-control keys never rebuild a scene)")
     b = sub.add_parser("run", help="run (or resume) LAMMPS to a steady state and through production")
     b.add_argument("rundir")
     b.add_argument("--control", help="run_control.json: t_max, t_production, steady_window, steady_tol, dump_every "
@@ -44,12 +47,23 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _scene(args) -> None:
+    import shutil
+
+    from .runcontrol import same_scene
     from .scene import make_scene
 
     try:
         params = json.loads(Path(args.params).read_text())
     except (OSError, json.JSONDecodeError) as exc:
         raise ValueError(f"--params {args.params}: cannot read a JSON object ({exc})") from None
+    out = Path(args.outdir)
+    if args.replace and (out / "scene.json").exists():
+        old = json.loads((out / "scene.json").read_text())
+        if same_scene(old.get("params", {}), params) and all((out / f).exists() for f in ("in.couette", "data.couette")):
+            print(f"scene unchanged in {out} (same scene keys): kept, with its LAMMPS run")
+            return
+        shutil.rmtree(out)
+        print(f"scene keys changed: the old scene and its LAMMPS run in {out} were removed")
     sc = make_scene(params, args.outdir)
     print(f"scene written to {args.outdir}: N = {sc['N']}, glued {sc['n_glued_bottom']} + "
           f"{sc['n_glued_top']}, box {sc['Lx']:.6g} x {sc['H'] + 2:.6g} x {sc['Lz']:.6g}, psi = "

@@ -41,6 +41,9 @@ RUN_CONTROL_KEYS = {
     "dump_every": "steps between dumps, integer >= 1, or null (from the decorrelation time)",
 }
 CRITERION_KEYS = ("steady_window", "steady_tol")
+#: parameter keys of scene.json that do not define the scene: the run control, the layout and the runner's protocol
+#: switches (every other validated parameter is scene identity, see :func:`same_scene`)
+NOT_SCENE_KEYS = (*RUN_CONTROL_KEYS, "ranks", "threads", "production_samples", "steady_check")
 STATE_FILE = "state.json"
 CONTROL_FILE = "run_control.json"
 
@@ -73,6 +76,16 @@ def read_control(path) -> dict:
     except (OSError, json.JSONDecodeError) as exc:
         raise ValueError(f"--control {path}: cannot read a JSON object ({exc})") from None
     return validate_control(control, where=f"--control {path}")
+
+
+def same_scene(recorded: dict, params: dict) -> bool:
+    """Whether case parameters ``params`` define the scene already built from ``recorded`` (scene.json "params"):
+    every validated key but the run control, the layout, the protocol switches and the workflow's bookkeeping."""
+    from .scene import PASS_THROUGH, validate_params
+
+    a, b = validate_params(params), dict(recorded)
+    keys = set(a) - set(NOT_SCENE_KEYS) - set(PASS_THROUGH)
+    return all(k in b and a[k] == b[k] for k in keys)
 
 
 def effective_params(scene_params: dict, control: dict | None) -> dict:

@@ -371,6 +371,29 @@ def test_missing_production_dumps_are_recomputed_from_the_checkpoint(smoke_run):
         assert re.search(rf"^{case}\s+finished: \w+\s+\d+ / \d+", out, re.M), out
 
 
+def test_scene_rerun_with_the_same_scene_keys_keeps_the_run(smoke_run, tmp_path):
+    """Only a scene key rebuilds a scene: rerunning the scene command on the same case.json (what a Snakemake code
+    trigger or --forcerun scene does) keeps scene and LAMMPS run; another seed removes the old run first."""
+    wd, r, _ = smoke_run
+    case = wd / "results" / "smoke" / SMOKE_CASES[0]
+
+    def scene_cmd(params, rundir):
+        return subprocess.run([sys.executable, "-m", "lammps_inputs", "scene", "--params", str(params), "-o",
+                               str(rundir), "--replace"], env=env(), capture_output=True, text=True, timeout=300)
+
+    state = (case / "run" / "state.json").read_text()
+    p = scene_cmd(case / "case.json", case / "run")
+    assert p.returncode == 0 and "scene unchanged" in p.stdout, p.stdout + p.stderr
+    assert (case / "run" / "state.json").read_text() == state
+    copy_ = tmp_path / "run"
+    shutil.copytree(case / "run", copy_)
+    params = json.loads((case / "case.json").read_text())
+    (tmp_path / "case.json").write_text(json.dumps(dict(params, seed=2)))
+    p = scene_cmd(tmp_path / "case.json", copy_)
+    assert p.returncode == 0 and "scene keys changed" in p.stdout, p.stdout + p.stderr
+    assert not (copy_ / "state.json").exists() and json.loads((copy_ / "scene.json").read_text())["seed"] == 2
+
+
 FUZZ_VALUES = ["not-a-valid-value", 0.5, 3, True, [1], {"k": 1}, None]
 
 

@@ -27,17 +27,18 @@ rule run_control:
 
 
 rule scene:
+    """A new scene removes the old one and its LAMMPS run (checkpoints, dumps). A rerun with the same scene keys
+    (e.g. Snakemake's code trigger after an edit of this rule) keeps both: the outputs are update() so that
+    Snakemake does not delete them first, and --replace compares the scene keys."""
     input:
         f"{R}/{{case}}/case.json",
     output:
-        scene=f"{R}/{{case}}/run/scene.json",
-        deck=f"{R}/{{case}}/run/in.couette",
-        data=f"{R}/{{case}}/run/data.couette",
+        scene=update(f"{R}/{{case}}/run/scene.json"),
+        deck=update(f"{R}/{{case}}/run/in.couette"),
+        data=update(f"{R}/{{case}}/run/data.couette"),
     params:
         rundir=f"{R}/{{case}}/run",
     log:
         f"{R}/{{case}}/logs/scene.log",
     shell:
-        # a new scene invalidates the old run in the run folder (checkpoints, dumps)
-        "rm -rf {params.rundir} && "
-        "python -m lammps_inputs scene --params {input} -o {params.rundir} > {log} 2>&1"
+        "python -m lammps_inputs scene --params {input} -o {params.rundir} --replace > {log} 2>&1"
