@@ -392,6 +392,12 @@ def test_scene_rerun_with_the_same_scene_keys_keeps_the_run(smoke_run, tmp_path)
     p = scene_cmd(tmp_path / "case.json", copy_)
     assert p.returncode == 0 and "scene keys changed" in p.stdout, p.stdout + p.stderr
     assert not (copy_ / "state.json").exists() and json.loads((copy_ / "scene.json").read_text())["seed"] == 2
+    # the local layout is fitted to the cores Snakemake grants (--cores {threads}); srun takes SLURM's layout
+    p = subprocess.run([sys.executable, "-m", "lammps_inputs", "run", str(case / "run"), "--control",
+                        str(case / "run_control.json"), "--ranks", "4", "--threads", "2", "--cores", "2"],
+                       env=env(), capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and "fitted to the 2 granted cores: ranks 2 x threads 1" in p.stdout, p.stdout
+    assert "already finished" in p.stdout and (case / "run" / "state.json").read_text() == state
 
 
 FUZZ_VALUES = ["not-a-valid-value", 0.5, 3, True, [1], {"k": 1}, None]
