@@ -21,7 +21,7 @@ from granpost import derived as D
 from granpost.blocking import reblock
 from granpost.dumpio import numbered_files
 from granpost.fields import CouetteProfile, CouetteTrajectory
-from test_granpost_helpers import atoms_array, no_contacts, write_run
+from synthetic_runs import atoms_array, no_contacts, write_run
 
 ROOT = Path(__file__).resolve().parents[1]
 # the committed fixture always; the shipped thesis results once they exist
