@@ -95,7 +95,7 @@ def read_table(ds) -> dict:
 
 def _seed_record(case_dir: Path) -> dict:
     """What one seed contributes: status, cost, time series, the jointly blocked wall scalars."""
-    from granpost.profile import read_timeseries
+    from lammps_inputs.timeseries import read_timeseries
     from theory.profiles import read_profile
 
     run = _json(case_dir / "run" / "run.json")
