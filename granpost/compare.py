@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from theory.profiles import Profile, _jsonable, read_profile, write_profile
+from theory.io import atomic_write, write_json_atomic
+from theory.profiles import Profile, read_profile, write_profile
 
 FIELDS = ("nu", "u", "T")
 NUDEM_SUFFIX = "_nudem"
@@ -225,6 +226,8 @@ def dem_wall_quantities(p, H: float | None = None) -> dict:
     out["tau_over_sigma"] = tau / sig if sig else float("nan")
     out["tau_over_sigma_err"] = abs(out["tau_over_sigma"]) * math.sqrt(
         _rel(out["tau_err"], tau) ** 2 + _rel(out["sigma_err"], sig) ** 2)
+    if math.isfinite(_scalar(p, "tau_over_sigma_err")):  # blocked as a ratio (granpost.derived): preferred
+        out["tau_over_sigma"], out["tau_over_sigma_err"] = _scalar(p, "tau_over_sigma"), _scalar(p, "tau_over_sigma_err")
     ub, ut = _scalar(p, "u_slip_bottom"), _scalar(p, "u_slip_top")
     eb, et = _scalar(p, "u_slip_bottom_err"), _scalar(p, "u_slip_top_err")
     uw = _scalar(p, "u_slip", "u_w")
@@ -315,13 +318,7 @@ def _json_or_empty(path) -> dict:
 
 
 def cpu_seconds(run: dict) -> float:
-    for k in ("cpu_seconds", "cpu_time", "cpu_s", "cpu"):
-        if k in run:
-            try:
-                return float(run[k])
-            except (TypeError, ValueError):
-                pass
-    return float("nan")
+    return float(run["cpu_seconds"]) if "cpu_seconds" in run else float("nan")  # run.json (lammps_inputs.runner)
 
 
 def compare_case(case_dir, g0: str = "thesis", *, dem=None, scene=None, run=None, params=None,
@@ -340,6 +337,8 @@ def compare_case(case_dir, g0: str = "thesis", *, dem=None, scene=None, run=None
     dem = read_profile(dem or case_dir / "profiles.h5")
     q = dem_wall_quantities(dem, H)
     R, R_err, h = slip_correction_ratio(q, e, psi, g0)
+    if g0 == "thesis" and math.isfinite(_scalar(dem, "slip_ratio_err")):  # blocked as a whole (granpost.derived)
+        R, R_err, h = _scalar(dem, "slip_ratio"), _scalar(dem, "slip_ratio_err"), _scalar(dem, "h")
     q.update(slip_ratio=R, slip_ratio_err=R_err, h=h)
     m = gap_mask(dem, H)
     out = dict(case=case_dir.name, case_dir=str(case_dir), e=e, psi=psi, psi_label=params.get("psi_label"),
@@ -407,13 +406,11 @@ def summary_rows(comparisons: list[dict]) -> list[dict]:
 def write_summary(comparisons: list[dict], path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_write(path, newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, restval="")
         w.writeheader()
         for r in summary_rows(comparisons):
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    tmp.replace(path)
     return path
 
 
@@ -439,9 +436,7 @@ def fit_slip_correction(comparisons: list[dict]) -> dict:
 def _dump(obj, path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, default=_jsonable, allow_nan=True) + "\n")
-    tmp.replace(path)
+    write_json_atomic(path, obj)
 
 
 def solve_theory_case(scene_path, wall: str, out, log, *, dem=None, slip_a=7.3, slip_b=8.6,

@@ -153,7 +153,7 @@ def test_dumps_have_contract_columns_and_sign_convention(runs):
     for pa, pc in zip(atoms[:20], conts[:20]):
         sa, ca, box, A = _read_frames(pa, "atoms")
         sc_, cc, _, C = _read_frames(pc, "contacts")
-        assert ca == deck.ATOM_COLUMNS and cc == deck.CONTACT_COLUMNS and sa == sc_
+        assert tuple(ca) == deck.ATOM_COLUMNS and tuple(cc) == deck.CONTACT_COLUMNS and sa == sc_
         assert len(A) == sc["atoms"]["n_atoms"]
         n_contacts += len(C)
         if len(C) == 0:
@@ -233,6 +233,7 @@ def test_kill_and_resume_gives_the_same_result(runs, tmp_path):
     assert (d / "run.json").stat().st_mtime_ns == before and "nothing to do" in msgs[-1]
 
 
+@pytest.mark.lammps
 def test_lammps_failure_raises_with_log_path(tmp_path):
     d = tmp_path / "broken"
     scene.make_scene(_case(init="linear", t_max=20.0, t_production=5.0, steady_window=5.0), d)
