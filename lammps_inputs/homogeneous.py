@@ -451,7 +451,15 @@ def main(argv=None) -> int:
     r = sub.add_parser("run")
     r.add_argument("rundir")
     r.add_argument("--params", default=None, help="JSON of Params fields (default: RUN_DIR/point.json)")
+    w = sub.add_parser("params", help="validate a point's Params (JSON text) and write them to a file")
+    w.add_argument("json")
+    w.add_argument("-o", required=True)
     a = ap.parse_args(argv)
+    if a.cmd == "params":
+        pt = json.loads(a.json)
+        Params.from_dict(pt)
+        Path(a.o).write_text(json.dumps(pt, indent=1))
+        return 0
     params = json.loads(Path(a.params).read_text()) if a.params else None
     st = run_point(a.rundir, params)
     print(json.dumps({k: st[k] for k in ("strain", "cpu_seconds", "wall_seconds") if k in st}))

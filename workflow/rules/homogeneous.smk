@@ -2,7 +2,7 @@
 # (resumable chunks) -> point.h5 (granpost.homogeneous) -> summary.csv + chapter-5 figures.
 # Target `homogeneous`; part of `all` when the section has points. Wiring only (docs/CONTRACTS.md).
 import json as _hjson
-from pathlib import Path as _HPath
+import shlex as _hshlex
 
 from lammps_inputs.homogeneous import points_from_config as _homog_points
 
@@ -26,9 +26,9 @@ rule homogeneous_params:
     output:
         f"{HR}/{{hpoint}}/params.json",
     params:
-        pt=lambda wc: HPOINTS[wc.hpoint],
-    run:
-        _HPath(output[0]).write_text(_hjson.dumps(params.pt, indent=1))
+        pt=lambda wc: _hshlex.quote(_hjson.dumps(HPOINTS[wc.hpoint])),
+    shell:
+        "python -m lammps_inputs.homogeneous params {params.pt} -o {output}"
 
 
 rule homogeneous_run:
