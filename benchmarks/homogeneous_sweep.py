@@ -26,9 +26,9 @@ SETS = {
     "mu0.1": [dict(e=0.7, mu=0.1, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
     "mu0.5": [dict(e=0.7, mu=0.5, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
     # fixed sigma_yy d/K = s at gamma_dot = 1: I ~ (nu/(s k_n))^(1/2), so k_n = 0.55/(s I^2) sets the inertial number
-    "pressure": [dict(mode="pressure", e=0.7, mu=0.0, nu=0.5, sigma_dK=s, kn=round(0.55 / (s * I * I), -1))
-                 for s, Is in ((1e-3, (0.5, 0.2, 0.1)), (1e-4, (0.5, 0.2, 0.1)), (1e-5, (0.5, 0.2)))
-                 for I in Is],
+    "pressure": sorted([dict(mode="pressure", e=0.7, mu=0.0, nu=0.5, sigma_dK=s, kn=round(0.55 / (s * I * I), -1))
+                        for s, Is in ((1e-3, (0.5, 0.2, 0.1)), (1e-4, (0.5, 0.2, 0.1)), (1e-5, (0.5,)))
+                        for I in Is], key=lambda p: p["kn"]),        # cheapest first
     # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
     "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
     "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
