@@ -1,0 +1,143 @@
+"""Issue 14, question 2: why the near-wall slices of Fig. 6.5 sit above f1, and which definition collapses them.
+
+    /work/wt/wrun python benchmarks/near_wall_collapse.py RUN_DIR [RUN_DIR ...] [--thickness 1 0.5 0.25]
+
+RUN_DIR: a finished lammps_inputs run folder with production dumps (atoms + contacts).  Each run is
+coarse-grained by granpost.profile.profile_run at slice thicknesses 1, 0.5, 0.25 d (same frames; block errors
+from granpost).  The kinetic theory's normal stress is sigma = rho_p f1(nu, e) T (f1 = nu + 2(1+e) nu^2 g0,
+theory.kinetic.functions, thesis 4.46), rho_p = 1.  Per slice printed:
+
+* nu, T, the anisotropy T_xx/T, T_yy/T, T_zz/T;
+* ``s/T``  = sigma/(rho_p T f1(nu)), sigma the gap mean of sigma_yy (Fig. 6.5's definition; 1 = collapse);
+  its error is the block error of T (sigma's is common to all slices);
+* ``sl/s`` = the slice's own sigma_yy over the gap mean (momentum balance: 1 in a steady gap);
+* ``s/Tyy`` = sigma/(rho_p T_yy f1(nu)) (the normal-stress temperature T_yy instead of T);
+* ``coll`` = (sigma_yy - rho_p nu T_yy)/(rho_p 2(1+e) nu^2 g0 T): the collisional part alone against the theory's
+  (the kinetic part sigma_kin_yy = rho_p nu T_yy holds identically in the coarse-graining);
+* for the 1-d slices, ``<f1>`` = the mass-weighted mean of f1(nu) T over the 0.25-d sub-slices divided by the
+  1-d slice's T and f1(nu): the bias of evaluating f1 at a slice-averaged nu across a steep nu gradient
+  (gradient averaging; 1 = no bias), and ``s/<f1>T`` = s/T divided by it (the collapse with the sub-slice f1).
+* ``wall`` = the part of the slice's collisional stress carried by flowing-glued contacts (Babic line kernel
+  along their branch, as granpost), over sigma; ``ff`` = (sigma - rho_p nu T_yy - wall part)/(2(1+e) nu^2 g0 T):
+  the flow-flow collisional stress alone against the theory's (1-d slices only).
+The baseline is the gap centre (slices away from the walls), where the collapse holds; near-wall rows are
+compared with it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from granpost.blocking import reblock
+from granpost.dumpio import numbered_files
+from granpost.fields import CouetteTrajectory
+from granpost.kernels import segment_weights
+from granpost.profile import profile_run
+from lammps_inputs.deck import TYPE_FLOW
+from theory.kinetic import functions
+
+
+def slice_ratios(F: dict, e: float) -> dict:
+    """Per-slice normal stress against rho_p f1 T (thesis 4.46 with sigma = rho_p f1 T), three temperature choices."""
+    nu, T, Tyy = F["nu"], F["T"], F["T_yy"]
+    k = functions(np.clip(nu, 1e-6, 0.6), e)
+    f1, g0 = k["f1"], k["g0"]
+    s = float(np.mean(F["sigma_yy"]))
+    return dict(nu=nu, T=T, ax=F["T_xx"] / T, ay=Tyy / T, az=F["T_zz"] / T, sT=s / (T * f1), sTyy=s / (Tyy * f1),
+                sl=F["sigma_yy"] / s,
+                coll=(s - nu * Tyy) / (2.0 * (1.0 + e) * nu ** 2 * g0 * T), f1=f1, y=F["y"])
+
+
+def wall_contact_stress(run: Path, H: float, n: int) -> np.ndarray:
+    """Per slice, time-averaged collisional sigma_yy carried by flowing-glued contacts (compression positive),
+    and its block error."""
+    edges = np.linspace(0.0, H, n + 1)
+    traj = CouetteTrajectory(numbered_files(run / "dump", "atoms.*"), numbered_files(run / "dump", "contacts.*"))
+    rows = []
+    for fa, fc in traj:
+        d, c = fa.data, fc.data
+        area = (fa.box[0, 1] - fa.box[0, 0]) * (fa.box[2, 1] - fa.box[2, 0])
+        if c.shape[0] == 0:
+            rows.append(np.zeros(n))
+            continue
+        ids = d[:, 0].astype(np.int64)
+        lut = np.full(int(max(ids.max(), c[:, :2].max())) + 1, -1, dtype=np.int64)
+        lut[ids] = np.arange(ids.size)
+        r1, r2 = lut[c[:, 0].astype(np.int64)], lut[c[:, 1].astype(np.int64)]
+        t1, t2 = d[r1, 1].astype(int), d[r2, 1].astype(int)
+        mix = (t1 == TYPE_FLOW) ^ (t2 == TYPE_FLOW)
+        y1, y2 = d[r1[mix], 3], d[r2[mix], 3]
+        lam = segment_weights(edges, y1, y2, d[r1[mix], 8])
+        rows.append(lam @ (c[mix, 8] * (y1 - y2)) / (area * H / n))
+    b = reblock(np.asarray(rows), min_blocks=4)
+    return b.value, b.err
+
+
+def gradient_bias(coarse: dict, fine: dict, e: float) -> np.ndarray:
+    """Mass-weighted <f1(nu) T> over the fine sub-slices of each coarse slice / (f1(nu_coarse) T_coarse)."""
+    m = fine["nu"].size // coarse["nu"].size
+    kf = functions(np.clip(fine["nu"], 1e-6, 0.6), e)["f1"]
+    w = fine["nu"].reshape(-1, m)
+    num = (w * (kf * fine["T"]).reshape(-1, m)).sum(axis=1) / w.sum(axis=1)
+    Tc = (w * fine["T"].reshape(-1, m)).sum(axis=1) / w.sum(axis=1)
+    kc = functions(np.clip(coarse["nu"], 1e-6, 0.6), e)["f1"]
+    return num / (kc * Tc)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--thickness", nargs="+", type=float, default=[1.0, 0.5, 0.25])
+    ap.add_argument("--rows", type=int, default=3, help="slices printed next to each wall (per 1 d)")
+    a = ap.parse_args(argv)
+    for run in a.runs:
+        sc = json.loads((run / "scene.json").read_text())
+        e, H = float(sc["e"]), float(sc["H"])
+        res = {}
+        for th in a.thickness:
+            n = int(round(H / th))
+            _, an = profile_run(run, n_slices=n)
+            F = an.results["fields"]
+            res[th] = dict(F=F, err=an.results["errors"], R=slice_ratios(F, e), n_frames=an.results["n_frames"])
+        print(f"# {run}: e = {e}, psi = {sc['psi']:.4f}, N = {sc['N']}, H = {H:g}, "
+              f"frames = {res[a.thickness[0]]['n_frames']}; sigma_yy (gap mean, 1 d) = "
+              f"{res[a.thickness[0]]['F']['sigma_yy'].mean():.5g}")
+        wall, wall_err = wall_contact_stress(run, H, int(round(H))) if 1.0 in res else (None, None)
+        bias = None
+        if 1.0 in res and min(a.thickness) < 1.0:
+            bias = gradient_bias(res[1.0]["F"], res[min(a.thickness)]["F"], e)
+        print(f"{'ds':>5s} {'y':>6s} {'nu':>14s} {'T':>9s} {'Txx/T':>6s} {'Tyy/T':>6s} {'Tzz/T':>6s} {'f1':>6s} "
+              f"{'s/T':>13s} {'sl/s':>11s} {'s/Tyy':>6s} {'coll':>6s} {'<f1>':>6s} {'s/<f1>T':>7s} {'wall':>12s} {'ff':>6s}")
+        for th in a.thickness:
+            R, E = res[th]["R"], res[th]["err"]
+            n = R["nu"].size
+            per = max(1, int(round(a.rows / th)))
+            centre = np.abs(R["y"] - 0.5 * H) <= 2.0
+            idx = list(range(per)) + [-1] + list(range(n - per, n))
+            for i in idx:
+                if i == -1:  # gap-centre baseline (mean over |y - H/2| <= 2)
+                    c = {k: float(np.mean(v[centre])) for k, v in R.items() if k != "y"}
+                    print(f"{th:5.2f} {'centre':>6s} {c['nu']:8.4f}{'':6s} {c['T']:9.3e} {c['ax']:6.3f} {c['ay']:6.3f} "
+                          f"{c['az']:6.3f} {c['f1']:6.3f} {c['sT']:6.3f}{'':7s} {c['sl']:6.3f}{'':5s} {c['sTyy']:6.3f} "
+                          f"{c['coll']:6.3f}")
+                    continue
+                serr = R["sT"][i] * E["T"][i] / res[th]["F"]["T"][i]
+                slerr = E["sigma_yy"][i] / np.mean(res[th]["F"]["sigma_yy"])
+                b = ""
+                if bias is not None and th == 1.0:
+                    F1 = res[th]["F"]
+                    sg = float(np.mean(F1["sigma_yy"]))
+                    g0 = functions(np.clip(F1["nu"][i:i + 1], 1e-6, 0.6), e)["g0"][0]
+                    ff = (sg - F1["nu"][i] * F1["T_yy"][i] - wall[i]) / (2 * (1 + e) * F1["nu"][i] ** 2 * g0 * F1["T"][i])
+                    b = f"{bias[i]:6.3f} {R['sT'][i] / bias[i]:7.3f} {wall[i] / sg:5.3f}+-{wall_err[i] / sg:5.3f} {ff:6.3f}"
+                print(f"{th:5.2f} {R['y'][i]:6.3f} {R['nu'][i]:7.4f}+-{E['nu'][i]:.3f} {R['T'][i]:9.3e} "
+                      f"{R['ax'][i]:6.3f} {R['ay'][i]:6.3f} {R['az'][i]:6.3f} {R['f1'][i]:6.3f} "
+                      f"{R['sT'][i]:6.3f}+-{serr:.3f} {R['sl'][i]:5.2f}+-{slerr:4.2f} {R['sTyy'][i]:6.3f} {R['coll'][i]:6.3f} {b}")
+        print()
+
+
+if __name__ == "__main__":
+    main()
