@@ -76,7 +76,9 @@ def main(argv=None):
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--bin", type=float, default=20.0)
     ap.add_argument("--skip", type=float, default=50.0)
+    ap.add_argument("--plot", type=Path, help="write a figure of X, u_1, T_c against t with the fits (png)")
     a = ap.parse_args(argv)
+    curves = []
     print(f"# slow-mode relaxation; bins of {a.bin:g} d/V, fits from t = {a.skip:g}; +- fit errors")
     print(f"{'run':46s} {'e':>4s} {'init':>16s} {'t_end':>6s} {'obs':>5s} {'first':>9s} {'last':>9s} "
           f"{'q_inf':>17s} {'tau (d/V)':>16s} {'slope last 1/3 per 100':>24s} {'t_D (d/V)':>9s}")
@@ -95,6 +97,7 @@ def main(argv=None):
         for name in ("X", "u1", "T_c", "nu_1", "nu_c"):
             qb = rows[name]
             tau, dtau, qi, dqi = relax_fit(tb, qb)
+            curves.append((run.name, sc["e"], sc["init"], name, tb, qb, tau, qi))
             n3 = len(tb) // 3
             pl, Cl = np.polyfit(tb[-n3:], qb[-n3:], 1, cov=True) if n3 >= 3 else (np.array([np.nan, 0]), np.zeros((2, 2)))
             print(f"{run.name[-46:]:46s} {sc['e']:4.2f} {sc['init']:>16s} {t[-1]:6.0f} {name:>5s} {qb[0]:9.4g} "
@@ -102,6 +105,34 @@ def main(argv=None):
                   f"{100*pl[0]:11.3g}+-{100*math.sqrt(max(Cl[0, 0], 0)):9.2g} {tD:9.0f}")
         print(f"#   core nu_c = {nu_c:.4f}, T_c = {T_c:.4g} (last bin), f4 = {f4:.4g}; steady status "
               f"{st.get('status')}, kn = {sc['kn']:g}")
+    if a.plot:
+        plot_relaxation(curves, a.plot)
+
+
+def plot_relaxation(curves, path: Path):
+    """X, u_1 and T_c against t per run, with the fitted exponential (dashed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = ("X", "u1", "T_c")
+    fig, axs = plt.subplots(1, 3, figsize=(13, 3.8))
+    for k, (run, e, init, name, tb, qb, tau, qi) in enumerate(c for c in curves if c[3] in names):
+        ax = axs[names.index(name)]
+        line, = ax.plot(tb, qb, "o", ms=3, label=f"e = {e:g}, {init}")
+        if math.isfinite(tau) and 0 < tau < 1e4:
+            q0 = qb[0]
+            tt = np.linspace(tb[0], tb[-1], 200)
+            ax.plot(tt, qi + (q0 - qi) * np.exp(-(tt - tb[0]) / tau), "--", color=line.get_color(),
+                    label=f"tau = {tau:.0f} d/V")
+        ax.set_xlabel("t (d/V)")
+        ax.set_ylabel({"X": "central-half mass fraction X", "u1": "first-slice slip u_1", "T_c": "core T"}[name])
+    for ax in axs:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"# figure: {path}")
 
 
 if __name__ == "__main__":
