@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+from theory.io import write_json_atomic
+
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m lammps_inputs", description=__doc__,
@@ -107,11 +109,7 @@ def main(argv=None) -> int:
             obj = json.loads(args.text)
             if not isinstance(obj, dict):
                 raise ValueError("--json: not a JSON object")
-            out = Path(args.output)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out.with_suffix(out.suffix + ".tmp")
-            tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
-            tmp.replace(out)
+            write_json_atomic(args.output, obj, sort_keys=True)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

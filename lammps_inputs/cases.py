@@ -21,6 +21,8 @@ import math
 import re
 from pathlib import Path
 
+from theory.io import write_json_atomic, write_text
+
 from . import runcontrol as _runcontrol
 
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
@@ -247,19 +249,12 @@ def write_json_if_changed(params: dict, path) -> bool:
     text = json.dumps(params, indent=2, sort_keys=True) + "\n"
     if path.exists() and path.read_text() == text:
         return False
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    write_text(path, text)
     return True
 
 
 def write_case_json(params: dict, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(params, indent=2, sort_keys=True) + "\n")
-    tmp.replace(path)
+    write_json_atomic(path, params, sort_keys=True)
 
 
 def fit_layout(ranks: int, threads: int, granted: int) -> tuple[int, int]:
