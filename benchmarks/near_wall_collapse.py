@@ -92,7 +92,9 @@ def main(argv=None):
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--thickness", nargs="+", type=float, default=[1.0, 0.5, 0.25])
     ap.add_argument("--rows", type=int, default=3, help="slices printed next to each wall (per 1 d)")
+    ap.add_argument("--plot", type=Path, help="figure of sigma/(f1 T) and nu against y per thickness (first run)")
     a = ap.parse_args(argv)
+    first = None
     for run in a.runs:
         sc = json.loads((run / "scene.json").read_text())
         e, H = float(sc["e"]), float(sc["H"])
@@ -105,6 +107,7 @@ def main(argv=None):
         print(f"# {run}: e = {e}, psi = {sc['psi']:.4f}, N = {sc['N']}, H = {H:g}, "
               f"frames = {res[a.thickness[0]]['n_frames']}; sigma_yy (gap mean, 1 d) = "
               f"{res[a.thickness[0]]['F']['sigma_yy'].mean():.5g}")
+        first = first or (run, e, res)
         wall, wall_err = wall_contact_stress(run, H, int(round(H))) if 1.0 in res else (None, None)
         bias = None
         if 1.0 in res and min(a.thickness) < 1.0:
@@ -137,6 +140,32 @@ def main(argv=None):
                       f"{R['ax'][i]:6.3f} {R['ay'][i]:6.3f} {R['az'][i]:6.3f} {R['f1'][i]:6.3f} "
                       f"{R['sT'][i]:6.3f}+-{serr:.3f} {R['sl'][i]:5.2f}+-{slerr:4.2f} {R['sTyy'][i]:6.3f} {R['coll'][i]:6.3f} {b}")
         print()
+    if a.plot and first:
+        plot_collapse(*first, a.plot)
+
+
+def plot_collapse(run: Path, e: float, res: dict, path: Path):
+    """sigma/(f1 T) (top) and nu (bottom) against y for each slice thickness: the layering near the walls."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for th, r in sorted(res.items(), reverse=True):
+        R = r["R"]
+        a1.plot(R["y"], R["sT"], "o-", ms=3, lw=1, label=f"slices {th:g} d")
+        a2.plot(R["y"], R["nu"], "o-", ms=3, lw=1, label=f"slices {th:g} d")
+    a1.axhline(1.0, color="k", lw=0.8)
+    a1.set_yscale("log")
+    a1.set_ylabel("sigma / (f1(nu) T)")
+    a2.set_ylabel("nu")
+    a2.set_xlabel("y (d)")
+    a1.set_title(f"{run.parent.name if run.name == 'run' else run.name}: e = {e:g}", fontsize=9)
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"# figure: {path}")
 
 
 if __name__ == "__main__":
