@@ -36,7 +36,7 @@ from granpost.dumpio import numbered_files
 from granpost.fields import CouetteTrajectory
 from granpost.kernels import segment_weights
 from granpost.profile import profile_run
-from lammps_inputs.deck import TYPE_FLOW
+from lammps_inputs.formats import TYPE_FLOW
 from theory.kinetic import functions
 
 

@@ -30,8 +30,8 @@ import numpy as np
 from granpost.blocking import reblock
 from granpost.compare import dem_mean_nu
 from granpost.dumpio import ATOM_COLUMNS, iter_dumps, numbered_files
-from lammps_inputs.deck import TYPE_FLOW
-from lammps_inputs.geometry import SPHERE_VOL, hex_centre_pocket_depth, hex_pocket_depth
+from lammps_inputs.formats import SPHERE_VOLUME as SPHERE_VOL, TYPE_FLOW
+from lammps_inputs.geometry import hex_centre_pocket_depth, hex_pocket_depth
 
 
 def cap_volume_below(y_c: np.ndarray, R: np.ndarray, plane: float) -> np.ndarray:

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import curve_fit
 
-from lammps_inputs.geometry import SPHERE_VOL
+from lammps_inputs.formats import SPHERE_VOLUME as SPHERE_VOL
 from lammps_inputs.runner import load_series
 from theory.kinetic import functions
 
@@ -94,13 +94,14 @@ def main(argv=None):
         nu_c, T_c = rows["nu_c"][-1], rows["T_c"][-1]
         f4 = float(functions(np.array([nu_c]), float(sc["e"]))["f4"][0])
         tD = float(sc["H"]) ** 2 / (math.pi ** 2 * f4 * math.sqrt(T_c) / (1.5 * nu_c))
+        label = run.parent.name if run.name == "run" else run.name
         for name in ("X", "u1", "T_c", "nu_1", "nu_c"):
             qb = rows[name]
             tau, dtau, qi, dqi = relax_fit(tb, qb)
-            curves.append((run.name, sc["e"], sc["init"], name, tb, qb, tau, qi))
+            curves.append((label, sc["e"], sc["init"], name, tb, qb, tau, qi))
             n3 = len(tb) // 3
             pl, Cl = np.polyfit(tb[-n3:], qb[-n3:], 1, cov=True) if n3 >= 3 else (np.array([np.nan, 0]), np.zeros((2, 2)))
-            print(f"{run.name[-46:]:46s} {sc['e']:4.2f} {sc['init']:>16s} {t[-1]:6.0f} {name:>5s} {qb[0]:9.4g} "
+            print(f"{label[-46:]:46s} {sc['e']:4.2f} {sc['init']:>16s} {t[-1]:6.0f} {name:>5s} {qb[0]:9.4g} "
                   f"{qb[-1]:9.4g} {qi:9.4g}+-{dqi:6.2g} {tau:8.0f}+-{dtau:6.0f} "
                   f"{100*pl[0]:11.3g}+-{100*math.sqrt(max(Cl[0, 0], 0)):9.2g} {tD:9.0f}")
         print(f"#   core nu_c = {nu_c:.4f}, T_c = {T_c:.4g} (last bin), f4 = {f4:.4g}; steady status "
@@ -120,7 +121,7 @@ def plot_relaxation(curves, path: Path):
     fig, axs = plt.subplots(1, 3, figsize=(13, 3.8))
     for k, (run, e, init, name, tb, qb, tau, qi) in enumerate(c for c in curves if c[3] in names):
         ax = axs[names.index(name)]
-        line, = ax.plot(tb, qb, "o", ms=3, label=f"e = {e:g}, {init}")
+        line, = ax.plot(tb, qb, "o", ms=3, label=f"{run[:18]}: e = {e:g}, {init}")
         if math.isfinite(tau) and 0 < tau < 1e4:
             q0 = qb[0]
             tt = np.linspace(tb[0], tb[-1], 200)
