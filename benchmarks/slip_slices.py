@@ -3,9 +3,10 @@ the wall plane) beside the baseline, the wall-adjacent slice's own linear fit (t
 
     ./run python benchmarks/slip_slices.py RUN_DIR [--slices 20 40 80] [-o benchmarks/results/slip_slices.txt]
 
-RUN_DIR: a finished LAMMPS run folder (scene.json, run.json, dump/).  The committed table comes from a
-thesis-scene run made with the workflow (N = 3132 in the 20 x 10 box, H = 18, e = 0.8, psi = pi/5, linear
-start, t_max 500, production [300, 500] d/V: 50 frames; config in the table's header).  Every slicing reads the
+RUN_DIR: a finished LAMMPS run folder (scene.json, run.json, dump/).  The committed tables come from two
+thesis-scene runs made with the workflow (20 x 10 box, H = 18, linear start, one seed): e = 0.8, pi/5, N = 3132,
+t_max 500, production [300, 500] d/V; e = 0.7, pi/3, nu_bar = 0.44, t_max 400, production [250, 400]; 50 frames
+each; both not steady by then (header of each table).  Every slicing reads the
 same frames, so the differences between slicings are far below the statistical error if the definition is
 slice-independent; the baseline shows what a slice-dependent definition does on the same data.  CPU seconds of
 this process (the machine is shared).
