@@ -24,7 +24,7 @@ homogeneous:
   N_min: 150
   L_min: 5
   kn: 10000
-  strain_transient: 2
+  strain_transient: 1
   strain_production: 4
-  frame_strain: 0.5
+  frame_strain: 1.0
   chunk_strain: 2
