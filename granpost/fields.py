@@ -53,6 +53,8 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
+from lammps_inputs.slice_moments import linear_mean_fit
+
 from .blocking import BlockResult, StreamingBlocker
 from .dumpio import ATOM_COLUMNS, CONTACT_COLUMNS, DumpFormatError, DumpFrame, iter_dumps
 from .kernels import accumulate, segment_weights, slab_weights_sparse
@@ -389,13 +391,9 @@ class CouetteProfile(AnalysisBase):
     # ------------------------------------------------------------------ estimators (of time-averaged sums)
     def _temperature(self, slab):
         S0 = slab[:, _SI["S0"]]
-        ubar = np.stack([slab[:, _SI[k]] for k in ("Svx", "Svy", "Svz")], axis=1) / S0[:, None]
-        c = slab[:, _SI["S1"]] / S0
-        var_y = slab[:, _SI["S2"]] / S0 - c * c
-        cov = np.stack([slab[:, _SI[k]] for k in ("Syvx", "Syvy", "Syvz")], axis=1) / S0[:, None] - c[:, None] * ubar
-        tiny = var_y <= 1e-12 * max(self.ds, 1.0) ** 2
-        b = np.where(tiny[:, None], 0.0, cov / np.where(tiny, 1.0, var_y)[:, None])
-        var_y = np.where(tiny, 0.0, var_y)
+        ubar, b, c, var_y = linear_mean_fit(
+            S0, slab[:, _SI["S1"]], slab[:, _SI["S2"]], np.stack([slab[:, _SI[k]] for k in ("Svx", "Svy", "Svz")], axis=1),
+            np.stack([slab[:, _SI[k]] for k in ("Syvx", "Syvy", "Syvz")], axis=1), 1e-12 * max(self.ds, 1.0) ** 2)
         T = {}
         for name, (i, j) in _PAIRS.items():
             T[name] = slab[:, _SI["S" + name]] / S0 - ubar[:, i] * ubar[:, j] - b[:, i] * b[:, j] * var_y

@@ -38,7 +38,10 @@ CONTACT_COLUMNS = "id1 id2 type1 type2 dx dy dz fx fy fz".split()
 # fix ave/time columns (after the step), in this order
 TS_COLUMNS = ["bot_glued_fx", "bot_glued_fy", "top_glued_fx", "top_glued_fy",
               "bot_flat_fx", "bot_flat_fy", "top_flat_fx", "top_flat_fy", "T_flow_lmp"]
-SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2"]
+SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2", "y", "yy", "yvx", "yvy", "yvz"]
+# fix ave/time (mode vector) of compute stress/mop/profile across y planes: row, plane height, then the
+# momentum flux through the plane (LAMMPS pressure sign: compression positive), kinetic and configurational
+MOP_COLUMNS = ["row", "coord", "kin_xy", "kin_yy", "kin_zy", "conf_xy", "conf_yy", "conf_zy"]
 
 
 def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> dict:
@@ -184,7 +187,14 @@ fix             wallforce all ave/time {int(force_every)} {int(sample_every) // 
 # ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
 compute         slab flow chunk/atom bin/1d y {ylo_s:.17g} {width:.17g} bound y {ylo_s:.17g} {yhi_s:.17g} units box discard no
 variable        v2 atom vx*vx+vy*vy+vz*vz
-fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
+# height moments (y, y^2, y v): the runner removes the within-slice shear variance from T (runner.slice_temperature)
+variable        ypos atom y
+variable        yy atom y*y
+variable        yvx atom y*vx
+variable        yvy atom y*vy
+variable        yvz atom y*vz
+fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 v_ypos v_yy v_yvx v_yvy v_yvz norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
+{stress_profile_lines(ylo_s, width, n_slices, force_every, sample_every)}
 
 # ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
 variable        first equal step+1
@@ -204,6 +214,15 @@ run             ${{nsteps}}
 write_restart   restart/rst.${{chunk}}
 """
     return txt
+
+
+def stress_profile_lines(ylo: float, width: float, n_slices: int, force_every: int, sample_every: int) -> str:
+    """Method-of-planes stress (Todd et al. 1995) on the ``n_slices + 1`` slice boundaries, every ``force_every`` steps
+    (like the wall forces), averaged over each sample interval: ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``)."""
+    return (f"# ---- stresses across the slice boundaries (method of planes, all pairs incl. flow-glued), averaged in LAMMPS\n"
+            f"compute         mop all stress/mop/profile y {ylo:.17g} {width:.17g} kin conf\n"
+            f"fix             mopave all ave/time {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} "
+            f"c_mop[*] mode vector file chunks/mop.${{chunk}}.txt format \" %.12g\"")
 
 
 def slice_centres(H: float, n_slices: int) -> np.ndarray:

@@ -40,6 +40,7 @@ import numpy as np
 from . import deck as _deck
 from . import engine
 from . import steady as _steady
+from .slice_moments import linear_mean_fit
 
 SPHERE_MASS = math.pi / 6.0
 TOP_VELOCITY = 1.0          # the deck moves the top glued spheres at V = 1 (lammps_inputs.deck)
@@ -108,25 +109,48 @@ def _numeric_rows(path: Path, ncol: int) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, ncol)
 
 
-def parse_chunk(rundir: Path, k: int, n_slices: int) -> dict:
-    """Read chunk ``k``'s fix ave/time and fix ave/chunk files into arrays (and cache them as npz)."""
-    ts = _numeric_rows(rundir / "chunks" / f"ts.{k}.txt", 1 + len(_deck.TS_COLUMNS))
-    # ave/chunk: a "step nchunks total" line then n_slices rows "chunk coord count vx vy vz v2"
+def _vector_blocks(path: Path, ncol: int) -> tuple[np.ndarray, np.ndarray]:
+    """A ``fix ave/chunk`` or ``fix ave/time mode vector`` file: (steps, rows[n_blocks, n_rows, ncol])."""
     heads, rows = [], []
-    with open(rundir / "chunks" / f"slices.{k}.txt") as fh:
+    with open(path) as fh:
         for line in fh:
             if line.startswith("#"):
                 continue
             parts = line.split()
-            if len(parts) == 3:
-                heads.append(float(parts[0]))
-            elif len(parts) == len(_deck.SLICE_COLUMNS):
+            if len(parts) == ncol:
                 rows.append(parts)
-    sl = np.array(rows, dtype=float).reshape(len(heads), n_slices, len(_deck.SLICE_COLUMNS))
-    out = {"ts_step": ts[:, 0].astype(np.int64), "ts": ts[:, 1:], "sl_step": np.array(heads, dtype=np.int64),
-           "count": sl[:, :, 2], "vx": sl[:, :, 3], "vy": sl[:, :, 4], "vz": sl[:, :, 5], "v2": sl[:, :, 6]}
+            elif len(parts) in (2, 3):
+                heads.append(float(parts[0]))
+    arr = np.array(rows, dtype=float)
+    return np.array(heads, dtype=np.int64), arr.reshape(len(heads), -1, ncol)
+
+
+def parse_chunk(rundir: Path, k: int, n_slices: int) -> dict:
+    """Read chunk ``k``'s fix ave/time, ave/chunk (and stress/mop) files into arrays (and cache them as npz)."""
+    ts = _numeric_rows(rundir / "chunks" / f"ts.{k}.txt", 1 + len(_deck.TS_COLUMNS))
+    sl_step, sl = _vector_blocks(rundir / "chunks" / f"slices.{k}.txt", len(_deck.SLICE_COLUMNS))
+    if sl.shape[1] != n_slices:
+        raise ValueError(f"chunks/slices.{k}.txt: {sl.shape[1]} slices per block, scene.json says {n_slices}")
+    out = {"ts_step": ts[:, 0].astype(np.int64), "ts": ts[:, 1:], "sl_step": sl_step}
+    out.update({c: sl[:, :, i] for i, c in enumerate(_deck.SLICE_COLUMNS) if i >= 2})
+    mop = rundir / "chunks" / f"mop.{k}.txt"
+    if mop.exists():
+        out["mop_step"], m = _vector_blocks(mop, len(_deck.MOP_COLUMNS))
+        out.update({"mop_" + c: m[:, :, i] for i, c in enumerate(_deck.MOP_COLUMNS) if i >= 1})
     np.savez(rundir / "chunks" / f"data.{k}.npz", **out)
     return out
+
+
+def slice_temperature(sl: dict) -> np.ndarray:
+    """Local temperature per slice and sample without the within-slice shear variance: fluctuation about the mean
+    velocity linear in height (``slice_moments.linear_mean_fit`` on the ``norm sample`` moments), times
+    ``n/(n - 2)`` for the two fitted parameters (``n`` spheres in the slice at that instant); 0 where n < 3."""
+    c = sl["count"]
+    u, b, _, var_y = linear_mean_fit(np.ones_like(c), sl["y"], sl["yy"], np.stack([sl[k] for k in ("vx", "vy", "vz")], -1),
+                                     np.stack([sl[k] for k in ("yvx", "yvy", "yvz")], -1), 1e-12)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        T = (sl["v2"] - (u * u).sum(-1) - (b * b).sum(-1) * var_y) / 3.0 * c / np.maximum(c - 2.0, 1.0)
+    return np.where(c >= 3, T, 0.0)
 
 
 def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
@@ -144,7 +168,11 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
     ts_step = np.concatenate([p["ts_step"] for p in parts])
     ts = np.concatenate([p["ts"] for p in parts])
     sl_step = np.concatenate([p["sl_step"] for p in parts])
-    keys = ("count", "vx", "vy", "vz", "v2")
+    keys = _deck.SLICE_COLUMNS[2:]
+    missing = [k for k in keys if k not in parts[0]]
+    if missing:
+        raise ValueError(f"{rundir}: chunk data lack the slice columns {missing} (a run made before the deck wrote "
+                         f"them: remake the scene)")
     sl = {k: np.concatenate([p[k] for p in parts]) for k in keys}
     # de-duplicate (a chunk's first ave/chunk sample repeats the previous chunk's last one)
     _, i_ts = np.unique(ts_step, return_index=True)
@@ -159,9 +187,8 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
     A = scene["wall_area"]
     c = sl["count"]
     ntot = c.sum(axis=1)
-    # local temperature per slice (granular units: <|V|^2>/3), then the mass-weighted space average
-    with np.errstate(invalid="ignore", divide="ignore"):
-        Ts = np.where(c > 0, (sl["v2"] - sl["vx"] ** 2 - sl["vy"] ** 2 - sl["vz"] ** 2) / 3.0, 0.0)
+    # local temperature per slice (granular units: <|V|^2>/3, shear variance removed), mass-weighted space average
+    Ts = slice_temperature(sl)
     T_mean = (c * Ts).sum(axis=1) / np.maximum(ntot, 1)
     # kinetic energy of the flow per wall area, and the fluctuation about the *global* mean velocity (what the
     # thesis's misprinted T-bar formula intends: it counts the mean-flow profile as temperature)
@@ -182,8 +209,21 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
         # stresses: compression positive, shear positive when transmitted from the moving top wall
         "tau_bottom": bfx / A, "tau_top": -tfx / A, "sigma_bottom": -bfy / A, "sigma_top": tfy / A,
         "bot_flat_fy": -col["bot_flat_fy"] / A, "top_flat_fy": -col["top_flat_fy"] / A,
-        "count": c, "ux": np.where(c > 0, sl["vx"], 0.0), "T_slice": Ts,
+        "count": c, "ux": np.where(c > 0, sl["vx"], 0.0), "T_slice": Ts, **_mop_series(parts, common),
     }
+
+
+def _mop_series(parts: list, steps: np.ndarray) -> dict:
+    """Method-of-planes stresses at the sample steps (sigma_yy, sigma_xy = -P_xy, kinetic + configurational),
+    or {} for a run without them."""
+    if not all("mop_step" in p for p in parts):
+        return {}
+    st = np.concatenate([p["mop_step"] for p in parts])
+    _, i = np.unique(st, return_index=True)
+    take = np.searchsorted(st[i], steps)
+    g = {k: np.concatenate([p[k] for p in parts])[i][take] for k in parts[0] if k.startswith("mop_")}
+    return {"mop_y": g["mop_coord"][0], "mop_sigma_yy": g["mop_kin_yy"] + g["mop_conf_yy"],
+            "mop_sigma_xy": -(g["mop_kin_xy"] + g["mop_conf_xy"])}
 
 
 TS_CSV = ["t", "step", "T_mean", "T_flow", "bot_fx", "bot_fy", "top_fx", "top_fy",
@@ -216,25 +256,89 @@ def production_profile(s: dict, scene: dict, t0: float) -> dict:
     return {"y": y, "nu": nu, "u": u, "T": T, "samples": int(sel.sum())}
 
 
+RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "ranks", "threads")
+
+
+def run_controls(params: dict, overrides: dict) -> dict:
+    """The run-control keys (how long and on what the run goes, not what it simulates): ``overrides`` (the
+    caller's, when not None) over the scene's params.  The one place that reads them."""
+    c = {k: overrides.get(k) if overrides.get(k) is not None else params.get(k) for k in RUN_CONTROL_KEYS}
+    c["ranks"], c["threads"] = int(c["ranks"] or 1), int(c["threads"] or 1)
+    if c["ranks"] < 1 or c["threads"] < 1:
+        raise ValueError(f"ranks and threads must be >= 1 (got {c['ranks']}, {c['threads']})")
+    for k in ("t_max", "t_production", "steady_window", "steady_tol"):
+        c[k] = float(c[k])
+    if not c["t_max"] > c["t_production"]:
+        raise ValueError(f"t_max = {c['t_max']} must exceed t_production = {c['t_production']}")
+    if c["steady_window"] > c["t_max"] - c["t_production"]:
+        raise ValueError(f"steady_window = {c['steady_window']} does not fit in t_max - t_production = "
+                         f"{c['t_max'] - c['t_production']}")
+    return c
+
+
+def _loop_seconds(logf: Path) -> float:
+    """LAMMPS's own 'Loop time' of a chunk (the time stepping, without start-up, restart read and setup)."""
+    import re
+
+    if not logf.exists():
+        return float("nan")
+    return float(sum(float(x) for x in re.findall(r"Loop time of ([0-9.eE+-]+)", logf.read_text())))
+
+
+def stiffness_check(prof: dict, pv: dict, mop: dict | None, kn: float, fr_tol: float, kn_over_sigma_min: float) -> dict:
+    """Stiffness on the MEASURED production profile: max(1 - f_r) over occupied slices (Eqs. 4.23-4.24 with the
+    slice nu and T, ``theory.kinetic.f_r_temperature``) and min(k_n/sigma) with sigma the largest normal stress
+    measured (method-of-planes profile when present, else the walls' mean); flagged when outside the tolerance."""
+    from theory import kinetic
+
+    nu, T = np.asarray(prof["nu"], float), np.asarray(prof["T"], float)
+    ok = (nu > 1e-3) & np.isfinite(T) & (T > 0)
+    fr = kinetic.f_r_temperature(nu[ok], T[ok], float(kn), 1.0, 1.0)
+    sig = float(np.nanmax(mop["sigma_yy"])) if mop else max(pv.get("sigma_bottom", np.nan), pv.get("sigma_top", np.nan))
+    out = {"max_1_minus_fr": float(np.max(1.0 - fr)) if ok.any() else None,
+           "max_1_minus_fr_y": float(np.asarray(prof["y"])[ok][np.argmax(1.0 - fr)]) if ok.any() else None,
+           "min_kn_over_sigma": float(kn / sig) if sig > 0 else None,
+           "sigma_source": "stress/mop profile" if mop else "walls", "fr_tol": fr_tol,
+           "kn_over_sigma_min": kn_over_sigma_min, "flags": []}
+    if out["max_1_minus_fr"] is not None and out["max_1_minus_fr"] > fr_tol:
+        out["flags"].append(f"max(1 - f_r) = {out['max_1_minus_fr']:.3g} at y = {out['max_1_minus_fr_y']:.3g} "
+                            f"exceeds fr_tol = {fr_tol:g}")
+    if out["min_kn_over_sigma"] is not None and out["min_kn_over_sigma"] < kn_over_sigma_min:
+        out["flags"].append(f"min(k_n/sigma) = {out['min_kn_over_sigma']:.3g} below kn_over_sigma_min = "
+                            f"{kn_over_sigma_min:g}")
+    out["ok"] = not out["flags"]
+    return out
+
+
+def mop_profile(s: dict, sel: np.ndarray, n_blocks: int = 8) -> dict | None:
+    """Production means and block errors of the method-of-planes sigma_yy, sigma_xy on each plane."""
+    if "mop_y" not in s or sel.sum() < 2 * n_blocks:
+        return None
+    out = {"y": np.asarray(s["mop_y"])}
+    for k in ("sigma_yy", "sigma_xy"):
+        b = _steady.block_means(s["mop_" + k][sel], n_blocks)
+        out[k], out[k + "_err"] = b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+    return out
+
+
 class Runner:
     def __init__(self, rundir, ranks: int | None = None, threads: int | None = None, t_max: float | None = None,
-                 log=None):
+                 log=None, **controls):
         self.dir = Path(rundir).resolve()
         sj = self.dir / "scene.json"
         if not sj.exists():
             raise FileNotFoundError(f"{sj} not found: make the scene first (python -m lammps_inputs scene)")
         self.scene = json.loads(sj.read_text())
-        p = self.scene["params"]
-        self.p = p
-        self.ranks = int(ranks or p.get("ranks") or 1)
-        self.threads = int(threads or p.get("threads") or 1)
-        if self.ranks < 1 or self.threads < 1:
-            raise ValueError(f"ranks and threads must be >= 1 (got {self.ranks}, {self.threads})")
-        self.t_max = float(t_max if t_max is not None else p["t_max"])
-        if not self.t_max > p["t_production"]:
-            raise ValueError(f"t_max = {self.t_max} must exceed t_production = {p['t_production']}")
+        self.p = self.scene["params"]
+        self.c = run_controls(self.p, dict(controls, ranks=ranks, threads=threads, t_max=t_max))
+        self.ranks, self.threads, self.t_max = self.c["ranks"], self.c["threads"], self.c["t_max"]
         self.log = log or (lambda msg: print(msg, flush=True))
         self.state_path = self.dir / "run.json"
+        d, dt, sample = self.scene["deck"], self.scene["dt"], int(self.scene["deck"]["sample_every"])
+        self.prod_steps = int(math.ceil(self.c["t_production"] / dt / sample)) * sample
+        self.trans_max = int(math.floor((self.t_max - self.c["t_production"]) / dt / sample)) * sample
+        self.slice_w = (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
+        self.slice_y = _deck.slice_centres(self.scene["H"], d["n_slices"])
 
     # ------------------------------------------------------------------ state
     def _load_state(self) -> dict:
@@ -273,7 +377,8 @@ class Runner:
                               f"{tail}{proc.stdout[-2000:] if proc.stdout else ''}")
         cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
         parse_chunk(rd, k, self.scene["deck"]["n_slices"])
-        return {"k": k, "steps": int(nsteps), "wall": wall, "cpu": cpu, "dump_every": int(dump_every)}
+        return {"k": k, "steps": int(nsteps), "wall": wall, "cpu": cpu, "dump_every": int(dump_every),
+                "loop_wall": _loop_seconds(logf)}
 
     # ------------------------------------------------------------------ main loop
     def run(self) -> dict:
@@ -281,155 +386,164 @@ class Runner:
         if st.get("finished"):
             self.log(f"[runner] {self.dir}: already finished ({st['status']}); nothing to do")
             return st
-        sc, p = self.scene, self.p
-        dt = sc["dt"]
-        n_atoms = sc["atoms"]["n_atoms"]
-        chunk = int(sc["deck"]["chunk_steps"])
-        sample = int(sc["deck"]["sample_every"])
-        prod_steps = int(math.ceil(p["t_production"] / dt / sample)) * sample
-        trans_max = int(math.floor((self.t_max - p["t_production"]) / dt / sample)) * sample
-        window = float(p["steady_window"])
-        if window > self.t_max - p["t_production"]:
-            raise ValueError(f"steady_window = {window} does not fit in t_max - t_production = "
-                             f"{self.t_max - p['t_production']}")
-        d = sc["deck"]
-        slice_w = (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
-        slice_y = _deck.slice_centres(sc["H"], d["n_slices"])
-        self.log(f"[runner] {self.dir}: N = {sc['N']} (+{sc['n_glued_bottom']}+{sc['n_glued_top']} glued), "
-                 f"dt = {dt:.4g}, chunk = {chunk} steps ({chunk * dt:.3g} d/V), t_max = {self.t_max:g}, "
-                 f"steady window = {window:g}, production = {p['t_production']:g}; ranks {self.ranks} x "
-                 f"threads {self.threads}; resuming at chunk {len(st['chunks'])} (t = {st['step'] * dt:.4g})")
+        self._log_start(st)
         while True:
-            k = len(st["chunks"])
-            if st["phase"] == "transient":
-                nsteps = min(chunk, trans_max - st["step"])
-                if nsteps <= 0:
-                    s = load_series(self.dir, len(st["chunks"]), sc) if st["chunks"] else None
-                    last = st.get("last_criterion") or {}
-                    status = "not_steady"
-                    if not p.get("steady_check", True):   # fixed-length protocol: report the criterion at its end
-                        status = ("steady" if last.get("steady") else
-                                  "haff_cooling" if st.get("haff", {}).get("haff") else "not_steady")
-                    self._end_transient(st, status, last, s)
-                    continue
-                info = self._run_chunk(k, nsteps, 0)
-            else:
-                done = st["step"] - st["production"]["step0"]
-                nsteps = min(chunk, prod_steps - done)
-                if nsteps <= 0:
-                    return self._finish(st)
-                info = self._run_chunk(k, nsteps, st["production"]["dump_every"])
-            st["chunks"].append(info)
-            st["step"] += info["steps"]
-            st["cpu_seconds"] += info["cpu"]
-            st["wall_seconds"] += info["wall"]
-            st["atom_steps"] += n_atoms * info["steps"]
-            st["atom_steps_per_s"] = st["atom_steps"] / max(st["wall_seconds"], 1e-9)
-            t_now = st["step"] * dt
+            nxt = self._next_chunk(st)
+            if nxt is None:
+                return self._finish(st)
+            if nxt == "end_transient":
+                self._end_transient_at_t_max(st)
+                continue
             phase_ran = st["phase"]
-            s = load_series(self.dir, len(st["chunks"]), sc)
-            msg = ""
-            if st["phase"] == "transient":
-                ev = _steady.evaluate(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"],
-                                      s["sigma_top"], s["count"], s["ux"], H=sc["H"], slice_y=slice_y,
-                                      slice_volume=sc["wall_area"] * slice_w, window=window, tol=p["steady_tol"])
-                # power of the walls on the flow per area: the top wall moves at V = 1, the bottom one is at rest
-                hf = _steady.haff_check(s["t"], s["T_mean"], s["E_flow"], s["tau_top"] * TOP_VELOCITY)
-                hf["rate_theory"] = _steady.haff_rate_theory(sc["e"], sc["nu_bar"])
-                st["last_criterion"] = {k2: ev[k2] for k2 in ("steady", "ready", "measure", "criteria", "window")
-                                        if k2 in ev}
-                if ev["ready"]:
-                    st["last_criterion"]["values"] = {k2: v for k2, v in ev["values"].items() if not isinstance(v, list)}
-                st["haff"] = hf
-                msg = (f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
-                       if ev["ready"] else "steady measure: window not full yet")
-                if ev["ready"] and "compaction_z" in ev["values"]:
-                    v = ev["values"]
-                    msg += (f"; core compaction {100 * v['compaction_rate']:+.2g} +- {100 * v['compaction_rate_err']:.1g}"
-                            f" per 100 d/V (z = {v['compaction_z']:+.1f})")
-                if hf.get("slope") is not None:
-                    msg += (f"; Haff check: {hf['outcome']} (log-log slope {_g(hf['slope'])} +- {_g(hf['slope_err'])}, "
-                            f"walls' power fraction {_g(hf.get('wall_power_fraction'))})")
-                remaining = (trans_max - st["step"]) * dt + p["t_production"]
-                # frozen: flow at rest and unforced for a full sweep of the top wall (t >= Lx/V) -- the state is
-                # then periodic in time and can never change (no gravity); nothing will ever move
-                frozen = bool(t_now >= sc["Lx"] and not np.any(s["T_mean"]) and not np.any(s["T_flow"])
-                              and not any(np.any(s[c]) for c in ("bot_fx", "bot_fy", "top_fx", "top_fy")))
-                if frozen:
-                    st["frozen"] = True
-                    self._end_transient(st, "not_steady", ev, s)
-                    remaining = p["t_production"]
-                elif not p.get("steady_check", True):
-                    pass
-                elif ev["steady"]:
-                    self._end_transient(st, "steady", ev, s)
-                    remaining = p["t_production"]
-                elif hf["haff"]:
-                    self._end_transient(st, "haff_cooling", ev, s)
-                    remaining = p["t_production"]
-                eta_label = "ETA (at most)" if st["phase"] == "transient" else "ETA"
-            else:
-                remaining = (prod_steps - (st["step"] - st["production"]["step0"])) * dt
-                eta_label = "ETA"
-            rate_t = info["steps"] * dt / max(info["wall"], 1e-9)   # simulated time per wall second
-            self.log(f"[runner] chunk {k} {phase_ran}: t = {t_now:.4g} d/V, {info['steps'] / info['wall']:.0f} "
-                     f"steps/s, {n_atoms * info['steps'] / info['wall']:.3g} atom-steps/s, T_mean = "
-                     f"{s['T_mean'][-1]:.4g}; {msg}{'; ' if msg else ''}{eta_label} {remaining / rate_t:.0f} s")
-            write_timeseries(self.dir / "timeseries.csv", s,
-                             st["production"]["t0"] if "production" in st else None)
+            r0 = resource.getrusage(resource.RUSAGE_SELF)
+            info = self._run_chunk(len(st["chunks"]), *nxt)
+            self._account(st, info)
+            s = load_series(self.dir, len(st["chunks"]), self.scene)
+            msg, remaining = self._after_transient_chunk(st, s) if phase_ran == "transient" else ("", None)
+            write_timeseries(self.dir / "timeseries.csv", s, st["production"]["t0"] if "production" in st else None)
+            r1 = resource.getrusage(resource.RUSAGE_SELF)
+            st["runner_cpu_seconds"] = st.get("runner_cpu_seconds", 0.0) + (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+            self._log_chunk(st, info, phase_ran, s, msg, remaining)
             self._save(st)
 
+    def _log_start(self, st):
+        sc, c = self.scene, self.c
+        self.log(f"[runner] {self.dir}: N = {sc['N']} (+{sc['n_glued_bottom']}+{sc['n_glued_top']} glued), "
+                 f"dt = {sc['dt']:.4g}, chunk = {sc['deck']['chunk_steps']} steps "
+                 f"({sc['deck']['chunk_steps'] * sc['dt']:.3g} d/V), t_max = {self.t_max:g}, steady window = "
+                 f"{c['steady_window']:g}, production = {c['t_production']:g}; ranks {self.ranks} x threads "
+                 f"{self.threads}; resuming at chunk {len(st['chunks'])} (t = {st['step'] * sc['dt']:.4g})")
+
+    def _next_chunk(self, st):
+        """(nsteps, dump_every) of the next chunk; "end_transient" at t_max - t_production; None when done."""
+        chunk = int(self.scene["deck"]["chunk_steps"])
+        if st["phase"] == "transient":
+            nsteps = min(chunk, self.trans_max - st["step"])
+            return (nsteps, 0) if nsteps > 0 else "end_transient"
+        nsteps = min(chunk, self.prod_steps - (st["step"] - st["production"]["step0"]))
+        return (nsteps, st["production"]["dump_every"]) if nsteps > 0 else None
+
+    def _account(self, st, info):
+        st["chunks"].append(info)
+        st["step"] += info["steps"]
+        st["cpu_seconds"] += info["cpu"]
+        st["wall_seconds"] += info["wall"]
+        st["atom_steps"] += self.scene["atoms"]["n_atoms"] * info["steps"]
+        st["atom_steps_per_s"] = st["atom_steps"] / max(st["wall_seconds"], 1e-9)
+        loop = sum(c.get("loop_wall", float("nan")) for c in st["chunks"])
+        # fraction of the wall time not spent time stepping: LAMMPS start-up, restart read, setup, and the
+        # runner's own parsing and steady test between chunks
+        st["restart_overhead"] = 1.0 - loop / (st["wall_seconds"] + st.get("runner_cpu_seconds", 0.0))
+
+    def _end_transient_at_t_max(self, st):
+        s = load_series(self.dir, len(st["chunks"]), self.scene) if st["chunks"] else None
+        last = st.get("last_criterion") or {}
+        status = "not_steady"
+        if not self.p.get("steady_check", True):   # fixed-length protocol: report the criterion at its end
+            status = ("steady" if last.get("steady") else
+                      "haff_cooling" if st.get("haff", {}).get("haff") else "not_steady")
+        self._end_transient(st, status, last, s)
+
+    def _steady_test(self, s):
+        sc = self.scene
+        return _steady.evaluate(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"],
+                                s["sigma_top"], s["count"], s["ux"], H=sc["H"], slice_y=self.slice_y,
+                                slice_volume=sc["wall_area"] * self.slice_w, window=self.c["steady_window"],
+                                production=self.c["t_production"], tol=self.c["steady_tol"])
+
+    def _after_transient_chunk(self, st, s):
+        """Steady test and Haff check after a transient chunk; ends the transient when one of them says so.
+        Returns (log message, simulated time remaining at most)."""
+        sc, dt = self.scene, self.scene["dt"]
+        ev = self._steady_test(s)
+        # power of the walls on the flow per area: the top wall moves at V = 1, the bottom one is at rest
+        hf = _steady.haff_check(s["t"], s["T_mean"], s["E_flow"], s["tau_top"] * TOP_VELOCITY)
+        hf["rate_theory"] = _steady.haff_rate_theory(sc["e"], sc["nu_bar"])
+        st["last_criterion"] = {k: ev[k] for k in ("steady", "ready", "measure", "criteria", "window") if k in ev}
+        if ev["ready"]:
+            st["last_criterion"]["values"] = {k: v for k, v in ev["values"].items() if not isinstance(v, list)}
+        st["haff"] = hf
+        msg = _criterion_message(ev, hf)
+        # frozen: flow at rest and unforced for a full sweep of the top wall (t >= Lx/V) -- the state is then
+        # periodic in time and can never change (no gravity); nothing will ever move
+        frozen = bool(st["step"] * dt >= sc["Lx"] and not np.any(s["T_mean"]) and not np.any(s["T_flow"])
+                      and not any(np.any(s[c]) for c in ("bot_fx", "bot_fy", "top_fx", "top_fy")))
+        end = ("not_steady" if frozen else None if not self.p.get("steady_check", True) else
+               "steady" if ev["steady"] else "haff_cooling" if hf["haff"] else None)
+        if frozen:
+            st["frozen"] = True
+        if end is not None:
+            self._end_transient(st, end, ev, s)
+            return msg, self.c["t_production"]
+        return msg, (self.trans_max - st["step"]) * dt + self.c["t_production"]
+
+    def _log_chunk(self, st, info, phase_ran, s, msg, remaining):
+        dt, n_atoms = self.scene["dt"], self.scene["atoms"]["n_atoms"]
+        if st["phase"] == "production":
+            remaining = (self.prod_steps - (st["step"] - st["production"]["step0"])) * dt
+        eta_label = "ETA (at most)" if st["phase"] == "transient" else "ETA"
+        rate_t = info["steps"] * dt / max(info["wall"], 1e-9)   # simulated time per wall second
+        self.log(f"[runner] chunk {info['k']} {phase_ran}: t = {st['step'] * dt:.4g} d/V, {info['steps'] / info['wall']:.0f} "
+                 f"steps/s, {n_atoms * info['steps'] / info['wall']:.3g} atom-steps/s, T_mean = "
+                 f"{s['T_mean'][-1]:.4g}; {msg}{'; ' if msg else ''}{eta_label} {remaining / rate_t:.0f} s")
+
     def _end_transient(self, st, status, ev, s):
-        sc, p = self.scene, self.p
-        dt = sc["dt"]
+        dt = self.scene["dt"]
         st["status_transient"] = status
         st["transient_end"] = st["step"] * dt
-        if status == "steady":
-            st["reason"] = "all steady criteria hold on the last steady_window"
-        elif status == "haff_cooling":
-            h = st["haff"]
-            st["reason"] = h["description"] + (f"; T_mean^(-1/2) grows at {_g(h.get('rate'))} +- {_g(h.get('rate_err'))} "
-                                               f"per d/V (kinetic theory at nu_bar, Carnahan-Starling g0: "
-                                               f"{_g(h.get('rate_theory'))})")
-        else:
-            failing = [k for k, c in (ev or {}).get("criteria", {}).items() if not c["ok"]]
-            st["reason"] = ("flow frozen (ended early)" if st.get("frozen") else "t_max - t_production reached") + \
-                f"; failing criteria: {failing or 'window never filled'}"
-            if s is not None and len(s["t"]) and float(np.max(np.abs(s["T_mean"]))) == 0.0:
-                st["reason"] += ("; the flow never moved (T_mean = 0 throughout: no flowing sphere within reach of "
-                                 "the moving wall at the start)")
-            elif st.get("haff", {}).get("decaying"):
-                st["reason"] += "; " + st["haff"]["description"]
+        st["reason"] = self._reason(st, status, ev, s)
         if ev is not None and ev.get("ready"):
             st["steady_window"] = ev["window"]
             st["criteria"] = ev["criteria"]
             if "values" in ev:
                 st["criteria_values"] = {k: v for k, v in ev["values"].items() if not isinstance(v, list)}
-        if not p.get("steady_check", True):
-            st["reason"] = "fixed-length transient (steady_check false); criterion at its end: " + st["reason"]
-        sample = int(sc["deck"]["sample_every"])
-        if p.get("dump_every"):
-            dump_every, why = int(p["dump_every"]), "given"
-        else:
-            tau = None
-            if s is not None and len(s["t"]) > 8:
-                w0 = s["t"][-1] - float(p["steady_window"])
-                sel = s["t"] >= w0
-                occ = s["count"][sel].mean(axis=0) >= 1
-                x = np.hstack([s["count"][sel][:, occ], s["ux"][sel][:, occ]])
-                tau = _steady.autocorr_time(x, sample * dt)
-            t_dec = tau if tau is not None else sample * dt
-            t_dump = min(max(t_dec, sample * dt), p["t_production"] / p["production_samples"])
-            dump_every = max(1, int(round(t_dump / dt)))
-            why = (f"decorrelation time {t_dec:.4g} d/V (integrated autocorrelation time of the per-slice counts "
-                   f"and mean velocities over the last steady_window), capped at t_production/production_samples = "
-                   f"{p['t_production'] / p['production_samples']:.4g} d/V")
-            st["decorrelation_time"] = t_dec
+        dump_every, why = self._dump_interval(st, s)
         st["phase"] = "production"
         st["production"] = {"step0": st["step"], "t0": st["step"] * dt, "dump_every": dump_every,
                             "dump_time": dump_every * dt, "why": why}
         self.log(f"[runner] transient ended: {status} at t = {st['step'] * dt:.4g}; production of "
-                 f"{p['t_production']:g} d/V, dumps every {dump_every} steps ({dump_every * dt:.4g} d/V): {why}")
+                 f"{self.c['t_production']:g} d/V, dumps every {dump_every} steps ({dump_every * dt:.4g} d/V): {why}")
+
+    def _reason(self, st, status, ev, s) -> str:
+        if status == "steady":
+            r = ("the steady test holds: no tracked drift times t_production exceeds the production's own error on "
+                 "the last two windows; T blocks, wall balance and symmetry hold on the last window")
+        elif status == "haff_cooling":
+            h = st["haff"]
+            r = h["description"] + (f"; T_mean^(-1/2) grows at {_g(h.get('rate'))} +- {_g(h.get('rate_err'))} "
+                                    f"per d/V (kinetic theory at nu_bar, Carnahan-Starling g0: {_g(h.get('rate_theory'))})")
+        else:
+            failing = [k for k, c in (ev or {}).get("criteria", {}).items() if not c["ok"]]
+            r = ("flow frozen (ended early)" if st.get("frozen") else "t_max - t_production reached") + \
+                f"; failing criteria: {failing or 'window never filled'}"
+            if s is not None and len(s["t"]) and float(np.max(np.abs(s["T_mean"]))) == 0.0:
+                r += ("; the flow never moved (T_mean = 0 throughout: no flowing sphere within reach of "
+                      "the moving wall at the start)")
+            elif st.get("haff", {}).get("decaying"):
+                r += "; " + st["haff"]["description"]
+        if not self.p.get("steady_check", True):
+            r = "fixed-length transient (steady_check false); criterion at its end: " + r
+        return r
+
+    def _dump_interval(self, st, s):
+        """Steps between production dumps: given, or the decorrelation time of the slice profiles over the last
+        steady window, capped at t_production / production_samples."""
+        p, dt = self.p, self.scene["dt"]
+        sample = int(self.scene["deck"]["sample_every"])
+        if p.get("dump_every"):
+            return int(p["dump_every"]), "given"
+        tau = None
+        if s is not None and len(s["t"]) > 8:
+            sel = s["t"] >= s["t"][-1] - self.c["steady_window"]
+            occ = s["count"][sel].mean(axis=0) >= 1
+            tau = _steady.autocorr_time(np.hstack([s["count"][sel][:, occ], s["ux"][sel][:, occ]]), sample * dt)
+        t_dec = tau if tau is not None else sample * dt
+        cap = self.c["t_production"] / p["production_samples"]
+        dump_every = max(1, int(round(min(max(t_dec, sample * dt), cap) / dt)))
+        st["decorrelation_time"] = t_dec
+        return dump_every, (f"decorrelation time {t_dec:.4g} d/V (integrated autocorrelation time of the per-slice "
+                            f"counts and mean velocities over the last steady_window), capped at "
+                            f"t_production/production_samples = {cap:.4g} d/V")
 
     def _finish(self, st):
         sc = self.scene
@@ -437,19 +551,16 @@ class Runner:
         t0 = st["production"]["t0"]
         write_timeseries(self.dir / "timeseries.csv", s, t0)
         prof = production_profile(s, sc, t0)
-        tmp = self.dir / "production_profile.csv.tmp"
-        np.savetxt(tmp, np.column_stack([prof["y"], prof["nu"], prof["u"], prof["T"]]), delimiter=",",
-                   header="y,nu,u,T", comments="", fmt="%.8g")
-        os.replace(tmp, self.dir / "production_profile.csv")
         sel = s["t"] > t0 + 1e-12
+        mop = mop_profile(s, sel)
+        _write_production_profile(self.dir / "production_profile.csv", prof, mop)
         nb = 8 if sel.sum() >= 16 else max(2, int(sel.sum()) // 2)
         pv = {}
         for k in ("T_mean", "tau_bottom", "tau_top", "sigma_bottom", "sigma_top"):
             if sel.sum() >= 4:
-                m, e = _steady.mean_err(s[k][sel], nb)
-                pv[k] = m
-                pv[k + "_err"] = e
+                pv[k], pv[k + "_err"] = _steady.mean_err(s[k][sel], nb)
         st["production_values"] = pv
+        st["stiffness_check"] = stiffness_check(prof, pv, mop, sc["kn"], self.p["fr_tol"], self.p["kn_over_sigma_min"])
         st["production"]["t1"] = st["step"] * sc["dt"]
         st["production"]["window"] = [t0, st["step"] * sc["dt"]]
         dumps = sorted(int(f.name.split(".")[1]) for f in (self.dir / "dump").glob("atoms.*.gz"))
@@ -460,10 +571,42 @@ class Runner:
         self.log(f"[runner] finished: {st['status']}; production t = [{t0:.4g}, {st['step'] * sc['dt']:.4g}], "
                  f"{len(dumps)} dumps; T_mean = {pv.get('T_mean', float('nan')):.4g} +- "
                  f"{pv.get('T_mean_err', float('nan')):.2g}; cpu {st['cpu_seconds']:.1f} s, "
-                 f"{st['atom_steps_per_s']:.3g} atom-steps/s")
+                 f"{st['atom_steps_per_s']:.3g} atom-steps/s; restart overhead {100 * st['restart_overhead']:.1f} %; "
+                 f"stiffness on the measured profile: {'; '.join(st['stiffness_check']['flags']) or 'within tolerance'}")
         return st
 
 
-def run(rundir, ranks=None, threads=None, t_max=None, log=None) -> dict:
-    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content."""
-    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log).run()
+def _write_production_profile(path: Path, prof: dict, mop: dict | None):
+    """production_profile.csv: y, nu, u, T per slice (and the method-of-planes stresses interpolated to the slice
+    centres, when the run has them)."""
+    cols, names = [prof["y"], prof["nu"], prof["u"], prof["T"]], ["y", "nu", "u", "T"]
+    if mop is not None:
+        for k in ("sigma_yy", "sigma_xy"):
+            cols += [np.interp(prof["y"], mop["y"], mop[k]), np.interp(prof["y"], mop["y"], mop[k + "_err"])]
+            names += [k, k + "_err"]
+    tmp = Path(str(path) + ".tmp")
+    np.savetxt(tmp, np.column_stack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.8g")
+    os.replace(tmp, path)
+
+
+def _criterion_message(ev: dict, hf: dict) -> str:
+    if not ev["ready"]:
+        return "steady measure: window not full yet"
+    msg = f"steady measure {ev['measure']:.3g} (<=1 steady; failing: {','.join(ev.get('failing', [])) or '-'})"
+    v = ev["values"]
+    if v.get("drift"):
+        msg += "; drift x t_production / error: " + " ".join(f"{k} {r[-1]:.2g}" if r else f"{k} -"
+                                                            for k, r in v["drift"].items())
+    if "compaction_z" in v:
+        msg += (f"; core compaction {100 * v['compaction_rate']:+.2g} +- {100 * v['compaction_rate_err']:.1g}"
+                f" per 100 d/V (z = {v['compaction_z']:+.1f})")
+    if hf.get("slope") is not None:
+        msg += (f"; Haff check: {hf['outcome']} (log-log slope {_g(hf['slope'])} +- {_g(hf['slope_err'])}, "
+                f"walls' power fraction {_g(hf.get('wall_power_fraction'))})")
+    return msg
+
+
+def run(rundir, ranks=None, threads=None, t_max=None, log=None, **controls) -> dict:
+    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content.  ``controls``: any of
+    ``RUN_CONTROL_KEYS`` overriding the scene's params."""
+    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log, **controls).run()

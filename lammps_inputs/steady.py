@@ -187,127 +187,191 @@ def haff_check(t: np.ndarray, T: np.ndarray, E: np.ndarray, P_wall: np.ndarray, 
     return out
 
 
-def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, slice_y: np.ndarray,
-             slice_volume: float, window: float, tol: float = 0.1, n_blocks: int = 8,
-             compaction_window: float | None = None) -> dict:
-    """Steady criterion on the last ``window`` of the series (see the module docstring).
+def production_error(resid: np.ndarray, dt: float, production: float) -> float:
+    """Error of the mean of a stationary series over a production of length ``production``: ``s / sqrt(n_eff)`` with
+    ``s`` the residual scatter and ``n_eff = production / (2 tau_int)`` independent samples (at least one)."""
+    tau = autocorr_time(resid, dt)
+    return float(np.std(resid) / np.sqrt(max(1.0, production / (2.0 * tau))))
 
-    ``t, T, tau_*, sig_*``: (n,) samples; ``counts, ux``: (n, n_slices) per-slice sphere counts and mean x
-    velocity.  Returns {"steady": bool, "ready": bool, "window": [t0, t1], "measure": float,
-    "criteria": {name: {"value", "threshold", "ok"}}, "values": {...}}.
-    """
+
+def drift_equivalence(t: np.ndarray, quantities: dict, *, window: float, production: float,
+                      n_windows: int = 2) -> dict:
+    """Equivalence test of no drift: on each of the last ``n_windows`` non-overlapping windows of length ``window``,
+    every column ``q`` of every quantity must satisfy ``|dq/dt| production <= err_P(q)`` (least-squares rate on the
+    window; ``err_P``: the error the mean of ``q`` has over ``production``, from the window's residuals).
+
+    The rate's own noise, relative to the margin, is ``rho = sqrt(12) (production/window)^1.5`` for any
+    correlated stationary noise, so a truly steady column passes a window with probability ``P(|N(0, rho)| < 1)``
+    (0.98 at ``window = 4 production``, 0.59 at ``2 production``).  Returns {"ok", "ratio" (largest
+    ``|rate| P / err_P`` over windows and columns), "per_quantity": {name: {"ratio": [per window], "rate": [...],
+    "rate_err": [...], "err_P": [...]}}, "windows": [[t0, t1], ...]}."""
+    t = np.asarray(t, float)
+    t_end = t[-1]
+    out = {"ok": False, "ratio": float("inf"), "per_quantity": {}, "windows": []}
+    if len(t) < 8 * n_windows or t_end - t[0] < n_windows * window * 0.999:
+        return out
+    sels = [(t > t_end - (k + 1) * window) & (t <= t_end - k * window) for k in reversed(range(n_windows))]
+    out["windows"] = [[float(t[m][0]), float(t[m][-1])] for m in sels]
+    worst = 0.0
+    for name, q in quantities.items():
+        q = np.asarray(q, float).reshape(len(t), -1)
+        rec = {"ratio": [], "rate": [], "rate_err": [], "err_P": []}
+        for m in sels:
+            tw = t[m] - t[m][0]
+            dts = float(np.mean(np.diff(tw)))
+            r_w, e_w, m_w, ratio_w = [], [], [], 0.0
+            for col in q[m].T:
+                a, b, ea = fit_line(tw, col, dts)
+                eP = production_error(col - (a * tw + b), dts, production)
+                ratio = abs(a) * production / eP if eP > 0 else (0.0 if a == 0 else np.inf)
+                if ratio >= ratio_w:
+                    ratio_w, r_w, e_w, m_w = ratio, a, ea, eP
+            rec["ratio"].append(float(ratio_w))
+            rec["rate"].append(float(r_w))
+            rec["rate_err"].append(float(e_w))
+            rec["err_P"].append(float(m_w))
+            worst = max(worst, ratio_w)
+        out["per_quantity"][name] = rec
+    out["ratio"] = float(worst)
+    out["ok"] = bool(np.isfinite(worst) and worst <= 1.0)
+    return out
+
+
+def tracked_quantities(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, area: float) -> dict:
+    """The series whose drift the steady test bounds: ``T_mean``, the walls' mean shear and normal stress, the slip
+    at each wall (u of the first occupied slice, 1 - u of the last), the mass fraction of the central half of the
+    gap (compaction) and the x-momentum per wall area of each half-gap."""
+    C = np.asarray(counts, float)
+    U = np.asarray(ux, float)
+    ns = C.shape[1]
+    occ = np.nonzero(C.mean(axis=0) >= 1.0)[0]
+    q4 = ns // 4
+    lower = np.arange(ns) < ns // 2
+    upper = np.arange(ns) >= ns - ns // 2
+    m = np.pi / 6.0
+    return {
+        "T_mean": np.asarray(T, float),
+        "tau": 0.5 * (np.asarray(tau_bot, float) + np.asarray(tau_top, float)),
+        "sigma": 0.5 * (np.asarray(sig_bot, float) + np.asarray(sig_top, float)),
+        "slip": np.column_stack([U[:, occ[0]], 1.0 - U[:, occ[-1]]]) if len(occ) else np.full((len(t), 1), np.nan),
+        "core_fraction": C[:, q4:ns - q4].sum(axis=1) / np.maximum(C.sum(axis=1), 1e-300),
+        "momentum": np.column_stack([m * (C[:, h] * U[:, h]).sum(axis=1) / area for h in (lower, upper)]),
+    }
+
+
+class _Criteria:
+    """Collects named criteria {value, threshold, ok}; ``measure`` = max value/threshold (<= 1: all pass)."""
+
+    def __init__(self):
+        self.crit = {}
+
+    def add(self, name, value, threshold):
+        value, threshold = float(value), float(threshold)
+        self.crit[name] = {"value": value, "threshold": threshold, "ok": bool(np.isfinite(value) and value <= threshold)}
+
+    def summary(self) -> dict:
+        c = self.crit
+        return {"criteria": c, "steady": bool(all(v["ok"] for v in c.values())),
+                "failing": [k for k, v in c.items() if not v["ok"]],
+                "measure": float(max(v["value"] / v["threshold"] if v["threshold"] > 0 else np.inf for v in c.values()))}
+
+
+def _temperature_blocks(cr: _Criteria, Tw: np.ndarray, tol: float, n_blocks: int, vals: dict):
+    """The thesis's criterion: every block mean of T_mean within ``tol`` of the window mean."""
+    Tm, Terr = mean_err(Tw, n_blocks)
+    cr.add("T_blocks", np.max(np.abs(block_means(Tw, n_blocks) - Tm)) / abs(Tm) if Tm else np.inf, tol)
+    vals.update(T_mean=Tm, T_err=Terr)
+
+
+def _wall_balance(cr: _Criteria, bot: np.ndarray, top: np.ndarray, name: str, tol: float, n_blocks: int, vals: dict):
+    """Top and bottom walls carry the same stress: ``|top - bot| <= max(tol |x|, 2 err)``, with the error of the
+    difference itself resolved (``err <= tol |x|``, so noise cannot pass for balance)."""
+    m, err = mean_err(0.5 * (bot + top), n_blocks)
+    d, derr = mean_err(top - bot, n_blocks)
+    scale = abs(m) if m else np.inf
+    cr.add(f"{name}_balance", max(abs(d) / max(tol * scale, 2 * derr), derr / (tol * scale)), 1.0)
+    mb, eb = mean_err(bot, n_blocks)
+    mt, et = mean_err(top, n_blocks)
+    vals.update({f"{name}": m, f"{name}_err": err, f"{name}_bottom": mb, f"{name}_bottom_err": eb,
+                 f"{name}_top": mt, f"{name}_top_err": et, f"{name}_diff": d, f"{name}_diff_err": derr})
+
+
+def _symmetry(cr: _Criteria, C: np.ndarray, U: np.ndarray, slice_volume: float, tol: float, vals: dict):
+    """nu symmetric and u antisymmetric about H/2 over the window; the nu asymmetry not growing (2nd vs 1st half)."""
+    def prof(c, u):
+        n = c.sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return n / len(c), np.where(n > 0, (c * u).sum(axis=0) / n, np.nan)
+
+    half = len(C) // 2
+    nall, uall = prof(C, U)
+    nu_of = lambda n: n * (np.pi / 6.0) / slice_volume  # noqa: E731
+    asym = lambda nu: float(np.max(np.abs(nu - nu[::-1])))  # noqa: E731
+    occ = (nall >= 1) & (nall[::-1] >= 1)
+    a_nu = asym(nu_of(nall))
+    a_u = float(np.nanmax(np.abs(uall + uall[::-1] - 1.0)[occ])) if occ.any() else np.inf
+    cr.add("symmetry", max(a_nu / (tol / 2), a_u / tol), 1.0)
+    cr.add("asym_growth", asym(nu_of(prof(C[half:], U[half:])[0])) - asym(nu_of(prof(C[:half], U[:half])[0])), tol / 4)
+    vals.update(nu_asymmetry=a_nu, u_asymmetry=a_u, nu_profile=nu_of(nall).tolist(), u_profile=uall.tolist())
+
+
+def _drift(cr: _Criteria, t, tracked: dict, window: float, production: float, n_windows: int, vals: dict):
+    """The equivalence test (``drift_equivalence``) as one criterion, with the compaction rate over the windows."""
+    eq = drift_equivalence(t, tracked, window=window, production=production, n_windows=n_windows)
+    cr.add("drift", eq["ratio"], 1.0)
+    vals["drift"] = {k: v["ratio"] for k, v in eq["per_quantity"].items()}
+    vals["drift_windows"] = eq["windows"]
+    if eq["windows"]:
+        sel = t > eq["windows"][0][0] - 1e-12
+        tt = t[sel] - t[sel][0]
+        X = np.asarray(tracked["core_fraction"])[sel]
+        rate, _, err = fit_line(tt, X, float(np.mean(np.diff(tt))))
+        vals.update(core_fraction=float(X.mean()), compaction_rate=rate, compaction_rate_err=err,
+                    compaction_z=rate / err if err > 0 else float("inf"), compaction_window=float(tt[-1]))
+    return eq
+
+
+def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, slice_y: np.ndarray,
+             slice_volume: float, window: float, production: float, tol: float = 0.1, n_blocks: int = 8,
+             n_windows: int = 2) -> dict:
+    """Steady test on the end of the series (module docstring): the equivalence drift test on the last
+    ``n_windows`` windows of length ``window`` against a production of length ``production``; T blocks, wall
+    balance and symmetry on the last window.  Returns {"steady", "ready", "window", "measure", "criteria",
+    "failing", "values", "drift_test"}."""
     t = np.asarray(t, float)
     res = {"steady": False, "ready": False, "measure": float("inf"), "criteria": {}, "values": {}}
     if len(t) < 2 * n_blocks or t[-1] - t[0] < window * 0.999:
         res["reason"] = f"not enough data for a window of {window:g} (have {t[-1] - t[0] if len(t) else 0:.3g})"
         return res
     sel = t >= t[-1] - window
-    t_w = t[sel]
-    res["window"] = [float(t_w[0]), float(t_w[-1])]
+    res["window"] = [float(t[sel][0]), float(t[-1])]
     res["ready"] = True
-    crit = {}
-
-    def add(name, value, threshold):
-        value = float(value)
-        threshold = float(threshold)
-        ok = bool(np.isfinite(value) and value <= threshold)
-        crit[name] = {"value": value, "threshold": threshold, "ok": ok}
-
-    Tw = np.asarray(T, float)[sel]
-    Tm, Terr = mean_err(Tw, n_blocks)
-    Tb = block_means(Tw, n_blocks)
-    add("T_blocks", np.max(np.abs(Tb - Tm)) / abs(Tm) if Tm else np.inf, tol)
-    slope = np.polyfit(t_w - t_w[0], Tw, 1)[0]
-    add("T_trend", abs(slope * (t_w[-1] - t_w[0])) / abs(Tm) if Tm else np.inf, tol / 2)
-
-    half = len(t_w) // 2
-    C = np.asarray(counts, float)[sel]
-    U = np.asarray(ux, float)[sel]
-
-    def prof(c, u):
-        n = c.sum(axis=0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return n / len(c), np.where(n > 0, (c * u).sum(axis=0) / n, np.nan)
-
-    n1, u1 = prof(C[:half], U[:half])
-    n2, u2 = prof(C[half:], U[half:])
-    nall, uall = prof(C, U)
-    occ = (n1 >= 1) & (n2 >= 1)
-    add("u_drift", np.nanmax(np.abs(u2 - u1)[occ]) if occ.any() else np.inf, tol / 2)
-
-    vals = {"T_mean": Tm, "T_err": Terr}
+    cr, vals = _Criteria(), {}
+    _temperature_blocks(cr, np.asarray(T, float)[sel], tol, n_blocks, vals)
     for name, bot, top in (("tau", tau_bot, tau_top), ("sigma", sig_bot, sig_top)):
-        b = np.asarray(bot, float)[sel]
-        tp = np.asarray(top, float)[sel]
-        avg = 0.5 * (b + tp)
-        m, err = mean_err(avg, n_blocks)
-        d, derr = mean_err(tp - b, n_blocks)
-        m1, e1 = mean_err(avg[:half], max(2, n_blocks // 2))
-        m2, e2 = mean_err(avg[half:], max(2, n_blocks // 2))
-        scale = abs(m) if m else np.inf
-        edrift = float(np.hypot(e1, e2))
-        add(f"{name}_drift", abs(m2 - m1) / max(tol * scale, 2 * edrift), 1.0)
-        # balance: the difference within max(tol |x|, 2 err), and err resolved (err <= tol |x|)
-        add(f"{name}_balance", max(abs(d) / max(tol * scale, 2 * derr), derr / (tol * scale)), 1.0)
-        mb, eb = mean_err(b, n_blocks)
-        mt, et = mean_err(tp, n_blocks)
-        vals.update({f"{name}": m, f"{name}_err": err, f"{name}_bottom": mb, f"{name}_bottom_err": eb,
-                     f"{name}_top": mt, f"{name}_top_err": et, f"{name}_diff": d, f"{name}_diff_err": derr})
-
-    # momentum drift of each half-gap: d/dt of its x-momentum per wall area is the imbalance between the
-    # wall's shear stress and the interior one at mid-gap (momentum balance), so it must vanish
-    m = np.pi / 6.0
+        _wall_balance(cr, np.asarray(bot, float)[sel], np.asarray(top, float)[sel], name, tol, n_blocks, vals)
+    C, U = np.asarray(counts, float), np.asarray(ux, float)
+    _symmetry(cr, C[sel], U[sel], slice_volume, tol, vals)
     area = slice_volume / max(np.diff(np.asarray(slice_y, float)).mean(), 1e-12) if len(slice_y) > 1 else np.inf
-    ns = C.shape[1]
-    lower = np.arange(ns) < ns // 2
-    upper = np.arange(ns) >= ns - ns // 2
-    tau_scale = abs(vals["tau"]) if vals.get("tau") else np.inf
-    rates, errs = [], []
-    for half_sel in (lower, upper):
-        P = m * (C[:, half_sel] * U[:, half_sel]).sum(axis=1) / area          # x-momentum per wall area
-        rate, _, err = fit_line(t_w - t_w[0], P, float(np.mean(np.diff(t_w))) if len(t_w) > 1 else 1.0)
-        rates.append(rate)
-        errs.append(err)
-    k = int(np.argmax(np.abs(rates)))
-    add("momentum_drift", max(abs(rates[k]) / (tol * tau_scale + 2 * errs[k]), max(errs) / (tol * tau_scale)), 1.0)
-    vals.update(dP_dt_lower=rates[0], dP_dt_lower_err=errs[0], dP_dt_upper=rates[1], dP_dt_upper_err=errs[1])
-
-    nu_of = lambda n: n * (np.pi / 6.0) / slice_volume  # noqa: E731
-    nu1, nu2, nua = nu_of(n1), nu_of(n2), nu_of(nall)
-    occ_all = (nall >= 1) & (nall[::-1] >= 1)
-    asym = lambda nu: float(np.max(np.abs(nu - nu[::-1])))  # noqa: E731
-    a_nu = asym(nua)
-    a_u = float(np.nanmax(np.abs(uall + uall[::-1] - 1.0)[occ_all])) if occ_all.any() else np.inf
-    add("symmetry", max(a_nu / (tol / 2), a_u / tol), 1.0)
-    add("asym_growth", asym(nu2) - asym(nu1), tol / 4)
-    vals.update(nu_asymmetry=a_nu, u_asymmetry=a_u, nu_profile=nua.tolist(), u_profile=uall.tolist(),
-                slice_y=np.asarray(slice_y).tolist())
-
-    # compaction: the mass fraction X in the central half of the gap must not drift detectably over the last
-    # ``compaction_window`` (default 2 x window): |dX/dt| <= 2 err (least squares, autocorrelation-corrected).
-    # Measured on the thesis scene (e = 0.9, pi/5): X grows by ~0.005 per 100 d/V for 700 d/V while T_mean is flat
-    # to 2 % and every other criterion passes; on a 100 d/V window the drift (intermittent) passes this test by
-    # chance at ~1/3 of the windows, on 200 d/V first at t = 800 (benchmarks/results/dem_cost.txt).
-    cwin = 2.0 * window if compaction_window is None else float(compaction_window)
-    Ca = np.asarray(counts, float)
-    q = ns // 4
-    if t[-1] - t[0] < cwin * 0.999 or q == 0:
-        add("compaction", np.inf, 1.0)
-        vals["compaction_window"] = cwin
-    else:
-        selc = t >= t[-1] - cwin
-        Cc = Ca[selc]
-        X = Cc[:, q:ns - q].sum(axis=1) / np.maximum(Cc.sum(axis=1), 1e-300)
-        tt = t[selc] - t[selc][0]
-        rate, _, err = fit_line(tt, X, float(np.mean(np.diff(tt))) if len(tt) > 1 else 1.0)
-        add("compaction", abs(rate) / (2.0 * err) if err > 0 else np.inf, 1.0)
-        vals.update(core_fraction=float(X.mean()), compaction_rate=rate, compaction_rate_err=err,
-                    compaction_z=rate / err if err > 0 else float("inf"), compaction_window=cwin)
-
-    res["criteria"] = crit
-    res["values"] = vals
-    res["measure"] = float(max(c["value"] / c["threshold"] if c["threshold"] > 0 else np.inf
-                               for c in crit.values()))
-    res["steady"] = bool(all(c["ok"] for c in crit.values()))
-    res["failing"] = [k for k, c in crit.items() if not c["ok"]]
+    tracked = tracked_quantities(t, T, tau_bot, tau_top, sig_bot, sig_top, C, U, area=area)
+    res["drift_test"] = _drift(cr, t, tracked, window, production, n_windows, vals)
+    vals["slice_y"] = np.asarray(slice_y).tolist()
+    res.update(cr.summary(), values=vals)
     return res
+
+
+def first_steady(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, every: float, **kw) -> dict:
+    """Replay of the runner's test: ``evaluate`` on the series cut at t_end = t0 + every, t0 + 2 every, ...;
+    returns {"t_steady" (first pass, or None), "trace": [(t_end, measure, failing)]}."""
+    t = np.asarray(t, float)
+    trace, first = [], None
+    for tend in np.arange(t[0] + every, t[-1] + 1e-9, every):
+        m = t <= tend + 1e-12
+        ev = evaluate(t[m], *(np.asarray(x)[m] for x in (T, tau_bot, tau_top, sig_bot, sig_top, counts, ux)), **kw)
+        if not ev["ready"]:
+            continue
+        trace.append((float(tend), ev["measure"], ev["failing"]))
+        if ev["steady"]:
+            first = float(tend)
+            break
+    return {"t_steady": first, "trace": trace}

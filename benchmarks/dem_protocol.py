@@ -1,0 +1,103 @@
+"""DEM protocol: CPU to a certified steady profile (+ production) against its error, one axis at a time.
+
+    python benchmarks/dem_protocol.py run   CASE [CASE ...]  [-o DIR]     # run (or resume) cases, one at a time
+    python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME] [--production 200] [--late 500] [--plot F]
+
+A CASE is ``key=value`` pairs joined by commas, e.g. ``scene=pi5,e=0.9,init=theory,wall=corrected,fr=0.04,nc=50,
+T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, H = 18, box 20 x 10, psi = pi/5 or
+pi/3), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
+stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``kn`` (a fixed k_n: the hard
+reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
+``T`` (run length in d/V), ``seed``.  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
+``k_n/sigma`` floor, ``fr=0.5``), the step (``nc`` 50, 30, 20, 15), the initial state (``init``/``wall``).
+
+Every case runs with a FIXED length ``T`` (``steady_check`` false, no dumps but two at the end): the protocol is
+replayed on its time series afterwards (``lammps_inputs.steady.first_steady``), which gives from ONE run the
+time the equivalence test first certifies steady (t_s), the protocol's production profile over
+[t_s, t_s + production] and, when the run is long enough, the late window (last ``--late`` d/V) to compare it
+with.  Runs are resumable (the runner's chunked restarts): kill and rerun the same command.
+
+``table`` prints per case: k_n, dt, CPU s per d/V, t_s, CPU to t_s + production, the profile's chi^2/slice against
+the reference case (nu, u, T), the relative errors of T_mean, tau/sigma and the wall slip u_w, and, for long
+runs, the z of the protocol profile against the run's own late window.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from lammps_inputs import runner, scene  # noqa: E402
+
+SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132}}
+DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",
+            "T": "800", "seed": "1"}
+
+
+def parse_case(spec: str) -> dict:
+    """``key=value,...`` -> the full case (defaults filled in); an unknown key is an error naming it."""
+    c = dict(DEFAULTS)
+    for part in filter(None, spec.split(",")):
+        k, _, v = part.partition("=")
+        if k not in DEFAULTS:
+            raise ValueError(f"case key {k!r} unknown (allowed: {sorted(DEFAULTS)})")
+        c[k] = v
+    if c["scene"] not in SCENES:
+        raise ValueError(f"case key 'scene' = {c['scene']!r}: allowed {sorted(SCENES)}")
+    return c
+
+
+def case_name(c: dict) -> str:
+    stiff = f"kn{float(c['kn']):g}" if c["kn"] else f"fr{float(c['fr']):g}"
+    init = c["init"] + (f"-{c['wall']}" if c["init"] == "theory" else "")
+    return f"{c['scene']}_e{float(c['e']):g}_{init}_{stiff}_nc{float(c['nc']):g}_T{float(c['T']):g}_s{c['seed']}"
+
+
+def scene_params(c: dict) -> dict:
+    T = float(c["T"])
+    return dict(e=float(c["e"]), H=18.0, Lx=20.0, Lz=10.0, **SCENES[c["scene"]], init=c["init"],
+                theory_wall=c["wall"], seed=int(c["seed"]), kn=float(c["kn"]) if c["kn"] else None,
+                fr_tol=float(c["fr"]), nc=float(c["nc"]), t_max=T, t_production=10.0, steady_window=100.0,
+                steady_check=False, production_samples=2, chunk_time=50.0)
+
+
+def run_case(c: dict, out: Path) -> dict:
+    d = out / case_name(c)
+    if not (d / "scene.json").exists():
+        scene.make_scene(scene_params(c), d)
+    with open(d / "runner.log", "a") as logf:
+        t0 = time.perf_counter()
+        st = runner.run(d, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+    print(f"{d.name}: {st['status']}, {st['step']} steps, LAMMPS cpu {st['cpu_seconds']:.0f} s "
+          f"(this call {time.perf_counter() - t0:.0f} s wall)", flush=True)
+    return st
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("cmd", choices=["run", "table"])
+    ap.add_argument("cases", nargs="*")
+    ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/runs")
+    ap.add_argument("--reference", default=None)
+    ap.add_argument("--production", type=float, default=200.0)
+    ap.add_argument("--late", type=float, default=500.0)
+    ap.add_argument("--plot", default=None)
+    a = ap.parse_args(argv)
+    out = Path(a.outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    if a.cmd == "run":
+        for spec in a.cases:
+            run_case(parse_case(spec), out)
+    else:
+        from benchmarks import _protocol_table
+
+        _protocol_table.main(out, a)
+
+
+if __name__ == "__main__":
+    main()
