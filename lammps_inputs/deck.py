@@ -194,7 +194,7 @@ variable        yvx atom y*vx
 variable        yvy atom y*vy
 variable        yvz atom y*vz
 fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 v_ypos v_yy v_yvx v_yvy v_yvz norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
-{stress_profile_lines(ylo_s, width, n_slices, force_every, sample_every)}
+{stress_profile_lines(ylo_s, width, sample_every, sample_every)}
 
 # ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
 variable        first equal step+1
@@ -216,12 +216,16 @@ write_restart   restart/rst.${{chunk}}
     return txt
 
 
-def stress_profile_lines(ylo: float, width: float, n_slices: int, force_every: int, sample_every: int) -> str:
-    """Method-of-planes stress (Todd et al. 1995) on the ``n_slices + 1`` slice boundaries, every ``force_every`` steps
-    (like the wall forces), averaged over each sample interval: ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``)."""
+def stress_profile_lines(ylo: float, width: float, mop_every: int, sample_every: int) -> str:
+    """Method-of-planes stress (Todd et al. 1995) on the slice boundaries every ``mop_every`` steps, averaged over
+    each sample interval into ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``).  One evaluation loops over every pair
+    for every plane: every 10 steps it cost twice the whole time stepping (thesis scene, 21 planes), once per
+    sample interval (~200 steps) about 5 %."""
+    if sample_every % mop_every:
+        raise ValueError(f"sample_every = {sample_every} must be a multiple of mop_every = {mop_every}")
     return (f"# ---- stresses across the slice boundaries (method of planes, all pairs incl. flow-glued), averaged in LAMMPS\n"
             f"compute         mop all stress/mop/profile y {ylo:.17g} {width:.17g} kin conf\n"
-            f"fix             mopave all ave/time {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} "
+            f"fix             mopave all ave/time {int(mop_every)} {int(sample_every) // int(mop_every)} ${{sample}} "
             f"c_mop[*] mode vector file chunks/mop.${{chunk}}.txt format \" %.12g\"")
 
 

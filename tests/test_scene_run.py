@@ -26,7 +26,7 @@ from lammps_inputs import deck, runner, scene
 ROOT = Path(__file__).resolve().parents[1]
 
 BASE = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
-            t_max=600.0, t_production=60.0, steady_window=30.0, steady_tol=0.2, chunk_time=5.0)
+            t_max=600.0, t_production=20.0, steady_window=80.0, steady_tol=0.2, chunk_time=5.0)
 
 
 def _case(**kw):
@@ -260,26 +260,28 @@ def _synthetic(n=3100, ns=10, seed=0, tau_top=1.0, T_drift=0.0, asym=0.0):
 
 
 def test_steady_criterion_on_synthetic_series():
+    """Windows of 150 d/V against a production of 30 (W/P = 5): a stationary series passes; a T drift of 30 % over
+    the series (2.9 production errors per production) fails the drift test; imbalance and asymmetry their criteria."""
     from lammps_inputs import steady
 
-    kw = dict(H=9.0, slice_y=np.arange(10.0), slice_volume=100 * math.pi / 6 / 0.4, window=150.0, tol=0.1)
+    kw = dict(H=9.0, slice_y=np.arange(10.0), slice_volume=100 * math.pi / 6 / 0.4, window=150.0, production=30.0,
+              tol=0.1)
     ok = steady.evaluate(*_synthetic(), **kw)
     assert ok["steady"], ok["failing"]
+    assert ok["values"]["drift_windows"][0][1] < ok["values"]["drift_windows"][1][0]      # non-overlapping
     imb = steady.evaluate(*_synthetic(tau_top=1.3), **kw)
     assert not imb["steady"] and "tau_balance" in imb["failing"]
     drift = steady.evaluate(*_synthetic(T_drift=0.3), **kw)
-    assert not drift["steady"] and "T_trend" in drift["failing"]
+    assert not drift["steady"] and "drift" in drift["failing"] and drift["values"]["drift"]["T_mean"][-1] > 1
+    assert max(max(r) for k, r in drift["values"]["drift"].items() if k != "T_mean") < 1
     asy = steady.evaluate(*_synthetic(asym=0.2), **kw)
     assert not asy["steady"] and "symmetry" in asy["failing"]
     # the Haff-cooling detector: tests/test_haff.py (synthetic series and real LAMMPS runs at e = 0.2)
 
 
-def test_compaction_criterion():
-    """steady.evaluate measures the drift of the central-half mass fraction over 2 windows: a linear
-    compaction of 0.01 per 100 d/V under noise is recovered within its error and makes the run unsteady;
-    the same series without the drift passes."""
-    import numpy as np
-
+def test_compaction_fails_the_drift_test():
+    """A linear compaction of the central half (1e-4 per d/V) under noise is recovered within its error and fails
+    the drift test; the same series without it passes; a series shorter than the two windows is not steady."""
     from lammps_inputs import steady
 
     def series(rate, seed):
@@ -292,21 +294,69 @@ def test_compaction_criterion():
         C[:, :5] = (1 - frac)[:, None] * 2000 / 10
         C[:, 15:] = (1 - frac)[:, None] * 2000 / 10
         C += rng.normal(0, 2.0, C.shape)
-        U = np.tile(np.linspace(0.05, 0.95, ns), (len(t), 1))
+        U = np.tile(np.linspace(0.05, 0.95, ns), (len(t), 1)) + 0.01 * rng.standard_normal(C.shape)
         T = 0.002 + 1e-5 * rng.standard_normal(len(t))
         tau = 0.01 + 1e-4 * rng.standard_normal(len(t))
         return steady.evaluate(t, T, tau, tau, 2 * tau, 2 * tau, C, U, H=18.0, slice_y=np.linspace(0.45, 17.55, ns),
-                               slice_volume=0.9 * 200, window=100.0)
+                               slice_volume=0.9 * 200, window=100.0, production=25.0)
 
     ev = series(1e-4, 4)
     v = ev["values"]
-    assert v["compaction_window"] == 200.0
+    assert v["compaction_window"] == pytest.approx(199.5)
     assert abs(v["compaction_rate"] - 1e-4) < 3 * v["compaction_rate_err"]
-    assert v["compaction_z"] > 5 and not ev["criteria"]["compaction"]["ok"] and "compaction" in ev["failing"]
+    assert v["compaction_z"] > 5 and min(v["drift"]["core_fraction"]) > 1 and "drift" in ev["failing"]
     ev0 = series(0.0, 5)
-    assert ev0["criteria"]["compaction"]["ok"]
-    # shorter than the compaction window: not steady yet
+    assert max(ev0["values"]["drift"]["core_fraction"]) < 1
     short = steady.evaluate(np.arange(0, 150, 0.5), *(np.full(300, 0.002),) * 5, np.ones((300, 20)),
                             np.ones((300, 20)) * 0.5, H=18.0, slice_y=np.linspace(0.45, 17.55, 20),
-                            slice_volume=180.0, window=100.0)
-    assert not short["criteria"]["compaction"]["ok"]
+                            slice_volume=180.0, window=100.0, production=25.0)
+    assert not short["steady"] and "drift" in short["failing"]
+
+
+def test_drift_equivalence_pass_rates_on_ar1_series():
+    """The equivalence test on AR(1) noise of known drift (benchmarks/steady_equivalence.py): at W = 4 P a
+    stationary column passes 2 windows in >= 85 % of trials (theory 0.96); a drift biasing the production by 2
+    of its errors passes in <= 3 % (theory 1e-4); at W = 2 P the stationary pass rate falls (theory 0.35)."""
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.steady_equivalence import pass_rate
+
+    kw = dict(trials=60, tau=2.0, production=50.0, cols=1)
+    assert pass_rate(4.0, 0.0, **kw) >= 0.85
+    assert pass_rate(4.0, 2.0, **kw) <= 0.03
+    assert pass_rate(2.0, 0.0, **kw) <= 0.6
+
+
+def test_slice_temperature_has_no_shear_variance():
+    """Spheres in a slice of width 1 with v_x = u + b (y - c) + thermal noise: the runner's slice T recovers the
+    thermal T; the plain <v^2> - <v>^2 adds b^2 var_y (1/12 for a uniform slice)."""
+    rng = np.random.default_rng(1)
+    T0, b, n, frames = 1e-3, 0.2, 150, 400
+    y = rng.uniform(0, 1, (frames, n))
+    v = np.sqrt(T0) * rng.standard_normal((frames, n, 3))
+    v[..., 0] += 0.5 + b * (y - 0.5)
+    sl = {"count": np.full((frames, 1), float(n)), "y": y.mean(1)[:, None], "yy": (y * y).mean(1)[:, None],
+          "v2": (v * v).sum(-1).mean(1)[:, None]}
+    for i, a in enumerate("xyz"):
+        sl["v" + a] = v[..., i].mean(1)[:, None]
+        sl["yv" + a] = (y * v[..., i]).mean(1)[:, None]
+    T = runner.slice_temperature(sl)
+    naive = (sl["v2"] - sl["vx"] ** 2 - sl["vy"] ** 2 - sl["vz"] ** 2) / 3
+    assert T.mean() == pytest.approx(T0, rel=0.01)
+    assert naive.mean() - T0 == pytest.approx(b * b / 12 / 3, rel=0.1)
+
+
+def test_stiffness_check_flags_the_measured_profile():
+    prof = {"y": np.arange(3.0), "nu": np.array([0.3, 0.6, 0.3]), "T": np.array([1e-3, 1e-4, 1e-3])}
+    pv = {"sigma_bottom": 0.01, "sigma_top": 0.012}
+    ok = runner.stiffness_check(prof, pv, None, 2e5, 0.01, 1e5)
+    assert ok["ok"] and ok["max_1_minus_fr_y"] == 1.0 and ok["min_kn_over_sigma"] == pytest.approx(2e5 / 0.012)
+    soft = runner.stiffness_check(prof, pv, None, 500.0, 0.01, 1e5)
+    assert not soft["ok"] and len(soft["flags"]) == 2 and soft["max_1_minus_fr"] > 0.01
+
+
+def test_run_controls_override_the_scene():
+    p = {"t_max": 100.0, "t_production": 10.0, "steady_window": 20.0, "steady_tol": 0.1, "ranks": 1, "threads": 1}
+    c = runner.run_controls(p, {"t_max": 300.0, "threads": None})
+    assert c["t_max"] == 300.0 and c["threads"] == 1
+    with pytest.raises(ValueError, match="steady_window"):
+        runner.run_controls(p, {"t_max": 25.0})
