@@ -1,36 +1,28 @@
-"""Steady-state criterion, Haff-cooling detection and decorrelation time of a Couette run.
+"""Steady-state test, Haff-cooling detection and decorrelation time of a Couette run.
 
-The criterion is tested on the last ``window`` (d/V) of the run, split into ``n_blocks`` consecutive blocks
-(block averages give the statistical errors) and into two halves (drift).  With ``tol`` the relative
-tolerance (``steady_tol``, thesis 0.1) the run is steady when ALL of these hold:
+The steady test is an equivalence test: a run is steady when no tracked quantity drifts by more, over a
+production of length ``P`` (``t_production``), than the error the production's mean of that quantity has.
+``evaluate`` applies, with ``tol`` the relative tolerance (``steady_tol``, thesis 0.1):
 
-``T_blocks``      every block mean of the space-averaged temperature lies within ``tol`` of the window
-                  mean (the thesis's "fluctuations below 10 %", on block means);
-``T_trend``       the least-squares trend of ``T_mean`` over the window changes it by at most ``tol/2``
-                  (block means alone let a slow monotonic drift of ~15 % pass: measured on the thesis scene);
-``u_drift``       the mean-velocity profile of the two halves differs by at most ``tol/2`` (in V) in every
-                  slice holding on average at least one sphere;
-``tau_drift``, ``sigma_drift``  the mean wall shear / normal stress (average of the two walls) of the two
-                  halves differs by at most ``max(tol |x|, 2 err)``;
-``tau_balance``, ``sigma_balance``  top and bottom walls carry the same stress: ``|x_top - x_bot| <=
-                  max(tol |x|, 2 err)``, and the error ``err`` of the difference must itself be resolved
-                  (``err <= tol |x|``), so that noise cannot pass for balance;
-``momentum_drift`` the x-momentum per wall area of each half-gap does not drift: its least-squares rate
-                  ``dP/dt`` (which by the momentum balance equals the difference between the wall's and the
-                  mid-gap shear stress) is at most ``tol |tau| + 2 err``, and resolved (``err <= tol |tau|``);
-``symmetry``      the concentration profile is symmetric about ``H/2``: ``max |nu(y) - nu(H - y)| <= tol/2``
-                  and the velocity antisymmetric, ``max |u(y) + u(H - y) - 1| <= tol`` (slices with >= 1
-                  sphere on average);
-``asym_growth``   the concentration asymmetry of the second half exceeds that of the first by at most
-                  ``tol/4`` (no growing asymmetry).
-
-``compaction``     the mass fraction in the central half of the gap does not drift detectably: its least-squares
-                  rate over the last ``compaction_window`` (default ``2 window``) is at most twice its
-                  (autocorrelation-corrected) error.  A dense core that keeps compacting slowly passes every
-                  criterion above while ``T_mean`` stays flat (measured, see the comment in ``evaluate``).
+``drift``          on EACH of the last two non-overlapping windows of length ``W`` (``steady_window``) and for
+                   every column of the tracked series (``tracked_quantities``: T_mean; the walls' mean shear and
+                   normal stress; the slip at each wall; the mass fraction of the central half of the gap, whose
+                   slow growth is the compaction of the dense core; the x-momentum of each half-gap, whose rate is
+                   the imbalance of the wall and mid-gap shear stresses): ``|rate| P <= err_P`` with ``rate`` the
+                   least-squares slope on the window and ``err_P`` the error of the mean over ``P`` from the
+                   window's residual scatter and integrated autocorrelation time (``drift_equivalence``).  The
+                   value is the largest ``|rate| P / err_P``.  Its noise is ``sqrt(12) (P/W)^1.5`` in these units:
+                   a stationary series needs ``W >~ 4 P`` to pass (pass rates measured on AR(1) series by
+                   benchmarks/steady_equivalence.py); two windows keep a noise dip from passing a real drift;
+``T_blocks``      every block mean of T_mean on the last window within ``tol`` of the window mean (the thesis's
+                  "fluctuations below 10 %");
+``tau_balance``, ``sigma_balance``  top and bottom walls carry the same stress on the last window:
+                  ``|x_top - x_bot| <= max(tol |x|, 2 err)`` with the difference's error resolved (``err <= tol |x|``);
+``symmetry``      ``max |nu(y) - nu(H - y)| <= tol/2`` and ``max |u(y) + u(H - y) - 1| <= tol`` on the last window;
+``asym_growth``   the nu asymmetry of the window's second half exceeds that of its first by at most ``tol/4``.
 
 ``measure`` is the largest ratio value/threshold over the criteria (``<= 1`` means steady); it is what the
-runner's log shows.
+runner's log shows.  ``first_steady`` replays the test on a finished run's series (benchmarks/dem_protocol.py).
 
 Haff (homogeneous) cooling, ``haff_check``: with no energy input, ``dT/dt = -(8/sqrt(pi)) (1 - e^2) nu g0 T^(3/2)/d``
 (kinetic theory, ``T = <|V|^2>/3``), i.e. ``T = T0 (1 + t/t_H)^-2``: ``T^(-1/2)`` grows linearly at the rate

@@ -1,0 +1,160 @@
+"""Analysis of benchmarks/dem_protocol.py's runs: replay of the steady test, protocol profile, errors, CPU."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lammps_inputs import deck as _deck, runner, steady
+
+FIELDS = ("nu", "u", "T")
+
+
+def window_profile(s: dict, sc: dict, t0: float, t1: float, n_blocks: int = 5) -> dict:
+    """nu, u, T per slice over (t0, t1] with block errors (``n_blocks`` consecutive blocks), and the scalars
+    T_mean, tau/sigma (walls' means), u_w (mean slip of the two wall slices)."""
+    sel = (s["t"] > t0 + 1e-12) & (s["t"] <= t1 + 1e-12)
+    d = sc["deck"]
+    vol = sc["wall_area"] * (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
+    C, U, T = (np.asarray(s[k])[sel] for k in ("count", "ux", "T_slice"))
+    occ = np.nonzero(s["count"].mean(axis=0) >= 1.0)[0]
+
+    def fields(c, u, tt):
+        n = c.sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return {"nu": n / len(c) * math.pi / 6 / vol, "u": (c * u).sum(0) / n, "T": (c * tt).sum(0) / n}
+
+    blocks = [fields(c, u, tt) for c, u, tt in zip(np.array_split(C, n_blocks), np.array_split(U, n_blocks),
+                                                   np.array_split(T, n_blocks))]
+    out = {"fields": fields(C, U, T), "errors": {}, "occ": occ, "samples": int(sel.sum())}
+    for k in FIELDS:
+        b = np.array([bl[k] for bl in blocks])
+        out["errors"][k] = b.std(axis=0, ddof=1) / math.sqrt(n_blocks)
+    sc_series = {"T_mean": s["T_mean"][sel],
+                 "tau_over_sigma": (s["tau_bottom"][sel] + s["tau_top"][sel]) / (s["sigma_bottom"][sel] + s["sigma_top"][sel]),
+                 "u_w": 0.5 * (U[:, occ[0]] + 1.0 - U[:, occ[-1]])}
+    out["scalars"] = {k: steady.mean_err(v, n_blocks) for k, v in sc_series.items()}
+    return out
+
+
+def compare(a: dict, b: dict) -> dict:
+    """chi^2/slice and max|z| of a against b per field over the occupied slices; relative scalar differences."""
+    occ = a["occ"]
+    out = {}
+    for k in FIELDS:
+        z = (a["fields"][k] - b["fields"][k])[occ] / np.hypot(a["errors"][k], b["errors"][k])[occ]
+        z = z[np.isfinite(z)]
+        out[k] = (float(np.mean(z * z)), float(np.max(np.abs(z))))
+    for k, (m, e) in a["scalars"].items():
+        mb, eb = b["scalars"][k]
+        out[k] = ((m - mb) / mb, math.hypot(e, eb) / abs(mb))
+    return out
+
+
+def load(d: Path):
+    st = json.loads((d / "run.json").read_text())
+    sc = json.loads((d / "scene.json").read_text())
+    s = runner.load_series(d, len(st["chunks"]), sc)
+    return st, sc, s
+
+
+def replay(st, sc, s, window: float, production: float, every: float = 25.0) -> dict:
+    dk = sc["deck"]
+    sw = (dk["slice_hi"] - dk["slice_lo"]) / dk["n_slices"]
+    r = steady.first_steady(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"], s["sigma_top"],
+                            s["count"], s["ux"], every=every, H=sc["H"], slice_y=_deck.slice_centres(sc["H"], dk["n_slices"]),
+                            slice_volume=sc["wall_area"] * sw, window=window, production=production,
+                            tol=sc["params"]["steady_tol"])
+    return r
+
+
+def main(out: Path, a):
+    P, W, late = a.production, 4.0 * a.production, a.late
+    rows = []
+    ref = None
+    for d in sorted(p for p in out.iterdir() if (p / "run.json").exists()):
+        st, sc, s = load(d)
+        t_end = float(s["t"][-1])
+        cpu_per = st["cpu_seconds"] / t_end
+        r = replay(st, sc, s, W, P)
+        ts = r["t_steady"]
+        row = {"name": d.name, "kn": sc["kn"], "dt": sc["dt"], "t_end": t_end, "cpu_per": cpu_per, "t_s": ts,
+               "last_fail": r["trace"][-1][2] if r["trace"] and ts is None else []}
+        if ts is not None and ts + P <= t_end + 1e-9:
+            row["prot"] = window_profile(s, sc, ts, ts + P)
+            row["cpu_to"] = cpu_per * (ts + P)
+        if t_end - late >= (ts or 0) + P and t_end >= 2 * late:
+            row["late"] = window_profile(s, sc, t_end - late, t_end)
+            if "prot" in row:
+                row["self"] = compare(row["prot"], row["late"])
+        row["stiffness"] = (runner.stiffness_check(row.get("late", row.get("prot", {})).get("fields", {}) | {"y": _deck.slice_centres(sc["H"], sc["deck"]["n_slices"])},
+                                                   {"sigma_bottom": float(np.mean(s["sigma_bottom"][-500:])),
+                                                    "sigma_top": float(np.mean(s["sigma_top"][-500:]))}, None,
+                                                   sc["kn"], 0.01, 1e5) if ("late" in row or "prot" in row) else None)
+        rows.append(row)
+        if a.reference and d.name == a.reference:
+            ref = row
+    _print(rows, ref, P, W, late, out)
+    if a.plot:
+        _plot(rows, ref, a.plot)
+    return rows
+
+
+def _fmt(x, f="{:.2f}"):
+    return "-" if x is None else f.format(x)
+
+
+def _print(rows, ref, P, W, late, out):
+    print(f"# runs in {out}; steady test replayed every 25 d/V: 2 windows of W = {W:g} d/V, production P = {P:g} d/V; "
+          f"profiles from the runner's per-slice series (0.2 d/V samples), 5 block errors")
+    print(f"# self: protocol profile [t_s, t_s + P] against the same run's last {late:g} d/V (chi2/slice, max|z|)")
+    print("| run | k_n | dt | CPU s/(d/V) | run to | t_s | CPU to t_s+P | self nu | self u | self T | "
+          "T_mean | tau/sigma | u_w | max(1-f_r) | min k_n/sigma |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        sf = r.get("self", {})
+        pr = r.get("prot", r.get("late"))
+        scal = pr["scalars"] if pr else {}
+        cell = lambda k: (f"{sf[k][0]:.2f} / {sf[k][1]:.1f}" if k in sf else "-")  # noqa: E731
+        sk = r["stiffness"] or {}
+        print(f"| {r['name']} | {r['kn']:.4g} | {r['dt']:.3g} | {r['cpu_per']:.3f} | {r['t_end']:.0f} | "
+              f"{_fmt(r['t_s'], '{:.0f}')} | {_fmt(r.get('cpu_to'), '{:.0f}')} | {cell('nu')} | {cell('u')} | {cell('T')} | "
+              + " | ".join(f"{scal[k][0]:.4g} +- {100 * scal[k][1] / abs(scal[k][0]):.1f} %" if k in scal else "-"
+                           for k in ("T_mean", "tau_over_sigma", "u_w"))
+              + f" | {_fmt(sk.get('max_1_minus_fr'), '{:.3f}')} | {_fmt(sk.get('min_kn_over_sigma'), '{:.3g}')} |")
+        if r["t_s"] is None and r["last_fail"]:
+            print(f"|   not certified by t = {r['t_end']:.0f}: failing {r['last_fail']} | | | | | | | | | | | | | | |")
+    if ref is not None:
+        rp = ref.get("late") or ref.get("prot")
+        print(f"\n# against the reference {ref['name']} ({'last ' + str(late) + ' d/V' if 'late' in ref else 'protocol window'}): "
+              f"chi2/slice / max|z| for nu, u, T; relative difference +- error of T_mean, tau/sigma, u_w")
+        print("| run | CPU to t_s+P | nu | u | T | T_mean | tau/sigma | u_w |")
+        print("|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            if "prot" not in r or r is ref:
+                continue
+            c = compare(r["prot"], rp)
+            print(f"| {r['name']} | {r['cpu_to']:.0f} | " + " | ".join(f"{c[k][0]:.2f} / {c[k][1]:.1f}" for k in FIELDS)
+                  + " | " + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in ("T_mean", "tau_over_sigma", "u_w"))
+                  + " |")
+            r["vs_ref"] = c
+
+
+def _plot(rows, ref, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in rows:
+        if "vs_ref" in r:
+            ax.scatter(r["cpu_to"], r["vs_ref"]["u"][0], label=r["name"].replace("pi5_", "").replace("_s1", ""))
+    ax.set_xlabel("CPU s to certified steady + production")
+    ax.set_ylabel("chi^2/slice of u against the reference")
+    ax.set_xscale("log")
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
