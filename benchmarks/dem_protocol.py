@@ -8,7 +8,8 @@ T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, 
 pi/3), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
 stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``kn`` (a fixed k_n: the hard
 reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
-``T`` (run length in d/V), ``seed``.  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
+``T`` (run length in d/V), ``seed``; ``init=cont:RUN`` starts from the last dump of the finished run ``RUN``
+(a directory name under the output folder; same scene and seed, another e: continuation in e).  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
 ``k_n/sigma`` floor, ``fr=0.5``), the step (``nc`` 50, 30, 20, 15), the initial state (``init``/``wall``).
 
 Every case runs with a FIXED length ``T`` (``steady_check`` false, no dumps but two at the end): the protocol is
@@ -55,21 +56,63 @@ def parse_case(spec: str) -> dict:
 def case_name(c: dict) -> str:
     stiff = f"kn{float(c['kn']):g}" if c["kn"] else f"fr{float(c['fr']):g}"
     init = c["init"] + (f"-{c['wall']}" if c["init"] == "theory" else "")
+    if c["init"].startswith("cont:"):
+        init = "cont-e" + c["init"][5:].split("_e")[1].split("_")[0]
     return f"{c['scene']}_e{float(c['e']):g}_{init}_{stiff}_nc{float(c['nc']):g}_T{float(c['T']):g}_s{c['seed']}"
 
 
 def scene_params(c: dict) -> dict:
     T = float(c["T"])
-    return dict(e=float(c["e"]), H=18.0, Lx=20.0, Lz=10.0, **SCENES[c["scene"]], init=c["init"],
+    return dict(e=float(c["e"]), H=18.0, Lx=20.0, Lz=10.0, **SCENES[c["scene"]],
+                init="linear" if c["init"].startswith("cont:") else c["init"],
                 theory_wall=c["wall"], seed=int(c["seed"]), kn=float(c["kn"]) if c["kn"] else None,
                 fr_tol=float(c["fr"]), nc=float(c["nc"]), t_max=T, t_production=10.0, steady_window=100.0,
                 steady_check=False, production_samples=2, chunk_time=50.0)
 
 
+def continue_from(prev: Path, d: Path):
+    """Continuation in e: replace the positions and velocities of every atom in ``d/data.couette`` (a linear start of
+    the same scene and seed: same atoms, box and glued lattice) by the last production dump of the finished run
+    ``prev`` (the top glued layer where the top wall had moved it; the deck moves it on from there)."""
+    import gzip
+
+    import numpy as np
+
+    last = max((prev / "dump").glob("atoms.*.gz"), key=lambda f: int(f.name.split(".")[1]))
+    with gzip.open(last, "rt") as fh:
+        lines = fh.read().splitlines()
+    cols = lines[8].split()[2:]
+    a = np.array([r.split() for r in lines[9:]], dtype=float)
+    a = a[np.argsort(a[:, cols.index("id")])]
+    pos = {int(r[0]): r for r in a}
+    txt = (d / "data.couette").read_text().splitlines()
+    ia, iv = txt.index("Atoms # sphere"), txt.index("Velocities")
+    ix, iy, iz = (cols.index(k) for k in "xyz")
+    jx, jy, jz = (cols.index(k) for k in ("vx", "vy", "vz"))
+    for i in range(ia + 2, iv - 1):
+        f = txt[i].split()
+        r = pos[int(f[0])]
+        txt[i] = " ".join(f[:4] + [f"{r[ix]:.17g}", f"{r[iy]:.17g}", f"{r[iz]:.17g}"])
+    for i in range(iv + 2, len(txt)):
+        f = txt[i].split()
+        if f:
+            r = pos[int(f[0])]
+            txt[i] = f"{f[0]} {r[jx]:.17g} {r[jy]:.17g} {r[jz]:.17g} 0 0 0"
+    (d / "data.couette").write_text("\n".join(txt) + "\n")
+    (d / "continued_from.txt").write_text(f"{prev}\n{last.name}\n")
+
+
 def run_case(c: dict, out: Path) -> dict:
     d = out / case_name(c)
     if not (d / "scene.json").exists():
-        scene.make_scene(scene_params(c), d)
+        if c["init"].startswith("cont:"):      # continuation from a finished run of this benchmark
+            prev = out / c["init"][5:]
+            if not (prev / "run.json").exists() or not json.loads((prev / "run.json").read_text()).get("finished"):
+                raise ValueError(f"case key 'init' = {c['init']!r}: {prev} is not a finished run")
+            scene.make_scene(dict(scene_params(c), init="linear"), d)
+            continue_from(prev, d)
+        else:
+            scene.make_scene(scene_params(c), d)
     with open(d / "runner.log", "a") as logf:
         t0 = time.perf_counter()
         st = runner.run(d, log=lambda m: (logf.write(m + "\n"), logf.flush()))
