@@ -3,7 +3,7 @@
     python benchmarks/chunk_overhead.py [-o DIR] [--t 30]
 
 Scene: the default workflow's case (psi = pi/5, e = 0.9, thesis box 20 x 10, H = 18, nu_bar = 0.45, linear start,
-k_n from fr_tol = 0.01, dt = t_c/50), a fixed ``--t`` d/V run (2 d/V of it production, no steady test ending it),
+k_n from fr_tol = 0.01, dt = t_c/50), a fixed ``--t`` d/V run (2 d/V of it production, no steady test ending it, steady window t - 2 (so that the window/4 cap does not bind)),
 once with chunks of 2e7 atom-steps (the old ``auto_chunk_time``) and once with the new default.  Overhead =
 1 - (LAMMPS's own Loop time) / (wall time of the LAMMPS processes + the runner's own CPU between chunks): LAMMPS
 start-up, restart read, setup, parsing and the steady test.  CPU seconds are given as well (the machine is shared:
@@ -24,7 +24,7 @@ from lammps_inputs import runner, scene  # noqa: E402
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/overhead")
-    ap.add_argument("--t", type=float, default=30.0)
+    ap.add_argument("--t", type=float, default=80.0)
     a = ap.parse_args(argv)
     base = dict(e=0.9, psi=3.141592653589793 / 5, H=18.0, Lx=20.0, Lz=10.0, nu_bar=0.45, init="linear", seed=1,
                 t_max=a.t, t_production=2.0, steady_window=a.t - 2.0, steady_check=False, dump_every=10 ** 8)

@@ -190,11 +190,11 @@ def _write_json(path, obj):
 
 
 def auto_chunk_time(n_atoms: int, dt: float, steady_window: float) -> float:
-    """Checkpoint interval: about 1.5e8 atom-steps per chunk (~6 s of CPU at 2.5e7 atom-steps/s), between 2 and
+    """Checkpoint interval: about 3e8 atom-steps per chunk (~12 s of CPU at 2.5e7 atom-steps/s), between 2 and
     50 d/V, and at most a quarter of the steady window (the criterion is tested after every chunk).  Each chunk
     pays a fixed ~0.12 s (LAMMPS start-up, restart read, setup; measured on the thesis scene) plus the runner's
-    test: at 2e7 atom-steps per chunk that was ~8 % of the run, at 1.5e8 it is ~2 %."""
-    steps = 1.5e8 / max(n_atoms, 1)
+    test: at 2e7 atom-steps per chunk that was 8.7 % of the run (benchmarks/chunk_overhead.py)."""
+    steps = 3.0e8 / max(n_atoms, 1)
     return float(min(50.0, 0.25 * steady_window, max(2.0, steps * dt)))
 
 
