@@ -50,6 +50,8 @@ def report(out: Path):
     t0 = st["production"]["t0"]
     sel = s["t"] > t0 + 1e-12
     mop = runner.mop_profile(s, sel, n_blocks=10)
+    vir = runner.mop_profile(s, sel, n_blocks=10, source="vir")
+    vir["y"] = s["mop_y"][:-1] + 0.5 * np.diff(s["mop_y"])      # slice centres (planes are the slice boundaries)
     pv = st["production_values"]
     wall = {"sigma_yy": 0.5 * (pv["sigma_bottom"] + pv["sigma_top"]),
             "sigma_yy_err": 0.5 * math.hypot(pv["sigma_bottom_err"], pv["sigma_top_err"]),
@@ -63,23 +65,43 @@ def report(out: Path):
           f"+- {wall['sigma_xy_err']:.2g}")
     for k in ("sigma_yy", "sigma_xy"):
         w, we = wall[k], wall[k + "_err"]
-        print(f"\n{k}: method of planes (plane y) | granpost snapshots (slice y); value +- error (rel. error), z vs walls")
+        print(f"\n{k}: method of planes (plane y) | per-atom virial (slice y) | granpost snapshots (slice y); "
+              f"value +- error (rel. error), z vs walls")
         occ = (mop["y"] > 0.2) & (mop["y"] < sc["H"] - 0.2)
         for y, v, e in zip(mop["y"][occ], mop[k][occ], mop[k + "_err"][occ]):
             print(f"  MoP  y = {y:6.2f}: {v:.5g} +- {e:.2g} ({100 * e / abs(w):.1f} %), z = {(v - w) / math.hypot(e, we):+.1f}")
+        vocc = (vir["y"] > 0.2) & (vir["y"] < sc["H"] - 0.2)
+        for y, v, e in zip(vir["y"][vocc], vir[k][vocc], vir[k + "_err"][vocc]):
+            print(f"  vir  y = {y:6.2f}: {v:.5g} +- {e:.2g} ({100 * e / abs(w):.1f} %), z = {(v - w) / math.hypot(e, we):+.1f}")
         g, ge, gy = prof.fields[k], prof.errors[k], prof.fields["y"] if "y" in prof.fields else prof.y
         for y, v, e in zip(gy, g, ge):
             print(f"  snap y = {y:6.2f}: {v:.5g} +- {e:.2g} ({100 * e / abs(w):.1f} %), z = {(v - w) / math.hypot(e, we):+.1f}")
         rm = np.median(mop[k + "_err"][occ]) / abs(w)
         rg = np.median(ge) / abs(w)
-        print(f"  median relative error per slice: MoP {100 * rm:.2f} %, snapshots {100 * rg:.2f} % (walls {100 * we / abs(w):.2f} %)")
-    print(f"\nCPU: granpost on {st['production']['dump_steps'][2]} dumps {gp_cpu:.1f} s; LAMMPS run {st['cpu_seconds']:.1f} s")
+        rv = np.median(vir[k + "_err"][vocc]) / abs(w)
+        print(f"  median relative error per slice: MoP {100 * rm:.2f} %, virial {100 * rv:.2f} %, snapshots {100 * rg:.2f} % "
+              f"(walls {100 * we / abs(w):.2f} %)")
+    print(f"\nCPU: granpost on {st['production']['dump_steps'][2]} dumps {gp_cpu:.1f} s; LAMMPS run {st['cpu_seconds']:.1f} s; "
+          f"LAMMPS Modify share per chunk (stress computes, slices, wall forces, dumps): "
+          + ", ".join(f"{m:.0f} %" for m in _modify_shares(out, st)))
+
+
+def _modify_shares(out: Path, st: dict) -> list:
+    import re
+
+    shares = []
+    for c in st["chunks"]:
+        txt = (out / "chunks" / f"log.{c['k']}.lammps").read_text()
+        m = re.search(r"^Modify\s*\|.*\|\s*([0-9.]+)\s*$", txt, re.M)
+        if m:
+            shares.append(float(m.group(1)))
+    return shares
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("cmd", choices=["run", "report"])
-    ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/stress_mop")
+    ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/stress_vir")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     if a.cmd == "run":

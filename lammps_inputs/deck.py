@@ -42,6 +42,10 @@ SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2", "y", "yy", "
 # fix ave/time (mode vector) of compute stress/mop/profile across y planes: row, plane height, then the
 # momentum flux through the plane (LAMMPS pressure sign: compression positive), kinetic and configurational
 MOP_COLUMNS = ["row", "coord", "kin_xy", "kin_yy", "kin_zy", "conf_xy", "conf_yy", "conf_zy"]
+# fix ave/chunk of the per-atom virial (compute stress/atom ... virial: minus the pair virial, units stress x volume),
+# summed per slice (norm none), sampled every force_every steps and averaged over each sample interval; with the
+# per-slice velocity moments for the kinetic part
+VIRIAL_COLUMNS = ["chunk", "coord", "count", "wyy", "wxy", "vxvy", "vyvy"]
 
 
 def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> dict:
@@ -195,6 +199,7 @@ variable        yvy atom y*vy
 variable        yvz atom y*vz
 fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 v_ypos v_yy v_yvx v_yvy v_yvz norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
 {stress_profile_lines(ylo_s, width, sample_every, sample_every)}
+{virial_profile_lines(force_every, sample_every)}
 
 # ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
 variable        first equal step+1
@@ -227,6 +232,20 @@ def stress_profile_lines(ylo: float, width: float, mop_every: int, sample_every:
             f"compute         mop all stress/mop/profile y {ylo:.17g} {width:.17g} kin conf\n"
             f"fix             mopave all ave/time {int(mop_every)} {int(sample_every) // int(mop_every)} ${{sample}} "
             f"c_mop[*] mode vector file chunks/mop.${{chunk}}.txt format \" %.12g\"")
+
+
+def virial_profile_lines(force_every: int, sample_every: int) -> str:
+    """Per-slice sums of the per-atom pair virial of the flowing spheres (each contact's virial split half to each
+    sphere, point kernel) and the moments v_x v_y, v_y v_y, every ``force_every`` steps (like the wall forces: five
+    times per contact duration), averaged over each sample interval: ``chunks/virial.K.txt`` (``VIRIAL_COLUMNS``).
+    The stress of slice k: ``sigma_yy = -(sum w_yy)/V_k + (kinetic)``, ``sigma_xy = +(sum w_xy)/V_k - (kinetic)``
+    (runner.virial_stress)."""
+    return (f"# ---- per-atom pair virial summed per slice (every {int(force_every)} steps), for the slice stresses\n"
+            f"compute         pvir flow stress/atom NULL virial\n"
+            f"variable        vxvy atom vx*vy\n"
+            f"variable        vyvy atom vy*vy\n"
+            f"fix             virial flow ave/chunk {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} "
+            f"slab c_pvir[2] c_pvir[4] v_vxvy v_vyvy norm none file chunks/virial.${{chunk}}.txt format \" %.12g\"")
 
 
 def slice_centres(H: float, n_slices: int) -> np.ndarray:

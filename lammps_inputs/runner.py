@@ -137,6 +137,10 @@ def parse_chunk(rundir: Path, k: int, n_slices: int) -> dict:
     if mop.exists():
         out["mop_step"], m = _vector_blocks(mop, len(_deck.MOP_COLUMNS))
         out.update({"mop_" + c: m[:, :, i] for i, c in enumerate(_deck.MOP_COLUMNS) if i >= 1})
+    vir = rundir / "chunks" / f"virial.{k}.txt"
+    if vir.exists():
+        out["vir_step"], v = _vector_blocks(vir, len(_deck.VIRIAL_COLUMNS))
+        out.update({"vir_" + c: v[:, :, i] for i, c in enumerate(_deck.VIRIAL_COLUMNS) if i >= 2})
     np.savez(rundir / "chunks" / f"data.{k}.npz", **out)
     return out
 
@@ -210,7 +214,22 @@ def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
         "tau_bottom": bfx / A, "tau_top": -tfx / A, "sigma_bottom": -bfy / A, "sigma_top": tfy / A,
         "bot_flat_fy": -col["bot_flat_fy"] / A, "top_flat_fy": -col["top_flat_fy"] / A,
         "count": c, "ux": np.where(c > 0, sl["vx"], 0.0), "T_slice": Ts, **_mop_series(parts, common),
+        **_virial_series(parts, common, A * (scene["deck"]["slice_hi"] - scene["deck"]["slice_lo"]) / scene["deck"]["n_slices"]),
     }
+
+
+def _virial_series(parts: list, steps: np.ndarray, slice_volume: float) -> dict:
+    """Slice stresses (compression positive, sigma_xy = -P_xy) from the per-atom virial sums and velocity moments,
+    averaged over each sample interval: ``P_ab = (m sum v_a v_b - sum w_ab)/V`` (u_y = 0 in a steady Couette flow,
+    so no mean-flow term), or {} for a run without them."""
+    if not all("vir_step" in p for p in parts):
+        return {}
+    st = np.concatenate([p["vir_step"] for p in parts])
+    _, i = np.unique(st, return_index=True)
+    take = np.searchsorted(st[i], steps)
+    g = {k: np.concatenate([p[k] for p in parts])[i][take] for k in parts[0] if k.startswith("vir_") and k != "vir_step"}
+    return {"vir_sigma_yy": (SPHERE_MASS * g["vir_vyvy"] - g["vir_wyy"]) / slice_volume,
+            "vir_sigma_xy": -(SPHERE_MASS * g["vir_vxvy"] - g["vir_wxy"]) / slice_volume}
 
 
 def _mop_series(parts: list, steps: np.ndarray) -> dict:
@@ -285,20 +304,20 @@ def _loop_seconds(logf: Path) -> float:
     return float(sum(float(x) for x in re.findall(r"Loop time of ([0-9.eE+-]+)", logf.read_text())))
 
 
-def stiffness_check(prof: dict, pv: dict, mop: dict | None, kn: float, fr_tol: float, kn_over_sigma_min: float) -> dict:
+def stiffness_check(prof: dict, pv: dict, stress: dict | None, kn: float, fr_tol: float, kn_over_sigma_min: float) -> dict:
     """Stiffness on the MEASURED production profile: max(1 - f_r) over occupied slices (Eqs. 4.23-4.24 with the
     slice nu and T, ``theory.kinetic.f_r_temperature``) and min(k_n/sigma) with sigma the largest normal stress
-    measured (method-of-planes profile when present, else the walls' mean); flagged when outside the tolerance."""
+    measured (the slice stress profile when present, else the walls'); flagged when outside the tolerance."""
     from theory import kinetic
 
     nu, T = np.asarray(prof["nu"], float), np.asarray(prof["T"], float)
     ok = (nu > 1e-3) & np.isfinite(T) & (T > 0)
     fr = kinetic.f_r_temperature(nu[ok], T[ok], float(kn), 1.0, 1.0)
-    sig = float(np.nanmax(mop["sigma_yy"])) if mop else max(pv.get("sigma_bottom", np.nan), pv.get("sigma_top", np.nan))
+    sig = float(np.nanmax(stress["sigma_yy"][ok])) if stress else max(pv.get("sigma_bottom", np.nan), pv.get("sigma_top", np.nan))
     out = {"max_1_minus_fr": float(np.max(1.0 - fr)) if ok.any() else None,
            "max_1_minus_fr_y": float(np.asarray(prof["y"])[ok][np.argmax(1.0 - fr)]) if ok.any() else None,
            "min_kn_over_sigma": float(kn / sig) if sig > 0 else None,
-           "sigma_source": "stress/mop profile" if mop else "walls", "fr_tol": fr_tol,
+           "sigma_source": "slice virial stress" if stress else "walls", "fr_tol": fr_tol,
            "kn_over_sigma_min": kn_over_sigma_min, "flags": []}
     if out["max_1_minus_fr"] is not None and out["max_1_minus_fr"] > fr_tol:
         out["flags"].append(f"max(1 - f_r) = {out['max_1_minus_fr']:.3g} at y = {out['max_1_minus_fr_y']:.3g} "
@@ -310,13 +329,14 @@ def stiffness_check(prof: dict, pv: dict, mop: dict | None, kn: float, fr_tol: f
     return out
 
 
-def mop_profile(s: dict, sel: np.ndarray, n_blocks: int = 8) -> dict | None:
-    """Production means and block errors of the method-of-planes sigma_yy, sigma_xy on each plane."""
-    if "mop_y" not in s or sel.sum() < 2 * n_blocks:
+def mop_profile(s: dict, sel: np.ndarray, n_blocks: int = 8, source: str = "mop") -> dict | None:
+    """Production means and block errors of sigma_yy, sigma_xy per plane (``source`` "mop": method of planes, at
+    the plane heights) or per slice ("vir": per-atom virial + kinetic part, at the slice centres)."""
+    if source + "_sigma_yy" not in s or sel.sum() < 2 * n_blocks:
         return None
-    out = {"y": np.asarray(s["mop_y"])}
+    out = {"y": np.asarray(s["mop_y"]) if source == "mop" else None}
     for k in ("sigma_yy", "sigma_xy"):
-        b = _steady.block_means(s["mop_" + k][sel], n_blocks)
+        b = _steady.block_means(s[f"{source}_{k}"][sel], n_blocks)
         out[k], out[k + "_err"] = b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
     return out
 
@@ -552,15 +572,15 @@ class Runner:
         write_timeseries(self.dir / "timeseries.csv", s, t0)
         prof = production_profile(s, sc, t0)
         sel = s["t"] > t0 + 1e-12
-        mop = mop_profile(s, sel)
-        _write_production_profile(self.dir / "production_profile.csv", prof, mop)
+        vir = mop_profile(s, sel, source="vir")
+        _write_production_profile(self.dir / "production_profile.csv", prof, vir)
         nb = 8 if sel.sum() >= 16 else max(2, int(sel.sum()) // 2)
         pv = {}
         for k in ("T_mean", "tau_bottom", "tau_top", "sigma_bottom", "sigma_top"):
             if sel.sum() >= 4:
                 pv[k], pv[k + "_err"] = _steady.mean_err(s[k][sel], nb)
         st["production_values"] = pv
-        st["stiffness_check"] = stiffness_check(prof, pv, mop, sc["kn"], self.p["fr_tol"], self.p["kn_over_sigma_min"])
+        st["stiffness_check"] = stiffness_check(prof, pv, vir, sc["kn"], self.p["fr_tol"], self.p["kn_over_sigma_min"])
         st["production"]["t1"] = st["step"] * sc["dt"]
         st["production"]["window"] = [t0, st["step"] * sc["dt"]]
         dumps = sorted(int(f.name.split(".")[1]) for f in (self.dir / "dump").glob("atoms.*.gz"))
@@ -576,13 +596,13 @@ class Runner:
         return st
 
 
-def _write_production_profile(path: Path, prof: dict, mop: dict | None):
-    """production_profile.csv: y, nu, u, T per slice (and the method-of-planes stresses interpolated to the slice
-    centres, when the run has them)."""
+def _write_production_profile(path: Path, prof: dict, vir: dict | None):
+    """production_profile.csv: y, nu, u, T per slice (and the slice stresses from the per-atom virial with their
+    block errors, when the run has them)."""
     cols, names = [prof["y"], prof["nu"], prof["u"], prof["T"]], ["y", "nu", "u", "T"]
-    if mop is not None:
+    if vir is not None:
         for k in ("sigma_yy", "sigma_xy"):
-            cols += [np.interp(prof["y"], mop["y"], mop[k]), np.interp(prof["y"], mop["y"], mop[k + "_err"])]
+            cols += [vir[k], vir[k + "_err"]]
             names += [k, k + "_err"]
     tmp = Path(str(path) + ".tmp")
     np.savetxt(tmp, np.column_stack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.8g")
