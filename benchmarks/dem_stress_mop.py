@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from lammps_inputs import runner, scene  # noqa: E402
+from lammps_inputs import deck, runner, scene  # noqa: E402
 
 PARAMS = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0, init="linear",
               t_max=400.0, t_production=200.0, steady_window=50.0, steady_tol=0.2, chunk_time=25.0,
@@ -36,7 +36,14 @@ PARAMS = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=
 
 def run(out: Path) -> dict:
     if not (out / "scene.json").exists():
-        scene.make_scene(PARAMS, out)
+        sc = scene.make_scene(PARAMS, out)
+        # the method-of-planes stress is not in the default deck: add it after the slice averages
+        d = sc["deck"]
+        deck_txt = (out / "in.couette").read_text()
+        anchor = "# ---- per-atom pair virial summed per slice"
+        mop = deck.stress_profile_lines(d["slice_lo"], (d["slice_hi"] - d["slice_lo"]) / d["n_slices"],
+                                        d["sample_every"], d["sample_every"])
+        (out / "in.couette").write_text(deck_txt.replace(anchor, mop + "\n" + anchor, 1))
     with open(out / "runner.log", "a") as fh:
         return runner.run(out, log=lambda m: (fh.write(m + "\n"), fh.flush()))
 

@@ -198,7 +198,6 @@ variable        yvx atom y*vx
 variable        yvy atom y*vy
 variable        yvz atom y*vz
 fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 v_ypos v_yy v_yvx v_yvy v_yvz norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
-{stress_profile_lines(ylo_s, width, sample_every, sample_every)}
 {virial_profile_lines(force_every, sample_every)}
 
 # ---- production dumps (dump_every > 0): all atoms and all contacts at the same timesteps
@@ -223,9 +222,12 @@ write_restart   restart/rst.${{chunk}}
 
 def stress_profile_lines(ylo: float, width: float, mop_every: int, sample_every: int) -> str:
     """Method-of-planes stress (Todd et al. 1995) on the slice boundaries every ``mop_every`` steps, averaged over
-    each sample interval into ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``).  One evaluation loops over every pair
-    for every plane: every 10 steps it cost twice the whole time stepping (thesis scene, 21 planes), once per
-    sample interval (~200 steps) about 5 %."""
+    each sample interval into ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``).  Not in the default deck (only
+    benchmarks/dem_stress_mop.py adds it): one evaluation loops over every pair for every plane, every 10 steps it
+    cost twice the whole time stepping (thesis scene, 21 planes), once per sample interval (~200 steps) ~+18 %, and
+    its kinetic part (momentum of the spheres crossing a plane within ONE step) is so noisy when sampled that
+    rarely that the per-plane errors were 14 % (sigma_yy) and 140 % (sigma_xy) against 2 % and 4 % for the
+    per-atom virial summed per slice every force_every steps (``virial_profile_lines``)."""
     if sample_every % mop_every:
         raise ValueError(f"sample_every = {sample_every} must be a multiple of mop_every = {mop_every}")
     return (f"# ---- stresses across the slice boundaries (method of planes, all pairs incl. flow-glued), averaged in LAMMPS\n"
