@@ -310,9 +310,14 @@ def stiffness_check(prof: dict, pv: dict, stress: dict | None, kn: float, fr_tol
     measured (the slice stress profile when present, else the walls'); flagged when outside the tolerance."""
     from theory import kinetic
 
+    from theory.materials import NU_RCP
+
     nu, T = np.asarray(prof["nu"], float), np.asarray(prof["T"], float)
     ok = (nu > 1e-3) & np.isfinite(T) & (T > 0)
-    fr = kinetic.f_r_temperature(nu[ok], T[ok], float(kn), 1.0, 1.0)
+    # g0 diverges at random close packing: f_r -> 0 there (a slice at or above it is flagged with 1 - f_r = 1)
+    below = nu[ok] < NU_RCP
+    fr = np.zeros(int(ok.sum()))
+    fr[below] = kinetic.f_r_temperature(nu[ok][below], T[ok][below], float(kn), 1.0, 1.0)
     sig = float(np.nanmax(stress["sigma_yy"][ok])) if stress else max(pv.get("sigma_bottom", np.nan), pv.get("sigma_top", np.nan))
     out = {"max_1_minus_fr": float(np.max(1.0 - fr)) if ok.any() else None,
            "max_1_minus_fr_y": float(np.asarray(prof["y"])[ok][np.argmax(1.0 - fr)]) if ok.any() else None,

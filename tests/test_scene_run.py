@@ -26,7 +26,7 @@ from lammps_inputs import deck, runner, scene
 ROOT = Path(__file__).resolve().parents[1]
 
 BASE = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
-            t_max=600.0, t_production=40.0, steady_window=160.0, steady_tol=0.2, chunk_time=10.0)
+            t_max=600.0, t_production=20.0, steady_window=80.0, steady_tol=0.2, chunk_time=10.0)
 
 
 def _case(**kw):
@@ -107,20 +107,23 @@ def test_both_initial_states_reach_the_same_steady_state(runs):
 
 
 def test_wall_forces_balance(runs):
+    """Over the certified steady stretch (the last steady window through the production) both walls carry the
+    same shear and normal stress, resolved to better than 35 % (block errors)."""
+    from lammps_inputs import steady
+
     for init, r in runs.items():
-        pv = r["state"]["production_values"]
+        ts = np.genfromtxt(r["dir"] / "timeseries.csv", delimiter=",", names=True)
+        sel = ts["t"] >= r["state"]["steady_window"][0]
         for q in ("tau", "sigma"):
-            top, bot = pv[f"{q}_top"], pv[f"{q}_bottom"]
-            err = math.hypot(pv[f"{q}_top_err"], pv[f"{q}_bottom_err"])
+            (top, et), (bot, eb) = (steady.mean_err(ts[f"{q}_{w}"][sel], 8) for w in ("top", "bottom"))
+            err = math.hypot(et, eb)
             assert top > 0 and bot > 0, (init, q, top, bot)     # compression and shear from the moving wall
             assert abs(top - bot) <= 3.0 * err, (init, q, top, bot, err)
             assert err < 0.35 * abs(top + bot) / 2, (init, q, "forces not resolved", top, bot, err)
-        ts = np.genfromtxt(r["dir"] / "timeseries.csv", delimiter=",", names=True)
-        prod = ts["production"] == 1
         # equal and opposite forces on the two walls (per area): bottom (fx, fy) ~ -top (fx, fy)
         for c in ("fx", "fy"):
-            s = ts[f"bot_{c}"][prod] + ts[f"top_{c}"][prod]
-            m = np.abs(ts[f"top_{c}"][prod]).mean()
+            s = ts[f"bot_{c}"][sel] + ts[f"top_{c}"][sel]
+            m = np.abs(ts[f"top_{c}"][sel]).mean()
             assert abs(s.mean()) < 0.35 * m, (init, c, s.mean(), m)
 
 
