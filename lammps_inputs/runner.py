@@ -39,6 +39,7 @@ import numpy as np
 
 from . import deck as _deck
 from . import engine
+from . import runcontrol as _control
 from . import steady as _steady
 from .slice_moments import linear_mean_fit
 
@@ -275,26 +276,6 @@ def production_profile(s: dict, scene: dict, t0: float) -> dict:
     return {"y": y, "nu": nu, "u": u, "T": T, "samples": int(sel.sum())}
 
 
-RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "ranks", "threads")
-
-
-def run_controls(params: dict, overrides: dict) -> dict:
-    """The run-control keys (how long and on what the run goes, not what it simulates): ``overrides`` (the
-    caller's, when not None) over the scene's params.  The one place that reads them."""
-    c = {k: overrides.get(k) if overrides.get(k) is not None else params.get(k) for k in RUN_CONTROL_KEYS}
-    c["ranks"], c["threads"] = int(c["ranks"] or 1), int(c["threads"] or 1)
-    if c["ranks"] < 1 or c["threads"] < 1:
-        raise ValueError(f"ranks and threads must be >= 1 (got {c['ranks']}, {c['threads']})")
-    for k in ("t_max", "t_production", "steady_window", "steady_tol"):
-        c[k] = float(c[k])
-    if not c["t_max"] > c["t_production"]:
-        raise ValueError(f"t_max = {c['t_max']} must exceed t_production = {c['t_production']}")
-    if c["steady_window"] > c["t_max"] - c["t_production"]:
-        raise ValueError(f"steady_window = {c['steady_window']} does not fit in t_max - t_production = "
-                         f"{c['t_max'] - c['t_production']}")
-    return c
-
-
 def _loop_seconds(logf: Path) -> float:
     """LAMMPS's own 'Loop time' of a chunk (the time stepping, without start-up, restart read and setup)."""
     import re
@@ -348,18 +329,37 @@ def mop_profile(s: dict, sel: np.ndarray, n_blocks: int = 8, source: str = "mop"
 
 class Runner:
     def __init__(self, rundir, ranks: int | None = None, threads: int | None = None, t_max: float | None = None,
-                 log=None, **controls):
+                 log=None, control: dict | None = None, launcher: str | None = None):
         self.dir = Path(rundir).resolve()
         sj = self.dir / "scene.json"
         if not sj.exists():
             raise FileNotFoundError(f"{sj} not found: make the scene first (python -m lammps_inputs scene)")
         self.scene = json.loads(sj.read_text())
-        self.p = self.scene["params"]
-        self.c = run_controls(self.p, dict(controls, ranks=ranks, threads=threads, t_max=t_max))
-        self.ranks, self.threads, self.t_max = self.c["ranks"], self.c["threads"], self.c["t_max"]
+        # run length and criterion: the run control (run_control.json) over the scene's recorded values
+        p = _control.effective_params(self.scene["params"], control)
+        self.p = p
+        self.launcher = launcher
+        self.ranks = int(ranks or p.get("ranks") or 1)
+        self.threads = int(threads or p.get("threads") or 1)
+        if self.ranks < 1 or self.threads < 1:
+            raise ValueError(f"ranks and threads must be >= 1 (got {self.ranks}, {self.threads})")
+        self.t_max = float(t_max if t_max is not None else p["t_max"])
+        if not self.t_max > p["t_production"]:
+            raise ValueError(f"t_max = {self.t_max} must exceed t_production = {p['t_production']}")
         self.log = log or (lambda msg: print(msg, flush=True))
-        self.state_path = self.dir / "run.json"
-        d, dt, sample = self.scene["deck"], self.scene["dt"], int(self.scene["deck"]["sample_every"])
+        self.state_path = self.dir / _control.STATE_FILE       # the state; run.json is its copy (the product)
+        p["t_max"] = self.t_max
+        # checkpoint interval: the scene's, at most a quarter of the steady window (tested after every chunk)
+        sample = int(self.scene["deck"]["sample_every"])
+        quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
+        self.chunk_steps = max(sample, min(int(self.scene["deck"]["chunk_steps"]), quarter or sample))
+        # the run controls the loop uses (one place: the run control over the scene's values)
+        self.c = {"t_max": self.t_max, "t_production": float(p["t_production"]),
+                  "steady_window": float(p["steady_window"]), "steady_tol": float(p["steady_tol"])}
+        if self.c["steady_window"] > self.t_max - self.c["t_production"]:
+            raise ValueError(f"steady_window = {self.c['steady_window']} does not fit in t_max - t_production = "
+                             f"{self.t_max - self.c['t_production']}")
+        d, dt = self.scene["deck"], self.scene["dt"]
         self.prod_steps = int(math.ceil(self.c["t_production"] / dt / sample)) * sample
         self.trans_max = int(math.floor((self.t_max - self.c["t_production"]) / dt / sample)) * sample
         self.slice_w = (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
@@ -367,13 +367,18 @@ class Runner:
 
     # ------------------------------------------------------------------ state
     def _load_state(self) -> dict:
-        if self.state_path.exists():
-            return json.loads(self.state_path.read_text())
+        for f in (self.state_path, self.dir / "run.json"):     # run.json alone: a run of an older version
+            if f.exists():
+                st = json.loads(f.read_text())
+                return _control.reconcile(st, self.p, self.dir, self.scene["dt"], self.log)
         return {"status": "running", "phase": "transient", "chunks": [], "step": 0, "finished": False,
-                "t_max": self.t_max, "cpu_seconds": 0.0, "wall_seconds": 0.0, "atom_steps": 0}
+                "t_max": self.t_max, "cpu_seconds": 0.0, "wall_seconds": 0.0, "atom_steps": 0,
+                "control": _control.control_of(self.p)}
 
     def _save(self, st):
+        st["t_max"] = self.t_max
         _write_json(self.state_path, st)
+        _write_json(self.dir / "run.json", st)
 
     # ------------------------------------------------------------------ one chunk
     def _run_chunk(self, k: int, nsteps: int, dump_every: int) -> dict:
@@ -384,7 +389,7 @@ class Runner:
         if k > 0 and not (rd / restart_in).exists():
             raise LammpsError(f"checkpoint {rd / restart_in} missing: cannot resume chunk {k}")
         logf = rd / "chunks" / f"log.{k}.lammps"
-        cmd = _real_lmp(engine.lmp_command(self.ranks, self.threads)) + [
+        cmd = _real_lmp(engine.lmp_command(self.ranks, self.threads, launcher=self.launcher)) + [
             "-in", "in.couette", "-log", str(logf.relative_to(rd)), "-screen", "none", "-nocite",
             "-var", "chunk", str(k), "-var", "prev", str(k - 1), "-var", "nsteps", str(int(nsteps)),
             "-var", "dump_every", str(int(dump_every))]
@@ -434,14 +439,14 @@ class Runner:
     def _log_start(self, st):
         sc, c = self.scene, self.c
         self.log(f"[runner] {self.dir}: N = {sc['N']} (+{sc['n_glued_bottom']}+{sc['n_glued_top']} glued), "
-                 f"dt = {sc['dt']:.4g}, chunk = {sc['deck']['chunk_steps']} steps "
-                 f"({sc['deck']['chunk_steps'] * sc['dt']:.3g} d/V), t_max = {self.t_max:g}, steady window = "
+                 f"dt = {sc['dt']:.4g}, chunk = {self.chunk_steps} steps "
+                 f"({self.chunk_steps * sc['dt']:.3g} d/V), t_max = {self.t_max:g}, steady window = "
                  f"{c['steady_window']:g}, production = {c['t_production']:g}; ranks {self.ranks} x threads "
                  f"{self.threads}; resuming at chunk {len(st['chunks'])} (t = {st['step'] * sc['dt']:.4g})")
 
     def _next_chunk(self, st):
         """(nsteps, dump_every) of the next chunk; "end_transient" at t_max - t_production; None when done."""
-        chunk = int(self.scene["deck"]["chunk_steps"])
+        chunk = self.chunk_steps
         if st["phase"] == "transient":
             nsteps = min(chunk, self.trans_max - st["step"])
             return (nsteps, 0) if nsteps > 0 else "end_transient"
@@ -631,7 +636,8 @@ def _criterion_message(ev: dict, hf: dict) -> str:
     return msg
 
 
-def run(rundir, ranks=None, threads=None, t_max=None, log=None, **controls) -> dict:
-    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content.  ``controls``: any of
-    ``RUN_CONTROL_KEYS`` overriding the scene's params."""
-    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log, **controls).run()
+def run(rundir, ranks=None, threads=None, t_max=None, log=None, control=None, launcher=None) -> dict:
+    """Run (or resume) the Couette run in ``rundir``; returns the final run.json content. ``control``: the
+    run-control keys (``lammps_inputs.runcontrol``) over the scene's; ``launcher``: MPI launcher (e.g. srun)."""
+    return Runner(rundir, ranks=ranks, threads=threads, t_max=t_max, log=log, control=control,
+                  launcher=launcher).run()

@@ -355,11 +355,3 @@ def test_stiffness_check_flags_the_measured_profile():
     assert ok["ok"] and ok["max_1_minus_fr_y"] == 1.0 and ok["min_kn_over_sigma"] == pytest.approx(2e5 / 0.012)
     soft = runner.stiffness_check(prof, pv, None, 500.0, 0.01, 1e5)
     assert not soft["ok"] and len(soft["flags"]) == 2 and soft["max_1_minus_fr"] > 0.01
-
-
-def test_run_controls_override_the_scene():
-    p = {"t_max": 100.0, "t_production": 10.0, "steady_window": 20.0, "steady_tol": 0.1, "ranks": 1, "threads": 1}
-    c = runner.run_controls(p, {"t_max": 300.0, "threads": None})
-    assert c["t_max"] == 300.0 and c["threads"] == 1
-    with pytest.raises(ValueError, match="steady_window"):
-        runner.run_controls(p, {"t_max": 25.0})
