@@ -13,12 +13,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from lammps_inputs import runner, scene  # noqa: E402
+from lammps_inputs import runner, scene
 
 
 def main(argv=None):

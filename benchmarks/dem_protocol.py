@@ -27,13 +27,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from lammps_inputs import runner, scene  # noqa: E402
+from lammps_inputs import runner, scene
 
 SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132}}
 DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",

@@ -19,15 +19,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from lammps_inputs import deck, runner, scene  # noqa: E402
+from lammps_inputs import deck, runner, scene
 
 PARAMS = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0, init="linear",
               t_max=400.0, t_production=200.0, steady_window=50.0, steady_tol=0.2, chunk_time=25.0,

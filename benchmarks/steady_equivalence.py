@@ -14,14 +14,11 @@ independent columns (the number of tracked columns in the runner: T, tau, sigma,
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from lammps_inputs import steady  # noqa: E402
+from lammps_inputs import steady
 
 
 def ar1(rng, n: int, dt: float, tau: float, cols: int) -> np.ndarray:

@@ -320,7 +320,6 @@ def test_drift_equivalence_pass_rates_on_ar1_series():
     """The equivalence test on AR(1) noise of known drift (benchmarks/steady_equivalence.py): at W = 4 P a
     stationary column passes 2 windows in >= 85 % of trials (theory 0.96); a drift biasing the production by 2
     of its errors passes in <= 3 % (theory 1e-4); at W = 2 P the stationary pass rate falls (theory 0.35)."""
-    sys.path.insert(0, str(ROOT))
     from benchmarks.steady_equivalence import pass_rate
 
     kw = dict(trials=60, tau=2.0, production=50.0, cols=1)
