@@ -14,7 +14,6 @@ independent columns (the number of tracked columns in the runner: T, tau, sigma,
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
