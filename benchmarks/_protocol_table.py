@@ -72,32 +72,32 @@ def replay(st, sc, s, window: float, production: float, every: float = 25.0) -> 
     return r
 
 
-def validation(out: Path, productions=(25.0, 50.0, 100.0), late: float = 500.0):
-    """The steady test against the long runs: per run and production P (W = 4 P), the first pass t_s and the
+def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (100.0, 500.0)), late: float = 500.0):
+    """The steady test against the long runs: per run and (production P, window W), the first pass t_s and the
     protocol profile [t_s, t_s + P] against the rest of the run after it (its last ``late`` d/V at most, at least
     150 d/V).  A false
     positive: certified, and the late window differs beyond errors (chi^2/slice > 2 in nu, u or T, or a scalar
     T_mean, tau/sigma, u_w more than 3 errors off)."""
-    print(f"# validation of the steady test (W = 4 P, replayed every 25 d/V) against each run's late window")
-    print("| run | run to | late window | P | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive |")
+    print(f"# validation of the steady test (replayed every 25 d/V) against the rest of each run")
+    print("| run | run to | late window | P / W | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive |")
     print("|---|---|---|---|---|---|---|---|")
     for d in sorted(q for q in out.iterdir() if (q / "run.json").exists()):
         st, sc, s = load(d)
         t_end = float(s["t"][-1])
-        for P in productions:
-            r = replay(st, sc, s, 4.0 * P, P)
+        for P, W in cases:
+            r = replay(st, sc, s, W, P)
             ts = r["t_steady"]
             if ts is None:
-                print(f"| {d.name} | {t_end:.0f} | - | {P:g} | not certified | - | - | - |")
+                print(f"| {d.name} | {t_end:.0f} | - | {P:g} / {W:g} | not certified | - | - | - |")
                 continue
             t_late = max(ts + P, t_end - late)      # the rest of the run after the protocol window, at most `late`
             if t_end - t_late < 150.0:
-                print(f"| {d.name} | {t_end:.0f} | - | {P:g} | {ts:.0f} | (less than 150 d/V after it) | - | - |")
+                print(f"| {d.name} | {t_end:.0f} | - | {P:g} / {W:g} | {ts:.0f} | (less than 150 d/V after it) | - | - |")
                 continue
             c = compare(window_profile(s, sc, ts, ts + P), window_profile(s, sc, t_late, t_end))
             zs = {k: c[k][0] / c[k][1] for k in ("T_mean", "tau_over_sigma", "u_w")}
             fp = any(c[k][0] > 2 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
-            print(f"| {d.name} | {t_end:.0f} | {t_late:.0f}-{t_end:.0f} | {P:g} | {ts:.0f} | "
+            print(f"| {d.name} | {t_end:.0f} | {t_late:.0f}-{t_end:.0f} | {P:g} / {W:g} | {ts:.0f} | "
                   + ", ".join(f"{c[k][0]:.2f} ({c[k][1]:.1f})" for k in FIELDS) + " | "
                   + ", ".join(f"{100 * c[k][0]:+.1f} % ({zs[k]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w"))
                   + f" | {'YES' if fp else 'no'} |")
@@ -106,7 +106,7 @@ def validation(out: Path, productions=(25.0, 50.0, 100.0), late: float = 500.0):
 def main(out: Path, a):
     validation(out, late=a.late)
     print()
-    P, W, late = a.production, 4.0 * a.production, a.late
+    P, W, late = a.production, a.window, a.late
     rows = []
     ref = None
     for d in sorted(p for p in out.iterdir() if (p / "run.json").exists()):
