@@ -9,7 +9,8 @@ pi/3), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall
 stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``kn`` (a fixed k_n: the hard
 reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
 ``T`` (run length in d/V), ``seed``; ``init=cont:RUN`` starts from the last dump of the finished run ``RUN``
-(a directory name under the output folder; same scene and seed, another e: continuation in e).  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
+(a directory name under the output folder; same scene and seed, another e: continuation in e);
+``extend=RUN,T=...`` runs a copy of the finished run ``RUN`` on to ``T``.  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
 ``k_n/sigma`` floor, ``fr=0.5``), the step (``nc`` 50, 30, 20, 15), the initial state (``init``/``wall``).
 
 Every case runs with a FIXED length ``T`` (``steady_check`` false, no dumps but two at the end): the protocol is
@@ -34,7 +35,7 @@ from lammps_inputs import runner, scene
 
 SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132}}
 DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",
-            "T": "800", "seed": "1"}
+            "T": "800", "seed": "1", "extend": ""}
 
 
 def parse_case(spec: str) -> dict:
@@ -99,8 +100,28 @@ def continue_from(prev: Path, d: Path):
     (d / "continued_from.txt").write_text(f"{prev}\n{last.name}\n")
 
 
+def extend_run(src: Path, d: Path, T: float) -> dict:
+    """A copy of the finished run ``src`` run on to ``T`` (its chunks kept: the same trajectory, longer): the run
+    control's t_max raised and the transient reopened (``lammps_inputs.runcontrol``)."""
+    import shutil
+
+    if not d.exists():
+        shutil.copytree(src, d, ignore=shutil.ignore_patterns("runner.log"))
+        st = json.loads((d / "run.json").read_text())
+        p = st.get("control") or {k: json.loads((d / "scene.json").read_text())["params"].get(k)
+                                   for k in ("t_max", "t_production", "steady_window", "steady_tol", "dump_every")}
+        st["control"] = p
+        (d / "run.json").write_text(json.dumps(st))
+    ctrl = json.loads((d / "run.json").read_text())["control"]
+    return {"t_max": T, "steady_window": float(ctrl["steady_window"]) * (1 - 1e-9)}   # a criterion change reopens
+
+
 def run_case(c: dict, out: Path) -> dict:
     d = out / case_name(c)
+    control = None
+    if c["extend"]:                            # run a finished run of this benchmark on to T
+        d = out / (c["extend"] + f"_to{float(c['T']):g}")
+        control = extend_run(out / c["extend"], d, float(c["T"]))
     if not (d / "scene.json").exists():
         if c["init"].startswith("cont:"):      # continuation from a finished run of this benchmark
             prev = out / c["init"][5:]
@@ -112,7 +133,7 @@ def run_case(c: dict, out: Path) -> dict:
             scene.make_scene(scene_params(c), d)
     with open(d / "runner.log", "a") as logf:
         t0 = time.perf_counter()
-        st = runner.run(d, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+        st = runner.run(d, log=lambda m: (logf.write(m + "\n"), logf.flush()), control=control)
     print(f"{d.name}: {st['status']}, {st['step']} steps, LAMMPS cpu {st['cpu_seconds']:.0f} s "
           f"(this call {time.perf_counter() - t0:.0f} s wall)", flush=True)
     return st
