@@ -32,12 +32,14 @@ def window_profile(s: dict, sc: dict, t0: float, t1: float, n_blocks: int = 5) -
     for k in FIELDS:
         b = np.array([bl[k] for bl in blocks])
         out["errors"][k] = b.std(axis=0, ddof=1) / math.sqrt(n_blocks)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        tos = (s["tau_bottom"][sel] + s["tau_top"][sel]) / (s["sigma_bottom"][sel] + s["sigma_top"][sel])
     sc_series = {"T_mean": s["T_mean"][sel],
-                 "tau_over_sigma": tos,
                  "u_w": 0.5 * (U[:, occ[0]] + 1.0 - U[:, occ[-1]])}
     out["scalars"] = {k: steady.mean_err(v, n_blocks) for k, v in sc_series.items()}
+    # tau/sigma: ratio of the block means of the walls' mean stresses (a sample interval may see no wall contact)
+    tb = steady.block_means(s["tau_bottom"][sel] + s["tau_top"][sel], n_blocks)
+    sb = steady.block_means(s["sigma_bottom"][sel] + s["sigma_top"][sel], n_blocks)
+    r = tb.sum() / sb.sum()
+    out["scalars"]["tau_over_sigma"] = (float(r), float(np.std(tb / sb, ddof=1) / math.sqrt(n_blocks)))
     return out
 
 
