@@ -23,5 +23,7 @@ dem:
   # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never
   # silently averaged as steady).
   t_max: 1200
-  t_production: 400
-  steady_window: 100
+  # the steady test (lammps_inputs.steady, issue 15) bounds every drift x t_production by the production's own
+  # error on two windows: it needs steady_window >= 4-5 t_production (benchmarks/results/steady_equivalence.txt)
+  t_production: 40
+  steady_window: 200

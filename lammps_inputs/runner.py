@@ -443,6 +443,12 @@ class Runner:
                  f"({self.chunk_steps * sc['dt']:.3g} d/V), t_max = {self.t_max:g}, steady window = "
                  f"{c['steady_window']:g}, production = {c['t_production']:g}; ranks {self.ranks} x threads "
                  f"{self.threads}; resuming at chunk {len(st['chunks'])} (t = {st['step'] * sc['dt']:.4g})")
+        if c["steady_window"] < 4.0 * c["t_production"]:
+            st["criterion_note"] = (f"steady_window = {c['steady_window']:g} < 4 t_production = {4 * c['t_production']:g}: "
+                                    f"the drift test's own noise is sqrt(12) (P/W)^1.5 = "
+                                    f"{12 ** 0.5 * (c['t_production'] / c['steady_window']) ** 1.5:.2f} production errors, "
+                                    f"so even a stationary run rarely passes (benchmarks/results/steady_equivalence.txt)")
+            self.log(f"[runner] warning: {st['criterion_note']}")
 
     def _next_chunk(self, st):
         """(nsteps, dump_every) of the next chunk; "end_transient" at t_max - t_production; None when done."""
