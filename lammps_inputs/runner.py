@@ -8,20 +8,23 @@ decisions (steady or not, dump interval) are functions of completed chunks only.
 state; a finished run (status not "running") is left untouched by a rerun.
 
 Phases:
-- transient: chunks without dumps; after each, the steady criterion (``lammps_inputs.steady``) is tested
-  on the last ``steady_window``; it ends when the criterion holds (status "steady"), when Haff cooling is
-  detected ("haff_cooling": ``steady.haff_check`` -- T_mean fallen below 5 % of its maximum with log-log slope
-  -2 +- 0.5 over the last half of the run, and the walls supplying at most 20 % of the dissipated power), or
-  when ``t_max - t_production`` is reached ("not_steady"; a decaying run says in ``reason`` what the Haff check
-  saw: slope, walls' share of the dissipation);
+- transient: chunks without dumps; after each, the steady test (``lammps_inputs.steady.evaluate``: no tracked
+  drift times ``t_production`` larger than the production's own error on each of the last two windows of
+  ``steady_window``, wall balance and symmetry on the last one) is applied; it ends when the test holds (status
+  "steady"), when Haff cooling is detected ("haff_cooling": ``steady.haff_check`` -- T_mean fallen below 5 % of
+  its maximum with log-log slope -2 +- 0.5 over the last half of the run, and the walls supplying at most 20 % of
+  the dissipated power), or when ``t_max - t_production`` is reached ("not_steady"; a decaying run says in
+  ``reason`` what the Haff check saw: slope, walls' share of the dissipation);
 - production: ``t_production`` more with per-atom and contact dumps every ``dump_every`` steps; unless
   given, ``dump_every`` = the decorrelation time of the slice profiles (integrated autocorrelation time of
   the per-slice counts and mean velocities over the steady window), but at most
   ``t_production / production_samples`` so that the window holds at least ``production_samples`` dumps.
 
 Outputs (besides LAMMPS's own): ``timeseries.csv`` (t, T_mean, wall forces per area, stresses, T_global, E_flow),
-``production_profile.csv`` (simple slice averages of nu, u, T over the production window, a quick look;
-``granpost`` does the real coarse-graining), ``run.json``.
+``production_profile.csv`` (slice averages of nu, u, T over the production window -- T without the within-slice
+shear variance -- and the slice stresses sigma_yy, sigma_xy from the per-atom virial averaged inside LAMMPS every
+``force_every`` steps, with block errors; ``granpost`` does the full coarse-graining from the dumps), ``run.json``
+(with ``stiffness_check``: max(1 - f_r) and min(k_n/sigma) on the measured profile, and ``restart_overhead``).
 """
 from __future__ import annotations
 
