@@ -105,9 +105,62 @@ def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (1
                   + f" | {'YES' if fp else 'no'} |")
 
 
+def equal_window(out: Path, ref: str, a0: float, a1: float, plot=None):
+    """Every run against the reference run on the same time window [a0, a1] (the flow drifts slowly: equal times
+    compare the protocols, not the drift): chi^2/slice and max|z| of nu, u, T; relative differences of T_mean,
+    tau/sigma, u_w; and the CPU each run spends to reach a1."""
+    rp = None
+    rows = []
+    e_ref = json.loads((out / ref / "scene.json").read_text())["e"]
+    for d in sorted(q for q in out.iterdir() if (q / "run.json").exists()):
+        st, sc, s = load(d)
+        if s["t"][-1] < a1 - 1e-6 or sc["e"] != e_ref:
+            continue
+        rows.append((d.name, sc["kn"], sc["dt"], st["cpu_seconds"] / s["t"][-1], window_profile(s, sc, a0, a1)))
+        if d.name == ref:
+            rp = rows[-1][-1]
+    if rp is None:
+        print(f"# reference {ref} not found or shorter than {a1}")
+        return
+    print(f"# against {ref} on t = [{a0:g}, {a1:g}] (5 block errors each)")
+    print("| run | k_n | dt | CPU s to t = a1 | nu | u | T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    pts = []
+    for name, kn, dt, cpu_per, pr in rows:
+        c = compare(pr, rp)
+        print(f"| {name} | {kn:.4g} | {dt:.3g} | {cpu_per * a1:.0f} | "
+              + " | ".join(f"{c[k][0]:.2f} / {c[k][1]:.1f}" for k in FIELDS) + " | "
+              + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in ("T_mean", "tau_over_sigma", "u_w")) + " |")
+        pts.append((name, cpu_per * a1, max(c[k][0] for k in FIELDS), abs(c["u_w"][0])))
+    if plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+        for name, cpu, chi, uw in pts:
+            lab = name.replace("pi5_", "").replace("_s1", "")
+            axs[0].scatter(cpu, chi, label=lab)
+            axs[1].scatter(cpu, 100 * uw, label=lab)
+        axs[0].set_ylabel("max chi^2/slice (nu, u, T) against the reference")
+        axs[1].set_ylabel("|relative difference of u_w| (%)")
+        for ax in axs:
+            ax.set_xlabel(f"CPU s to t = {a1:g} d/V")
+            ax.set_xscale("log")
+        axs[1].legend(fontsize=6)
+        fig.suptitle(f"against {ref}, t = [{a0:g}, {a1:g}] (shared 2-core machine; CPU s)")
+        fig.tight_layout()
+        fig.savefig(plot, dpi=110)
+
+
 def main(out: Path, a):
     validation(out, late=a.late)
     print()
+    if a.reference and a.equal_window:
+        a0, a1 = (float(x) for x in a.equal_window.split(","))
+        equal_window(out, a.reference, a0, a1, a.plot)
+        print()
     P, W, late = a.production, a.window, a.late
     rows = []
     ref = None
@@ -134,8 +187,6 @@ def main(out: Path, a):
         if a.reference and d.name == a.reference:
             ref = row
     _print(rows, ref, P, W, late, out)
-    if a.plot:
-        _plot(rows, ref, a.plot)
     return rows
 
 
@@ -177,21 +228,3 @@ def _print(rows, ref, P, W, late, out):
                   + " | " + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in ("T_mean", "tau_over_sigma", "u_w"))
                   + " |")
             r["vs_ref"] = c
-
-
-def _plot(rows, ref, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for r in rows:
-        if "vs_ref" in r:
-            ax.scatter(r["cpu_to"], r["vs_ref"]["u"][0], label=r["name"].replace("pi5_", "").replace("_s1", ""))
-    ax.set_xlabel("CPU s to certified steady + production")
-    ax.set_ylabel("chi^2/slice of u against the reference")
-    ax.set_xscale("log")
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)

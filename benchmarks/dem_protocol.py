@@ -1,7 +1,7 @@
 """DEM protocol: CPU to a certified steady profile (+ production) against its error, one axis at a time.
 
     python benchmarks/dem_protocol.py run   CASE [CASE ...]  [-o DIR]     # run (or resume) cases, one at a time
-    python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME] [--production 40] [--window 200] [--late 500] [--plot F]
+    python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME --equal-window A0,A1 [--plot F]] [--production 40] [--window 200] [--late 500]
 
 A CASE is ``key=value`` pairs joined by commas, e.g. ``scene=pi5,e=0.9,init=theory,wall=corrected,fr=0.04,nc=50,
 T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, H = 18, box 20 x 10, psi = pi/5 or
@@ -149,6 +149,7 @@ def main(argv=None):
     ap.add_argument("--window", type=float, default=200.0)
     ap.add_argument("--late", type=float, default=500.0)
     ap.add_argument("--plot", default=None)
+    ap.add_argument("--equal-window", default=None, help="a0,a1: every run against --reference on t = [a0, a1]")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
