@@ -17,7 +17,14 @@ scene:
   Lz: 10
   nu_bar: 0.45
   N: null
+  # start from the corrected-wall theory's profile (benchmarks/results/dem_protocol.txt, e = 0.9 thesis scene: the
+  # linear start follows the same trajectory ~500 d/V behind, towards the same state)
+  init: theory
+  theory_wall: corrected
 dem:
+  # the k_n/sigma floor binds (k_n = 1126 at e = 0.9): profiles within errors of the thesis protocol k_n = 2e5
+  # (benchmarks/results/dem_cost.txt, D vs A, two seeds) at 1/10 of its CPU; measured max(1 - f_r) 0.045
+  fr_tol: 0.05
   # Measured (3184 flowing spheres, dt = t_c/50, k_n = 2.0e4-3.0e4 from the f_r tolerance): 2.7-2.8e7
   # atom-steps/s per core on a free core, 480-620 LAMMPS CPU s per case. The runner stops the transient as soon as the
   # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never

@@ -3,7 +3,7 @@
 No physics here: this module turns the validated config into the list of cases and, per case, two files
 (contract: docs/CONTRACTS.md):
 
-- ``case.json``: the keys that define the scene (``SCENE_CONFIG_KEYS``: geometry, N or nu_bar, wall, init,
+- ``case.json``: the keys that define the scene (``SCENE_CONFIG_KEYS``: geometry, N or nu_bar, wall, init, theory_wall,
   seed, contact model), read by ``python -m lammps_inputs scene --params``. Only a change here rebuilds a
   scene (and throws its LAMMPS run away);
 - ``run_control.json``: how long and by which criterion the run goes on (``RUN_CONTROL_KEYS``), read by
@@ -24,7 +24,7 @@ from pathlib import Path
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
 #: config keys (section, key) that define a scene -> case.json (with e, psi, seed per case)
-SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init"),
+SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init", "theory_wall"),
                      "dem": ("kn", "fr_tol", "kn_over_sigma_min", "nc")}
 #: config keys of section ``dem`` that control the run, not the scene -> run_control.json
 RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "dump_every")

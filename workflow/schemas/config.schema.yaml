@@ -90,6 +90,10 @@ properties:
         enum: [rest, linear, theory]
         default: linear
         description: "initial state: 'rest', 'linear' (u from 0 to 1) or 'theory' (default 'linear', the thesis's second state: a rest start first forms an asymmetric state and relaxes to the same steady state several times more slowly, see docs/CONTRACTS.md)"
+      theory_wall:
+        enum: [richman, corrected, neutral]
+        default: richman
+        description: "wall model of the Couette theory whose profile sets the stiffness (f_r tolerance) and, with init 'theory', the initial state: 'richman', 'corrected' or 'neutral'"
       seeds:
         type: array
         minItems: 1
