@@ -31,6 +31,7 @@ dem:
   # silently averaged as steady).
   t_max: 1200
   # the steady test (lammps_inputs.steady, issue 15) bounds every drift x t_production by the production's own
-  # error on two windows: it needs steady_window >= 4-5 t_production (benchmarks/results/steady_equivalence.txt)
-  t_production: 40
-  steady_window: 200
+  # error on two windows: it needs steady_window >= 4-5 t_production (benchmarks/results/steady_equivalence.txt);
+  # 50 / 250 is the pair without a false positive on the long runs of benchmarks/results/dem_protocol.txt
+  t_production: 50
+  steady_window: 250

@@ -74,12 +74,14 @@ def replay(st, sc, s, window: float, production: float, every: float = 25.0) -> 
     return r
 
 
-def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (100.0, 500.0)), late: float = 500.0):
+def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (40.0, 250.0), (50.0, 250.0), (100.0, 500.0)),
+               late: float = 500.0):
     """The steady test against the long runs: per run and (production P, window W), the first pass t_s and the
     protocol profile [t_s, t_s + P] against the rest of the run after it (its last ``late`` d/V at most, at least
     150 d/V).  A false
-    positive: certified, and the late window differs beyond errors (chi^2/slice > 2 in nu, u or T, or a scalar
-    T_mean, tau/sigma, u_w more than 3 errors off)."""
+    positive: certified, and the late window differs beyond errors: chi^2/slice > 4 in nu, u or T (5-block errors of
+    one run underestimate the seed-to-seed scatter by F = 1.6-2.3, benchmarks/results/dem_cost.txt, so chi^2/slice
+    up to ~F^2 is agreement), or a scalar T_mean, tau/sigma, u_w more than 3 errors off."""
     print(f"# validation of the steady test (replayed every 25 d/V) against the rest of each run")
     print("| run | run to | late window | P / W | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive |")
     print("|---|---|---|---|---|---|---|---|")
@@ -98,7 +100,7 @@ def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (1
                 continue
             c = compare(window_profile(s, sc, ts, ts + P), window_profile(s, sc, t_late, t_end))
             zs = {k: c[k][0] / c[k][1] for k in ("T_mean", "tau_over_sigma", "u_w")}
-            fp = any(c[k][0] > 2 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
+            fp = any(c[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
             print(f"| {d.name} | {t_end:.0f} | {t_late:.0f}-{t_end:.0f} | {P:g} / {W:g} | {ts:.0f} | "
                   + ", ".join(f"{c[k][0]:.2f} ({c[k][1]:.1f})" for k in FIELDS) + " | "
                   + ", ".join(f"{100 * c[k][0]:+.1f} % ({zs[k]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w"))

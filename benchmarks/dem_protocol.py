@@ -1,7 +1,7 @@
 """DEM protocol: CPU to a certified steady profile (+ production) against its error, one axis at a time.
 
     python benchmarks/dem_protocol.py run   CASE [CASE ...]  [-o DIR]     # run (or resume) cases, one at a time
-    python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME --equal-window A0,A1 [--plot F]] [--production 40] [--window 200] [--late 500]
+    python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME --equal-window A0,A1 [--plot F]] [--production 50] [--window 250] [--late 500]
 
 A CASE is ``key=value`` pairs joined by commas, e.g. ``scene=pi5,e=0.9,init=theory,wall=corrected,fr=0.04,nc=50,
 T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, H = 18, box 20 x 10, psi = pi/5 or
@@ -145,8 +145,8 @@ def main(argv=None):
     ap.add_argument("cases", nargs="*")
     ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/runs")
     ap.add_argument("--reference", default=None)
-    ap.add_argument("--production", type=float, default=40.0)
-    ap.add_argument("--window", type=float, default=200.0)
+    ap.add_argument("--production", type=float, default=50.0)
+    ap.add_argument("--window", type=float, default=250.0)
     ap.add_argument("--late", type=float, default=500.0)
     ap.add_argument("--plot", default=None)
     ap.add_argument("--equal-window", default=None, help="a0,a1: every run against --reference on t = [a0, a1]")
