@@ -156,12 +156,30 @@ def equal_window(out: Path, ref: str, a0: float, a1: float, plot=None):
         fig.savefig(plot, dpi=110)
 
 
+def pairs(out: Path, spec: str):
+    """Windows of two runs compared (``RUN:a0:a1=RUN:a0:a1;...``): does another start land in the same state?"""
+    print("# start against start: chi^2/slice / max|z| of nu, u, T; relative difference +- error of T_mean, tau/sigma, u_w")
+    print("| run A [window] | run B [window] | nu | u | T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|---|")
+    for pair in filter(None, spec.split(";")):
+        (na, a0, a1), (nb, b0, b1) = (x.split(":") for x in pair.split("="))
+        sa, sb = (load(out / n) for n in (na, nb))
+        pa = window_profile(sa[2], sa[1], float(a0), float(a1))
+        pb = window_profile(sb[2], sb[1], float(b0), float(b1))
+        c = compare(pa, pb)
+        print(f"| {na} [{a0}, {a1}] | {nb} [{b0}, {b1}] | " + " | ".join(f"{c[k][0]:.2f} / {c[k][1]:.1f}" for k in FIELDS)
+              + " | " + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in ("T_mean", "tau_over_sigma", "u_w")) + " |")
+
+
 def main(out: Path, a):
     validation(out, late=a.late)
     print()
     if a.reference and a.equal_window:
         a0, a1 = (float(x) for x in a.equal_window.split(","))
         equal_window(out, a.reference, a0, a1, a.plot)
+        print()
+    if a.pairs:
+        pairs(out, a.pairs)
         print()
     P, W, late = a.production, a.window, a.late
     rows = []

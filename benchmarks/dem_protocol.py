@@ -150,6 +150,7 @@ def main(argv=None):
     ap.add_argument("--late", type=float, default=500.0)
     ap.add_argument("--plot", default=None)
     ap.add_argument("--equal-window", default=None, help="a0,a1: every run against --reference on t = [a0, a1]")
+    ap.add_argument("--pairs", default=None, help="RUN:a0:a1=RUN:a0:a1;...: windows of two runs compared")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
