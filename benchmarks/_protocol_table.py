@@ -116,7 +116,7 @@ def equal_window(out: Path, ref: str, a0: float, a1: float, plot=None):
     e_ref = json.loads((out / ref / "scene.json").read_text())["e"]
     for d in sorted(q for q in out.iterdir() if (q / "run.json").exists()):
         st, sc, s = load(d)
-        if s["t"][-1] < a1 - 1e-6 or sc["e"] != e_ref:
+        if s["t"][-1] < a1 - 1.0 or sc["e"] != e_ref:
             continue
         rows.append((d.name, sc["kn"], sc["dt"], st["cpu_seconds"] / s["t"][-1], window_profile(s, sc, a0, a1)))
         if d.name == ref:
