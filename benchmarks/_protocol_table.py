@@ -171,6 +171,24 @@ def pairs(out: Path, spec: str):
               + " | " + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in ("T_mean", "tau_over_sigma", "u_w")) + " |")
 
 
+def slow_trace(out: Path, step: float = 100.0):
+    """Per run and per ``step`` d/V: T_mean, tau/sigma, mean wall slip u_w, u and nu of the second occupied slice,
+    core (central half) nu and T: the slow mode."""
+    print(f"# slow-mode trace per {step:g} d/V (runner per-slice series): T_mean (1e-3), tau/sigma, u_w, u and nu of the "
+          f"2nd occupied slice, core nu, core T (1e-3)")
+    for d in sorted(q for q in out.iterdir() if (q / "run.json").exists()):
+        st, sc, s = load(d)
+        print(d.name)
+        for a0 in np.arange(0.0, s["t"][-1] - 1.0, step):
+            p = window_profile(s, sc, a0, a0 + step)
+            f, occ, sc_ = p["fields"], p["occ"], p["scalars"]
+            ns = len(f["nu"])
+            q = ns // 4
+            print(f"  {a0:5.0f}-{a0 + step:5.0f}: {1e3 * sc_['T_mean'][0]:.4f} {sc_['tau_over_sigma'][0]:.4f} "
+                  f"{sc_['u_w'][0]:.4f} {f['u'][occ[1]]:.4f} {f['nu'][occ[1]]:.3f} {np.mean(f['nu'][q:ns - q]):.4f} "
+                  f"{1e3 * np.mean(f['T'][q:ns - q]):.3f}")
+
+
 def main(out: Path, a):
     validation(out, late=a.late)
     print()
@@ -180,6 +198,9 @@ def main(out: Path, a):
         print()
     if a.pairs:
         pairs(out, a.pairs)
+        print()
+    if a.trace:
+        slow_trace(out)
         print()
     P, W, late = a.production, a.window, a.late
     rows = []
