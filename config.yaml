@@ -17,10 +17,9 @@ scene:
   Lz: 10
   nu_bar: 0.45
   N: null
-  # start from the corrected-wall theory's profile (benchmarks/results/dem_protocol.txt, e = 0.9 thesis scene: the
-  # linear start follows the same trajectory ~500 d/V behind, towards the same state)
-  init: theory
-  theory_wall: corrected
+  # proposed, not the default (benchmarks/results/dem_protocol.txt): `init: theory` with `theory_wall: corrected` is
+  # ~500 d/V ahead of the linear start at e = 0.9, pi/5 (same state), but it needs a converged theory for every case
+  # (a scene with init theory fails without one, e.g. e = 0.2) and at pi/3, e = 0.8 the DEM drifts far from it
 dem:
   # the k_n/sigma floor binds (k_n = 1126 at e = 0.9): profiles within errors of the thesis protocol k_n = 2e5
   # (benchmarks/results/dem_cost.txt, D vs A, two seeds) at 1/10 of its CPU; measured max(1 - f_r) 0.045
