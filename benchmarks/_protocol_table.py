@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from lammps_inputs import deck as _deck, runner, steady
+from lammps_inputs.formats import SPHERE_VOLUME
 
 FIELDS = ("nu", "u", "T")
 
@@ -24,7 +25,7 @@ def window_profile(s: dict, sc: dict, t0: float, t1: float, n_blocks: int = 5) -
     def fields(c, u, tt):
         n = c.sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
-            return {"nu": n / len(c) * math.pi / 6 / vol, "u": (c * u).sum(0) / n, "T": (c * tt).sum(0) / n}
+            return {"nu": n / len(c) * SPHERE_VOLUME / vol, "u": (c * u).sum(0) / n, "T": (c * tt).sum(0) / n}
 
     blocks = [fields(c, u, tt) for c, u, tt in zip(np.array_split(C, n_blocks), np.array_split(U, n_blocks),
                                                    np.array_split(T, n_blocks))]

@@ -51,6 +51,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .formats import SPHERE_MASS, SPHERE_VOLUME
+
 
 def block_means(x: np.ndarray, n_blocks: int) -> np.ndarray:
     """Means of ``n_blocks`` consecutive equal blocks along axis 0 (the tail remainder is dropped at the start)."""
@@ -240,7 +242,7 @@ def tracked_quantities(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, 
     q4 = ns // 4
     lower = np.arange(ns) < ns // 2
     upper = np.arange(ns) >= ns - ns // 2
-    m = np.pi / 6.0
+    m = SPHERE_MASS
     return {
         "T_mean": np.asarray(T, float),
         "tau": 0.5 * (np.asarray(tau_bot, float) + np.asarray(tau_top, float)),
@@ -297,7 +299,7 @@ def _symmetry(cr: _Criteria, C: np.ndarray, U: np.ndarray, slice_volume: float, 
 
     half = len(C) // 2
     nall, uall = prof(C, U)
-    nu_of = lambda n: n * (np.pi / 6.0) / slice_volume  # noqa: E731
+    nu_of = lambda n: n * SPHERE_VOLUME / slice_volume  # noqa: E731
     asym = lambda nu: float(np.max(np.abs(nu - nu[::-1])))  # noqa: E731
     occ = (nall >= 1) & (nall[::-1] >= 1)
     a_nu = asym(nu_of(nall))
