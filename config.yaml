@@ -31,6 +31,7 @@ dem:
   t_max: 1200
   # the steady test (lammps_inputs.steady, issue 15) bounds every drift x t_production by the production's own
   # error on two windows: it needs steady_window >= 4-5 t_production (benchmarks/results/steady_equivalence.txt);
-  # 50 / 250 is the pair without a false positive on the long runs of benchmarks/results/dem_protocol.txt
+  # 50 / 250: no false positive on the 1000-1500 d/V runs of benchmarks/results/dem_protocol.txt; on the 2500 d/V
+  # run its t = 750 certification agrees with the last 500 d/V in T_mean, tau/sigma, u_w but not in the profiles
   t_production: 50
   steady_window: 250
