@@ -131,7 +131,7 @@ def deck_text(*, interaction_lines: list[str], H: float, box, n_slices: int, sam
     lines_int, wall_ids = flat_wall_fixes(interaction_lines, H)
     return (_deck_start(header, default_nsteps, sample_every) + "\n".join(lines_int) + "\n"
             + _deck_motion_and_forces(dt, wall_ids, force_every, sample_every, wall_area)
-            + _deck_local_fields(H, n_slices) + _deck_dumps() + _deck_run(sample_every))
+            + _deck_local_fields(H, n_slices, force_every, sample_every) + _deck_dumps() + _deck_run(sample_every))
 
 
 def _deck_start(header: str, default_nsteps: int, sample_every: int) -> str:
@@ -200,8 +200,9 @@ fix             wallforce all ave/time {int(force_every)} {int(sample_every) // 
 """
 
 
-def _deck_local_fields(H: float, n_slices: int) -> str:
-    """Instantaneous per-slice count, mean velocity and mean |v|^2 of the flowing spheres (fix ave/chunk)."""
+def _deck_local_fields(H: float, n_slices: int, force_every: int, sample_every: int) -> str:
+    """Instantaneous per-slice count, mean velocity, mean |v|^2 and height moments of the flowing spheres, and the
+    per-slice virial sums (fix ave/chunk)."""
     ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
     width = (yhi_s - ylo_s) / n_slices
     return f"""# ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
