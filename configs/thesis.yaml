@@ -14,15 +14,18 @@ scene:
   Lz: 10
   N: null
   nu_bar: {"pi/5": 0.45, "pi/3": 0.44}
+  # two replicas per case, combined with replica-calibrated errors (granpost combine, workflow/rules/chapter6.smk)
+  seeds: [1, 2]
+  init: theory
+  theory_wall: corrected
 dem:
-  # Measured per-case cost at N ~ 3132-3184 (one core, k_n from the f_r tolerance, dt = t_c/50): at pi/5, where
-  # the unreachable flat-wall fixes are left out, 0.56-0.6 CPU s per d/V (default config run: 388 CPU s for
-  # 687 d/V at e = 0.8, 2.7e7 atom-steps/s); at pi/3 (flat walls kept) 0.76 CPU s per d/V (e = 0.7,
-  # benchmarks/dem_steady_time.py). A steady case costs about (t_steady + 1000) d/V x 0.6-0.8 s = 12-20 CPU min;
-  # a case that never becomes steady (rest starts, e = 0.2) runs to t_max: ~40-50 CPU min. ranks 2 halves the
-  # wall time (SLURM: tasks = 2).
-  # The thesis averaged over >= 2000 time steps; we average over 1000 d/V (millions of steps).
-  t_max: 4000
-  t_production: 1000
-  steady_window: 200
+  # Protocol (benchmarks/results/dem_protocol.txt, issue 15): k_n at the k_n/sigma floor (fr_tol 0.05 from
+  # config.yaml: ~0.16 CPU s per d/V at N ~ 3184), the equivalence steady test with steady_window = 5 x
+  # t_production (at W/P = 5 a stationary series passes 98 % of evaluations and one whose drift biases the
+  # production by 1.5 errors passes none, benchmarks/results/steady_equivalence.txt), and a start from the corrected-wall theory's profile (scene.init
+  # below), which is ~500 d/V ahead of the linear start at e = 0.9, pi/5 and reaches the same state there.
+  # A case costs 2 x steady_window + t_production = 1100 d/V at least (~3 CPU min), t_max (~8 CPU min) at most.
+  t_max: 3000
+  t_production: 100
+  steady_window: 500
   ranks: 2
