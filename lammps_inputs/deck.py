@@ -37,7 +37,14 @@ from .formats import ATOM_COLUMNS, CONTACT_COLUMNS, TOP_WALL_VELOCITY, TYPE_BOTT
 # fix ave/time columns (after the step), in this order
 TS_COLUMNS = ["bot_glued_fx", "bot_glued_fy", "top_glued_fx", "top_glued_fy",
               "bot_flat_fx", "bot_flat_fy", "top_flat_fx", "top_flat_fy", "T_flow_lmp"]
-SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2"]
+SLICE_COLUMNS = ["chunk", "coord", "count", "vx", "vy", "vz", "v2", "y", "yy", "yvx", "yvy", "yvz"]
+# fix ave/time (mode vector) of compute stress/mop/profile across y planes: row, plane height, then the
+# momentum flux through the plane (LAMMPS pressure sign: compression positive), kinetic and configurational
+MOP_COLUMNS = ["row", "coord", "kin_xy", "kin_yy", "kin_zy", "conf_xy", "conf_yy", "conf_zy"]
+# fix ave/chunk of the per-atom virial (compute stress/atom ... virial: minus the pair virial, units stress x volume),
+# summed per slice (norm none), sampled every force_every steps and averaged over each sample interval; with the
+# per-slice velocity moments for the kinetic part
+VIRIAL_COLUMNS = ["chunk", "coord", "count", "wyy", "wxy", "vxvy", "vyvy"]
 
 
 def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> dict:
@@ -124,7 +131,7 @@ def deck_text(*, interaction_lines: list[str], H: float, box, n_slices: int, sam
     lines_int, wall_ids = flat_wall_fixes(interaction_lines, H)
     return (_deck_start(header, default_nsteps, sample_every) + "\n".join(lines_int) + "\n"
             + _deck_motion_and_forces(dt, wall_ids, force_every, sample_every, wall_area)
-            + _deck_local_fields(H, n_slices) + _deck_dumps() + _deck_run(sample_every))
+            + _deck_local_fields(H, n_slices, force_every, sample_every) + _deck_dumps() + _deck_run(sample_every))
 
 
 def _deck_start(header: str, default_nsteps: int, sample_every: int) -> str:
@@ -193,14 +200,22 @@ fix             wallforce all ave/time {int(force_every)} {int(sample_every) // 
 """
 
 
-def _deck_local_fields(H: float, n_slices: int) -> str:
-    """Instantaneous per-slice count, mean velocity and mean |v|^2 of the flowing spheres (fix ave/chunk)."""
+def _deck_local_fields(H: float, n_slices: int, force_every: int, sample_every: int) -> str:
+    """Instantaneous per-slice count, mean velocity, mean |v|^2 and height moments of the flowing spheres, and the
+    per-slice virial sums (fix ave/chunk)."""
     ylo_s, yhi_s = -0.5, H + 0.5            # slices cover every reachable flowing-sphere centre
     width = (yhi_s - ylo_s) / n_slices
     return f"""# ---- local fields: {n_slices} slices of width {width:.6g} over y in [{ylo_s:g}, {yhi_s:g}], instantaneous
 compute         slab flow chunk/atom bin/1d y {ylo_s:.17g} {width:.17g} bound y {ylo_s:.17g} {yhi_s:.17g} units box discard no
 variable        v2 atom vx*vx+vy*vy+vz*vz
-fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
+# height moments (y, y^2, y v): the runner removes the within-slice shear variance from T (runner.slice_temperature)
+variable        ypos atom y
+variable        yy atom y*y
+variable        yvx atom y*vx
+variable        yvy atom y*vy
+variable        yvz atom y*vz
+fix             slices flow ave/chunk ${{sample}} 1 ${{sample}} slab vx vy vz v_v2 v_ypos v_yy v_yvx v_yvy v_yvz norm sample file chunks/slices.${{chunk}}.txt format " %.12g"
+{virial_profile_lines(force_every, sample_every)}
 
 """
 
@@ -237,6 +252,36 @@ thermo_modify   norm no lost error
 run             ${{nsteps}}
 write_restart   restart/rst.${{chunk}}
 """
+
+
+def stress_profile_lines(ylo: float, width: float, mop_every: int, sample_every: int) -> str:
+    """Method-of-planes stress (Todd et al. 1995) on the slice boundaries every ``mop_every`` steps, averaged over
+    each sample interval into ``chunks/mop.K.txt`` (columns ``MOP_COLUMNS``).  Not in the default deck (only
+    benchmarks/dem_stress_mop.py adds it): one evaluation loops over every pair for every plane, every 10 steps it
+    cost twice the whole time stepping (thesis scene, 21 planes), once per sample interval (~200 steps) ~+18 %, and
+    its kinetic part (momentum of the spheres crossing a plane within ONE step) is so noisy when sampled that
+    rarely that the per-plane errors were 14 % (sigma_yy) and 140 % (sigma_xy) against 2 % and 4 % for the
+    per-atom virial summed per slice every force_every steps (``virial_profile_lines``)."""
+    if sample_every % mop_every:
+        raise ValueError(f"sample_every = {sample_every} must be a multiple of mop_every = {mop_every}")
+    return (f"# ---- stresses across the slice boundaries (method of planes, all pairs incl. flow-glued), averaged in LAMMPS\n"
+            f"compute         mop all stress/mop/profile y {ylo:.17g} {width:.17g} kin conf\n"
+            f"fix             mopave all ave/time {int(mop_every)} {int(sample_every) // int(mop_every)} ${{sample}} "
+            f"c_mop[*] mode vector file chunks/mop.${{chunk}}.txt format \" %.12g\"")
+
+
+def virial_profile_lines(force_every: int, sample_every: int) -> str:
+    """Per-slice sums of the per-atom pair virial of the flowing spheres (each contact's virial split half to each
+    sphere, point kernel) and the moments v_x v_y, v_y v_y, every ``force_every`` steps (like the wall forces: five
+    times per contact duration), averaged over each sample interval: ``chunks/virial.K.txt`` (``VIRIAL_COLUMNS``).
+    The stress of slice k: ``sigma_yy = -(sum w_yy)/V_k + (kinetic)``, ``sigma_xy = +(sum w_xy)/V_k - (kinetic)``
+    (runner.virial_stress)."""
+    return (f"# ---- per-atom pair virial summed per slice (every {int(force_every)} steps), for the slice stresses\n"
+            f"compute         pvir flow stress/atom NULL virial\n"
+            f"variable        vxvy atom vx*vy\n"
+            f"variable        vyvy atom vy*vy\n"
+            f"fix             virial flow ave/chunk {int(force_every)} {int(sample_every) // int(force_every)} ${{sample}} "
+            f"slab c_pvir[2] c_pvir[4] v_vxvy v_vyvy norm none file chunks/virial.${{chunk}}.txt format \" %.12g\"")
 
 
 def slice_centres(H: float, n_slices: int) -> np.ndarray:
