@@ -344,7 +344,7 @@ def compare_case(case_dir, g0: str = "thesis", *, dem=None, scene=None, run=None
     out = dict(case=case_dir.name, case_dir=str(case_dir), e=e, psi=psi, psi_label=params.get("psi_label"),
                seed=params.get("seed", scene.get("seed")), H=H, nu_bar_scene=scene.get("nu_bar"),
                N=scene.get("N"), status=run.get("status", "unknown"), run_reason=str(run.get("reason", "")), cpu_seconds=cpu_seconds(run), dem=q,
-               theory={})
+               stiffness=run.get("stiffness_check", {}), theory={})
     yd = np.asarray(dem["y"], float)[m]
     for tf in (theory_files(case_dir) if theory is None else theory_files_from(theory)):
         p = read_profile(tf.path)
@@ -373,8 +373,18 @@ SUMMARY_COLUMNS = [
     "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_theory", "tau_over_sigma_dem",
     "tau_over_sigma_dem_err", "tau_over_sigma_theory", "sigma_over_tau_dem", "sigma_over_tau_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_mean_dem", "trapped_layer_dem", "trapped_layer_dem_err",
-    "x_momentum_drift_significant", "cpu_seconds", "run_reason",
+    "x_momentum_drift_significant", "max_1_minus_fr", "min_kn_over_sigma", "stiffness_ok", "cpu_seconds",
+    "run_reason",
 ]
+
+
+def _stiffness_columns(chk: dict) -> dict:
+    """max(1 - f_r), min(k_n/sigma) on the measured profile and whether both are within tolerance (run.json's
+    ``stiffness_check``, lammps_inputs.runner.stiffness_check); blank for a run without it."""
+    if not chk:
+        return dict(max_1_minus_fr="", min_kn_over_sigma="", stiffness_ok="")
+    return dict(max_1_minus_fr=chk.get("max_1_minus_fr", ""), min_kn_over_sigma=chk.get("min_kn_over_sigma", ""),
+                stiffness_ok=chk.get("ok", ""))
 
 
 def summary_rows(comparisons: list[dict]) -> list[dict]:
@@ -388,7 +398,7 @@ def summary_rows(comparisons: list[dict]) -> list[dict]:
                     slip_ratio_dem=d["slip_ratio"], slip_ratio_dem_err=d["slip_ratio_err"],
                     nu_mean_dem=d["nu_mean"], trapped_layer_dem=d.get("trapped_layer", float("nan")),
                     trapped_layer_dem_err=d.get("trapped_layer_err", float("nan")), cpu_seconds=c["cpu_seconds"],
-                    run_reason=c.get("run_reason", ""),
+                    run_reason=c.get("run_reason", ""), **_stiffness_columns(c.get("stiffness", {})),
                     x_momentum_drift_significant=d.get("x_momentum_drift_significant", ""))
         if not c["theory"]:
             rows.append(dict(base, wall="", nu_bar_source="", converged="", message="no theory solution"))

@@ -51,13 +51,17 @@ def no_solution_lines(cmp: dict) -> list[str]:
 
 
 # ------------------------------------------------------------------------------------------------
-def plot_case(case_dir, out, cmp: dict | None = None):
-    """nu, u, T profiles of one case: DEM (error bars) against every theory solution."""
+def plot_case(case_dir, out, cmp: dict | None = None, *, dem_path=None, theory_paths=None):
+    """nu, u, T profiles of one case: DEM (error bars) against every theory solution.
+
+    The workflow passes the declared files (``cmp``, ``dem_path``, ``theory_paths``); without them the case
+    folder's ``compare.json``, ``profiles.h5`` and ``theory_*.h5`` are read."""
     plt = _plt()
     case_dir = Path(case_dir)
     if cmp is None:
         cmp = json.loads((case_dir / "compare.json").read_text())
-    dem = read_profile(case_dir / "profiles.h5")
+    dem = read_profile(dem_path or case_dir / "profiles.h5")
+    theory = C.theory_files(case_dir) if theory_paths is None else C.theory_files_from(theory_paths)
     m = C.gap_mask(dem, cmp["H"])
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.8), sharey=True)
     labels = {"nu": r"$\nu$", "u": r"$u/V$", "T": r"$T/V^2$"}
@@ -66,7 +70,7 @@ def plot_case(case_dir, out, cmp: dict | None = None):
         err = dem.errors.get(f)
         ax.errorbar(np.asarray(dem[f])[m], y, xerr=None if err is None else np.asarray(err)[m], fmt="o",
                     ms=4, color="k", mfc="none", capsize=2, label=f"DEM ({cmp['status']})")
-        for tf in C.theory_files(case_dir):
+        for tf in theory:
             t = cmp["theory"].get(tf.label)
             if t is None or not t["converged"]:
                 continue
@@ -317,9 +321,12 @@ def plot_across(cmps, outdir, fit_out=None, thesis_a=7.3, thesis_b=8.6, g0="thes
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m granpost.plots", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    a = sub.add_parser("case", help="profiles of one case folder")
-    a.add_argument("case_dir")
+    a = sub.add_parser("case", help="profiles of one case")
+    a.add_argument("case_dir", help="case folder (its files are read where no explicit input is given)")
     a.add_argument("-o", "--output", required=True)
+    a.add_argument("--compare", help="compare.json of the case")
+    a.add_argument("--dem", help="profiles.h5 of the case")
+    a.add_argument("--theory", nargs="*", help="theory_<label>.h5 files to draw (default: the folder's)")
     b = sub.add_parser("across", help="figures across cases from compare.json files")
     b.add_argument("inputs", nargs="+")
     b.add_argument("-o", "--outdir", required=True)
@@ -329,7 +336,8 @@ def main(argv=None) -> int:
     b.add_argument("--g0", default="thesis")
     args = ap.parse_args(argv)
     if args.cmd == "case":
-        plot_case(args.case_dir, args.output)
+        cmp = json.loads(Path(args.compare).read_text()) if args.compare else None
+        plot_case(args.case_dir, args.output, cmp, dem_path=args.dem, theory_paths=args.theory)
     else:
         cmps = [json.loads(Path(f).read_text()) for f in args.inputs]
         plot_across(cmps, args.outdir, args.fit, args.thesis_a, args.thesis_b, g0=args.g0)

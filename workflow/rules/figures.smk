@@ -3,7 +3,6 @@
 
 rule plot_case:
     input:
-        # granpost.plots case reads these from the case folder
         cmp=f"{R}/{{case}}/compare.json",
         dem=f"{R}/{{case}}/profiles.h5",
         theory=theory_inputs,
@@ -20,7 +19,8 @@ rule plot_case:
     log:
         f"{R}/{{case}}/logs/plot_case.log",
     shell:
-        "python -m granpost.plots case {params.casedir} -o {output} > {log} 2>&1"
+        "python -m granpost.plots case {params.casedir} --compare {input.cmp} --dem {input.dem} "
+        "--theory {input.theory} -o {output} > {log} 2>&1"
 
 
 rule figures:
