@@ -21,6 +21,8 @@ configfile: str(Path(workflow.basedir) / "config.yaml")
 
 include: "workflow/rules/common.smk"
 
+include: "workflow/rules/homogeneous.smk"
+
 
 rule all:
     input:
@@ -29,6 +31,7 @@ rule all:
         expand(f"{R}/figures/{{fig}}.png", fig=FIGURES),
         expand(f"{R}/{{case}}/profiles.png", case=CASES),
         ([f"{R}/theory_figures"] if config["theory_figures"] else []),
+        ([f"{HR}/summary.csv", f"{HR}/figures"] if HPOINTS else []),
 
 
 include: "workflow/rules/case.smk"
@@ -36,3 +39,4 @@ include: "workflow/rules/dem.smk"
 include: "workflow/rules/theory.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/chapter6.smk"

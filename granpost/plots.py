@@ -8,12 +8,12 @@
     stress_ratio.png (Fig. 6.12), slip_velocity.png (Fig. 6.7a), slip_correction.png (Fig. 6.7b: our fit of
     exp(a - b e) with its 1-sigma band beside the thesis's a = 7.3, b = 8.6), collapse_f1_f2.png (Fig. 6.5,
     sigma/T and tau/(T^(1/2) u') against nu with theory f1, f2 from theory.kinetic) and
-    temperature_time.png (Fig. 6.3, mean temperature against time).
+    temperature_time.png (Fig. 6.3, mean temperature against time, about the global and the local mean velocity).
+The thesis-layout figures (fig6_3 ... fig6_12) are :mod:`granpost.chapter6`.
 """
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from granpost import compare as C
+from lammps_inputs.timeseries import read_timeseries
 from theory.profiles import read_profile
 
 WALL_COLORS = {"richman": "tab:red", "corrected": "tab:green", "neutral": "tab:blue"}
@@ -50,13 +51,17 @@ def no_solution_lines(cmp: dict) -> list[str]:
 
 
 # ------------------------------------------------------------------------------------------------
-def plot_case(case_dir, out, cmp: dict | None = None):
-    """nu, u, T profiles of one case: DEM (error bars) against every theory solution."""
+def plot_case(case_dir, out, cmp: dict | None = None, *, dem_path=None, theory_paths=None):
+    """nu, u, T profiles of one case: DEM (error bars) against every theory solution.
+
+    The workflow passes the declared files (``cmp``, ``dem_path``, ``theory_paths``); without them the case
+    folder's ``compare.json``, ``profiles.h5`` and ``theory_*.h5`` are read."""
     plt = _plt()
     case_dir = Path(case_dir)
     if cmp is None:
         cmp = json.loads((case_dir / "compare.json").read_text())
-    dem = read_profile(case_dir / "profiles.h5")
+    dem = read_profile(dem_path or case_dir / "profiles.h5")
+    theory = C.theory_files(case_dir) if theory_paths is None else C.theory_files_from(theory_paths)
     m = C.gap_mask(dem, cmp["H"])
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.8), sharey=True)
     labels = {"nu": r"$\nu$", "u": r"$u/V$", "T": r"$T/V^2$"}
@@ -65,7 +70,7 @@ def plot_case(case_dir, out, cmp: dict | None = None):
         err = dem.errors.get(f)
         ax.errorbar(np.asarray(dem[f])[m], y, xerr=None if err is None else np.asarray(err)[m], fmt="o",
                     ms=4, color="k", mfc="none", capsize=2, label=f"DEM ({cmp['status']})")
-        for tf in C.theory_files(case_dir):
+        for tf in theory:
             t = cmp["theory"].get(tf.label)
             if t is None or not t["converged"]:
                 continue
@@ -259,20 +264,6 @@ def plot_collapse(cmps, out, g0="thesis"):
     _save(fig, out)
 
 
-def read_timeseries(path) -> dict[str, np.ndarray]:
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
-        return {}
-    out = {}
-    for k in rows[0]:
-        try:
-            out[k] = np.array([float(r[k]) for r in rows])
-        except (TypeError, ValueError):
-            continue
-    return out
-
-
 def plot_temperature_time(cmps, out):
     """Fig. 6.3: space-averaged temperature against time, one panel per psi, log-log, Haff slope -2."""
     plt = _plt()
@@ -288,7 +279,10 @@ def plot_temperature_time(cmps, out):
             if "t" not in ts or "T_mean" not in ts:
                 continue
             ok = (ts["t"] > 0) & (ts["T_mean"] > 0)
-            ax.plot(ts["t"][ok], ts["T_mean"][ok], "-", lw=1, label=f"e={c['e']:g} ({c['status']})")
+            line, = ax.plot(ts["t"][ok], ts["T_mean"][ok], "--", lw=1, label=f"e={c['e']:g} ({c['status']})")
+            if "T_global" in ts:  # about the global mean velocity: the thesis's T-bar (granpost.chapter6.fig6_3)
+                okg = (ts["t"] > 0) & (ts["T_global"] > 0)
+                ax.plot(ts["t"][okg], ts["T_global"][okg], "-", lw=1, color=line.get_color())
             if ok.any():
                 tmax = max(tmax, float(ts["t"][ok].max()))
                 if c["status"] == "haff_cooling":
@@ -300,7 +294,8 @@ def plot_temperature_time(cmps, out):
         ax.set_yscale("log")
         ax.set_xlabel(r"$tV/d$")
         ax.set_ylabel(r"$\bar T/V^2$")
-        ax.set_title(f"{_psi_text(cs[0])} (thesis Fig. 6.3)")
+        ax.set_title(f"{_psi_text(cs[0])} (thesis Fig. 6.3): solid about the global mean velocity (thesis), "
+                     "dashed about the local one", fontsize=8)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     _save(fig, out)
@@ -326,9 +321,12 @@ def plot_across(cmps, outdir, fit_out=None, thesis_a=7.3, thesis_b=8.6, g0="thes
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m granpost.plots", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    a = sub.add_parser("case", help="profiles of one case folder")
-    a.add_argument("case_dir")
+    a = sub.add_parser("case", help="profiles of one case")
+    a.add_argument("case_dir", help="case folder (its files are read where no explicit input is given)")
     a.add_argument("-o", "--output", required=True)
+    a.add_argument("--compare", help="compare.json of the case")
+    a.add_argument("--dem", help="profiles.h5 of the case")
+    a.add_argument("--theory", nargs="*", help="theory_<label>.h5 files to draw (default: the folder's)")
     b = sub.add_parser("across", help="figures across cases from compare.json files")
     b.add_argument("inputs", nargs="+")
     b.add_argument("-o", "--outdir", required=True)
@@ -338,7 +336,8 @@ def main(argv=None) -> int:
     b.add_argument("--g0", default="thesis")
     args = ap.parse_args(argv)
     if args.cmd == "case":
-        plot_case(args.case_dir, args.output)
+        cmp = json.loads(Path(args.compare).read_text()) if args.compare else None
+        plot_case(args.case_dir, args.output, cmp, dem_path=args.dem, theory_paths=args.theory)
     else:
         cmps = [json.loads(Path(f).read_text()) for f in args.inputs]
         plot_across(cmps, args.outdir, args.fit, args.thesis_a, args.thesis_b, g0=args.g0)

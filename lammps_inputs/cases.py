@@ -3,7 +3,7 @@
 No physics here: this module turns the validated config into the list of cases and, per case, two files
 (contract: docs/CONTRACTS.md):
 
-- ``case.json``: the keys that define the scene (``SCENE_CONFIG_KEYS``: geometry, N or nu_bar, wall, init,
+- ``case.json``: the keys that define the scene (``SCENE_CONFIG_KEYS``: geometry, N or nu_bar, wall, init, theory_wall,
   seed, contact model), read by ``python -m lammps_inputs scene --params``. Only a change here rebuilds a
   scene (and throws its LAMMPS run away);
 - ``run_control.json``: how long and by which criterion the run goes on (``RUN_CONTROL_KEYS``), read by
@@ -21,13 +21,18 @@ import math
 import re
 from pathlib import Path
 
+from theory.io import write_json_atomic, write_text
+
+from . import runcontrol as _runcontrol
+
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
 #: config keys (section, key) that define a scene -> case.json (with e, psi, seed per case)
-SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init"),
+SCENE_CONFIG_KEYS = {"scene": ("H", "Lx", "Lz", "nu_bar", "N", "wall", "init", "theory_wall"),
                      "dem": ("kn", "fr_tol", "kn_over_sigma_min", "nc")}
-#: config keys of section ``dem`` that control the run, not the scene -> run_control.json
-RUN_CONTROL_KEYS = ("t_max", "t_production", "steady_window", "steady_tol", "dump_every")
+#: config keys of section ``dem`` that control the run, not the scene -> run_control.json (defined by the runner's
+#: run control, lammps_inputs.runcontrol, which refuses any other key)
+RUN_CONTROL_KEYS = tuple(_runcontrol.RUN_CONTROL_KEYS)
 #: config keys of section ``dem`` passed as command-line flags of the LAMMPS job (its MPI/OpenMP layout)
 LAYOUT_KEYS = ("ranks", "threads")
 
@@ -244,19 +249,12 @@ def write_json_if_changed(params: dict, path) -> bool:
     text = json.dumps(params, indent=2, sort_keys=True) + "\n"
     if path.exists() and path.read_text() == text:
         return False
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    write_text(path, text)
     return True
 
 
 def write_case_json(params: dict, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(params, indent=2, sort_keys=True) + "\n")
-    tmp.replace(path)
+    write_json_atomic(path, params, sort_keys=True)
 
 
 def fit_layout(ranks: int, threads: int, granted: int) -> tuple[int, int]:

@@ -41,6 +41,9 @@ RUN_CONTROL_KEYS = {
     "dump_every": "steps between dumps, integer >= 1, or null (from the decorrelation time)",
 }
 CRITERION_KEYS = ("steady_window", "steady_tol")
+#: parameter keys of scene.json that do not define the scene: the run control, the layout and the runner's protocol
+#: switches (every other validated parameter is scene identity, see :func:`same_scene`)
+NOT_SCENE_KEYS = (*RUN_CONTROL_KEYS, "ranks", "threads", "production_samples", "steady_check")
 STATE_FILE = "state.json"
 CONTROL_FILE = "run_control.json"
 
@@ -73,6 +76,16 @@ def read_control(path) -> dict:
     except (OSError, json.JSONDecodeError) as exc:
         raise ValueError(f"--control {path}: cannot read a JSON object ({exc})") from None
     return validate_control(control, where=f"--control {path}")
+
+
+def same_scene(recorded: dict, params: dict) -> bool:
+    """Whether case parameters ``params`` define the scene already built from ``recorded`` (scene.json "params"):
+    every validated key but the run control, the layout, the protocol switches and the workflow's bookkeeping."""
+    from .scene import PASS_THROUGH, validate_params
+
+    a, b = validate_params(params), dict(recorded)
+    keys = set(a) - set(NOT_SCENE_KEYS) - set(PASS_THROUGH)
+    return all(k in b and a[k] == b[k] for k in keys)
 
 
 def effective_params(scene_params: dict, control: dict | None) -> dict:
@@ -172,5 +185,31 @@ def reconcile(st: dict, p: dict, rundir, dt: float, log=print) -> dict:
     elif in_production and ("dump_every" in changed or _production_dumps(rundir) == 0):
         _rewind_production(rundir, st, "dump_every changed" if "dump_every" in changed else
                            "production dumps missing", log)
+    _sweep_stale_dumps(rundir, st, log)
     st["control"] = new
     return st
+
+
+def _dump_step(f: Path) -> int | None:
+    try:
+        return int(f.name.split(".")[1])
+    except (IndexError, ValueError):
+        return None
+
+
+def _sweep_stale_dumps(rundir: Path, st: dict, log) -> None:
+    """Dumps that do not belong to the current production window (e.g. an old window Snakemake restored after a
+    failed rerun) move to superseded/, so that the profiles never mix two windows."""
+    d = rundir / "dump"
+    if not d.is_dir():
+        return
+    step0 = st["production"]["step0"] if st.get("phase") == "production" and "production" in st else None
+    stale = [f for f in d.iterdir() if step0 is None or (_dump_step(f) is not None and _dump_step(f) < step0)]
+    if stale:
+        dest = rundir / "superseded" / f"stale.{len(st.get('superseded', []))}"
+        dest.mkdir(parents=True, exist_ok=True)
+        for f in stale:
+            shutil.move(str(f), dest / f.name)
+        st.setdefault("superseded", []).append({"why": "dumps outside the current production window",
+                                                "dumps": len(stale), "status": st.get("status_transient")})
+        log(f"[runner] {len(stale)} dump files outside the current production window moved to {dest.name}")

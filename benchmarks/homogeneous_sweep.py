@@ -1,0 +1,138 @@
+"""Homogeneous simple shear (Lees-Edwards) sweeps: the 12-point nu sweep at e = 0.7, mu = 0, and speed against error.
+
+Runs every point (nice'd, one LAMMPS at a time, resumable: finished points are skipped) under RUNS, measures it with
+granpost.homogeneous, prints the DEM-vs-theory table (f1, f2, L, T, p, tau/p per nu) and the error of T and p against
+the production strain (the same runs, production windows truncated to 5, 10, 20 strain units: the baseline is the
+full window), and writes summary.csv there. Usage:
+
+    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure] [--production 20]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+NU_SWEEP = (0.05, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.53, 0.56, 0.58, 0.60, 0.62)
+# the two densest points need longer windows for 2 % on p (error ~ window^-1/2, measured at 5/10/20 strain units)
+PRODUCTION = {0.60: 25.0, 0.62: 40.0}
+SETS = {
+    "nu": [dict(e=0.7, mu=0.0, nu=nu, **({"strain_production": PRODUCTION[nu]} if nu in PRODUCTION else {}))
+           for nu in NU_SWEEP],
+    "mu0.1": [dict(e=0.7, mu=0.1, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
+    "mu0.5": [dict(e=0.7, mu=0.5, nu=nu) for nu in (0.1, 0.3, 0.5, 0.56)],
+    # fixed sigma_yy d/K = s at gamma_dot = 1: I ~ (nu/(s k_n))^(1/2), so k_n = 0.55/(s I^2) sets the inertial number
+    "pressure": sorted([dict(mode="pressure", e=0.7, mu=0.0, nu=0.5, sigma_dK=s, kn=round(0.55 / (s * I * I), -1))
+                        for s, Is in ((1e-3, (0.5, 0.2, 0.1)), (1e-4, (0.5, 0.2, 0.1)), (1e-5, (0.5,)))
+                        for I in Is], key=lambda p: p["kn"]),        # cheapest first
+    # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
+    "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
+    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
+              for I in (0.5, 0.2, 0.1)],
+}
+
+
+def _name(pt: dict) -> str:
+    if pt.get("mode") != "pressure" and pt.get("kn"):
+        return f"nu_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}_kn{pt['kn']:g}"
+    if pt.get("mode") == "pressure":
+        return f"pressure_e{pt['e']:g}_mu{pt['mu']:g}_s{pt['sigma_dK']:g}_kn{pt['kn']:g}"
+    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"
+
+
+def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Path]:
+    from lammps_inputs.homogeneous import run_point
+
+    dirs = []
+    for pt in points:
+        d = runs / _name(pt)
+        t0 = time.process_time()
+        st = run_point(d, dict(common, **pt), log=lambda s: None)
+        log(f"{d.name}: cpu {st['cpu_seconds']:.1f} s (this call {time.process_time() - t0:.1f} s), "
+            f"wall {st['wall_seconds']:.1f} s, strain {st['strain']:.1f}")
+        dirs.append(d)
+    return dirs
+
+
+def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0, 40.0)) -> list[tuple]:
+    """(window, rel err T, rel err p, T, p) on production windows truncated to the first `window` strain units."""
+    from granpost.homogeneous import blocked_scalars, series
+
+    point = json.loads((d / "point.json").read_text())
+    ser = series(np.load(d / "samples.npz")["samples"], point)
+    out = []
+    for w in windows:
+        keep = ser["strain"] <= ser["strain"][0] + w
+        if keep.sum() < 16 or w > ser["strain"][-1] - ser["strain"][0] + 1e-6:
+            continue
+        sc = blocked_scalars({k: v[keep] for k, v in ser.items()}, point)
+        out.append((w, sc["T"][1] / sc["T"][0], sc["p"][1] / sc["p"][0], sc["T"][0], sc["p"][0]))
+    return out
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """nu | f1 | f2 | L | T | p | tau/p: DEM +- error, theory, deviation in % (and in errors); Q6, status, CPU."""
+    def cell(r, k, th):
+        v, e, t = r[k], r[k + "_err"], r[th]
+        dev = 100 * (v / t - 1)
+        return f"{v:.4g} ± {e:.2g} / {t:.4g} ({dev:+.1f} %, {(v - t) / e:+.0f}σ)"
+    head = ("| nu | k_n | f_r | f1 DEM / th | f2 DEM / th | L DEM / th | T DEM / th | p DEM / th | tau/p DEM / th "
+            "| Q6 | status | CPU s |\n|" + "---|" * 12)
+    lines = [head]
+    for r in rows:
+        lines.append(f"| {r['nu']:.2f} | {r['kn']:.3g} | {r['f_r']:.3f} | {cell(r, 'f1', 'f1_th')} | "
+                     f"{cell(r, 'f2', 'f2_th')} | {cell(r, 'L', 'L_th')} | {cell(r, 'T', 'T_th')} | "
+                     f"{cell(r, 'p', 'p_th')} | {cell(r, 'tau_over_p', 'tau_over_p_th')} | {r['q6']:.3f} | "
+                     f"{r['status']} | {r['cpu_seconds']:.0f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("runs")
+    ap.add_argument("--set", default="nu", choices=sorted(SETS))
+    ap.add_argument("--production", type=float, default=20.0)
+    ap.add_argument("--transient", type=float, default=10.0)
+    ap.add_argument("--kn-max", type=float, default=2e6)
+    ap.add_argument("--no-truncation", action="store_true")
+    a = ap.parse_args(argv)
+    runs = Path(a.runs)
+    common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
+                  frame_strain=0.5, chunk_strain=10.0)
+    dirs = run_set(runs, SETS[a.set], common)
+    rows = []
+    for d in dirs:
+        m = measure_point(d)
+        write_point_h5(m, d / "point.h5")
+        rows.append(summary_row(m))
+    write_summary(rows, runs / f"summary_{a.set}.csv")
+    print(f"\nset {a.set}: e, mu, nu, kn, f_r(DEM T), T (+-), T_th, p (+-), p_th, tau/p, th | f1, f1_th | f2, f2_th |"
+          " L, L_th | Q6 | D/(tau gd) | status | CPU s")
+    for r in rows:
+        print(f"{r['e']:.2f} {r['mu']:.2f} {r['nu']:.3f} {r['kn']:9.3g} {r['f_r']:.3f} | {r['T']:.4g} +- {r['T_err']:.2g}"
+              f" {r['T_th']:.4g} | {r['p']:.4g} +- {r['p_err']:.2g} {r['p_th']:.4g} | {r['tau_over_p']:.4f} "
+              f"{r['tau_over_p_th']:.4f} | {r['f1']:.4g} +- {r['f1_err']:.2g} {r['f1_th']:.4g} | {r['f2']:.4g} +- "
+              f"{r['f2_err']:.2g} {r['f2_th']:.4g} | {r['L']:.3f} +- {r['L_err']:.2g} {r['L_th']:.3f} | {r['q6']:.3f} | "
+              f"{r['D_over_tau_gd']:.3f} +- {r['D_over_tau_gd_err']:.2g} | {r['status']} | {r['cpu_seconds']:.0f}")
+    print("\nREADME table (DEM f_r-corrected vs rigid theory, thesis g0; dev = DEM/theory - 1)")
+    print(markdown_table(rows))
+    tot = sum(r["cpu_seconds"] for r in rows)
+    print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
+    print("\nspeed against error: production strain window -> relative error of T, p (block errors)")
+    for d, r in zip(dirs, rows):
+        te = truncated_errors(d)
+        st = json.loads((d / "state.json").read_text())
+        cpu_per_strain = r["cpu_seconds"] / st["strain"]
+        print(f"nu {r['nu']:.3f}: CPU {cpu_per_strain:.2f} s per strain unit; " + "; ".join(
+            f"{w:g}: T {100 * eT:.2f} %, p {100 * ep:.2f} %" for w, eT, ep, _, _ in te))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
