@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from theory.packing import NU_RCP
+
 __all__ = ["theory_lines", "plot_all"]
 
 
@@ -27,7 +29,7 @@ def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -
 
     ee = effective_e(e, mu)
     m = _material(ee, mu)
-    top = min(m.nu_s, 0.636) if g0 != "carnahan_starling" else 0.636
+    top = min(m.nu_s, NU_RCP) if g0 != "carnahan_starling" else NU_RCP
     nu = np.linspace(0.01, top - 0.01, 400)
     fn = kin.functions(nu, ee, m.nu_s, g0=g0)
     L = np.ones_like(nu) if L_one else kin.correlation_length_shear(nu, ee)
