@@ -8,7 +8,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("theory", "lammps_inputs", "granpost")
 MAX_LINES = 80
 # long functions other work on this branch's siblings is splitting (remove once merged)
-PENDING = {"theory/couette.py:solve"}  # split on the theory branch (issue 10/12), not merged yet
+PENDING: set[str] = set()  # functions allowed over the limit while a split is under way (none now)
 
 
 def long_functions(root: Path = ROOT) -> dict[str, int]:

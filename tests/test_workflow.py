@@ -100,7 +100,8 @@ def test_default_thesis_and_smoke_configs_are_valid():
     assert len(set(es)) >= 3 and es[-1] - es[0] >= 0.15 - 1e-9 and all(p["H"] == 18 for p in cs.values())
     t = cases.validate_config(_merged(yaml.safe_load((ROOT / "configs/thesis.yaml").read_text())))
     ts = cases.cases(t)
-    assert len(ts) == 14
+    # 14 (e, psi) cases, each in two seed replicas (combined with replica-calibrated errors)
+    assert len(ts) == 28 and {p["seed"] for p in ts.values()} == {1, 2}
     assert sorted({p["e"] for p in ts.values()}) == [0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98]
     # nu_bar per psi (the thesis's 0.45 at pi/5, 0.44 at pi/3); N follows from it in the lattice-fitted box
     assert all(p["N"] is None and p["Lx"] == 20 and p["Lz"] == 10 for p in ts.values())
@@ -184,8 +185,8 @@ def test_default_dag(tmp_path):
 def test_thesis_dag(tmp_path):
     r = smk("-n", "--cores", 2, "--directory", tmp_path, "--configfile", ROOT / "configs/thesis.yaml", check=True)
     c = job_counts(r.stdout + r.stderr)
-    assert c["lammps"] == 14 and c["theory_scene"] == 42 and c["theory_dem"] == 42
-    assert "e0.200_psipi3_s1" in r.stdout and "e0.980_psipi5_s1" in r.stdout
+    assert c["lammps"] == 28 and c["theory_scene"] == 84 and c["theory_dem"] == 84
+    assert "e0.200_psipi3_s1" in r.stdout and "e0.980_psipi5_s2" in r.stdout
 
 
 def test_slurm_profile_dry_run(tmp_path):
@@ -579,21 +580,24 @@ def test_kill_and_rerun_does_not_redo_finished_cases(tmp_path):
     assert (res / "summary.csv").exists()
 
 
-def test_nonconverged_theory_is_recorded_not_fatal(tmp_path):
-    """e = 0.2 with the corrected slip has no steady solution (perfect slip): the rule records it and succeeds."""
+def test_near_slip_theory_is_returned_with_its_flag(tmp_path):
+    """e = 0.2 with the corrected slip: the theory returns its near-perfect-slip solution (no threshold refusal,
+    issue 10) with the flag and the bulk shear in the file, and the workflow carries on. (A theory that does not
+    converge is recorded, not fatal: granpost.compare.record_theory_failure, tests/test_compare.py.)"""
     cfg = tmp_path / "e02.yaml"
     cfg.write_text("e: [0.2]\ntheory:\n  walls: [corrected, neutral]\n")
     r = smk("--cores", 2, "--directory", tmp_path, "--configfile", SMOKE, cfg, "--until", "theory_scene",
             timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
-    from granpost.compare import theory_converged, theory_message
+    from granpost.compare import theory_converged
     from theory.profiles import read_profile
 
     d = tmp_path / "results" / "smoke" / "e0.200_psipi5_s1"
     p = read_profile(d / "theory_corrected.h5")
-    assert not theory_converged(p) and p.attrs["failure"] == "not_converged"
-    assert "perfect slip" in theory_message(p)
-    assert theory_converged(read_profile(d / "theory_neutral.h5"))
+    assert theory_converged(p) and bool(p.attrs["near_perfect_slip"])
+    assert 0 < float(p.attrs["bulk_shear"]) < 0.01
+    n = read_profile(d / "theory_neutral.h5")
+    assert theory_converged(n) and not bool(n.attrs["near_perfect_slip"])
 
 
 def test_lammps_layout_fits_the_granted_cores():
