@@ -38,6 +38,7 @@ from granpost.kernels import segment_weights
 from granpost.profile import profile_run
 from lammps_inputs.formats import TYPE_FLOW
 from theory.kinetic import functions
+from benchmarks._figures import save_figure
 
 
 def slice_ratios(F: dict, e: float) -> dict:
@@ -163,9 +164,7 @@ def plot_collapse(run: Path, e: float, res: dict, path: Path):
     a2.set_xlabel("y (d)")
     a1.set_title(f"{run.parent.name if run.name == 'run' else run.name}: e = {e:g}", fontsize=9)
     a1.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    print(f"# figure: {path}")
+    save_figure(fig, path)
 
 
 if __name__ == "__main__":

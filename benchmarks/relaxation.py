@@ -28,6 +28,7 @@ from scipy.optimize import curve_fit
 from lammps_inputs.formats import SPHERE_VOLUME as SPHERE_VOL
 from lammps_inputs.runner import load_series
 from theory.kinetic import functions
+from benchmarks._figures import save_figure
 
 
 def bin_series(t: np.ndarray, q: np.ndarray, width: float):
@@ -131,9 +132,7 @@ def plot_relaxation(curves, path: Path):
         ax.set_ylabel({"X": "central-half mass fraction X", "u1": "first-slice slip u_1", "T_c": "core T"}[name])
     for ax in axs:
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    print(f"# figure: {path}")
+    save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -89,20 +89,8 @@ def _g(x) -> str:
     return "n/a" if x is None else f"{x:.3g}"
 
 
-def _numeric_rows(path: Path, ncol: int) -> np.ndarray:
-    rows = []
-    with open(path) as fh:
-        for line in fh:
-            if line.startswith("#"):
-                continue
-            parts = line.split()
-            if len(parts) == ncol:
-                rows.append(parts)
-    return np.array(rows, dtype=float).reshape(-1, ncol)
-
-
-def _vector_blocks(path: Path, ncol: int) -> tuple[np.ndarray, np.ndarray]:
-    """A ``fix ave/chunk`` or ``fix ave/time mode vector`` file: (steps, rows[n_blocks, n_rows, ncol])."""
+def _split_rows(path: Path, ncol: int) -> tuple[list, list]:
+    """A LAMMPS fix output file split into its data rows of ``ncol`` fields and its block headers (2-3 fields)."""
     heads, rows = [], []
     with open(path) as fh:
         for line in fh:
@@ -113,6 +101,17 @@ def _vector_blocks(path: Path, ncol: int) -> tuple[np.ndarray, np.ndarray]:
                 rows.append(parts)
             elif len(parts) in (2, 3):
                 heads.append(float(parts[0]))
+    return heads, rows
+
+
+def _numeric_rows(path: Path, ncol: int) -> np.ndarray:
+    """A ``fix ave/time`` scalar file: rows[n, ncol]."""
+    return np.array(_split_rows(path, ncol)[1], dtype=float).reshape(-1, ncol)
+
+
+def _vector_blocks(path: Path, ncol: int) -> tuple[np.ndarray, np.ndarray]:
+    """A ``fix ave/chunk`` or ``fix ave/time mode vector`` file: (steps, rows[n_blocks, n_rows, ncol])."""
+    heads, rows = _split_rows(path, ncol)
     arr = np.array(rows, dtype=float)
     return np.array(heads, dtype=np.int64), arr.reshape(len(heads), -1, ncol)
 
