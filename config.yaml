@@ -1,9 +1,10 @@
 # Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95) at psi = pi/5 in the thesis's
 # scene: H = 18, 20 x 10 box (realized 19.98 x 10.18 after the lattice fit), nu_bar = 0.45 (3184 spheres).
-# Measured from a fresh clone: 31 min 30 s wall on this 2-core machine while other benchmarks shared it
-# (LAMMPS 0.5-0.6 CPU s per d/V); e = 0.95 steady at t = 366 d/V, e = 0.9 at t = 630, e = 0.8 NOT steady by
-# t = 800 (its dense core still compacts; reported not_steady, README "Slow core compaction"). Raise dem.t_max
-# to give e = 0.8 time (the finished runs resume from their checkpoints, no scene is rebuilt). A narrower box was tried and is NOT the default: benchmarks/box_size.py could not show
+# Measured from a fresh clone of 31b7b08: 6 min 55 s wall, 577 CPU s on this 2-core machine (mostly free cores);
+# with this protocol (linear start, the equivalence steady test of lammps_inputs.steady) e = 0.95 ends steady and
+# e = 0.8, 0.9 end NOT steady at t_max = 1200 (drift: the dense core still compacts, README "DEM protocol").
+# Raising dem.t_max resumes the finished runs from their checkpoints (no scene is rebuilt). A narrower box was
+# tried and is NOT the default: benchmarks/box_size.py could not show
 # its profiles unchanged within errors (benchmarks/results/box_size.txt).
 #
 # Every key, its allowed range and its default are in workflow/schemas/config.schema.yaml (the ONE place
