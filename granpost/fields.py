@@ -142,6 +142,22 @@ class Contacts:
         return Contacts(self.id1[rows], self.id2[rows], self.branch[rows], self.force[rows])
 
 
+def applied_velocities(atoms: Atoms, dt, mass, integrated=(1,)):
+    """The velocities LAMMPS evaluated the dumped step's forces with, and each atom's mass: the half-step
+    ``v(t + dt/2) = v(t + dt) - (dt/2) F/m`` of integrated atoms, the imposed velocity of moved (glued) ones."""
+    typ = atoms.type
+    mtab = np.zeros(int(typ.max()) + 1)
+    for t_, m_ in dict(mass).items():
+        if int(t_) < mtab.size:
+            mtab[int(t_)] = float(m_)
+    m_at = mtab[typ]
+    if np.any(m_at <= 0):
+        raise ValueError("contact forces: an atom type without mass in the scene")
+    integ = np.isin(typ, np.asarray(integrated, dtype=np.int64))
+    vh = atoms.vel - np.where(integ[:, None], 0.5 * dt * atoms.force / m_at[:, None], 0.0)
+    return vh, m_at
+
+
 def hooke_contact_forces(atoms: Atoms, r1, r2, l, kn, gamma_n, dt, mass, integrated=(1,)):
     """The frictionless ``gran/hooke`` contact forces exactly as LAMMPS applied them in the dumped step.
 
@@ -156,16 +172,7 @@ def hooke_contact_forces(atoms: Atoms, r1, r2, l, kn, gamma_n, dt, mass, integra
     relative (0.7 % at e = 0.7, n_c = 50), systematically, in a way that depends on the domain decomposition.
     The tests check these forces against LAMMPS's per-atom forces to 1e-6.
     """
-    typ = atoms.type
-    mtab = np.zeros(int(typ.max()) + 1)
-    for t_, m_ in dict(mass).items():
-        if int(t_) < mtab.size:
-            mtab[int(t_)] = float(m_)
-    m_at = mtab[typ]
-    if np.any(m_at <= 0):
-        raise ValueError("contact forces: an atom type without mass in the scene")
-    integ = np.isin(typ, np.asarray(integrated, dtype=np.int64))
-    vh = atoms.vel - np.where(integ[:, None], 0.5 * dt * atoms.force / m_at[:, None], 0.0)
+    vh, m_at = applied_velocities(atoms, dt, mass, integrated)
     m1, m2 = m_at[r1], m_at[r2]
     meff = m1 * m2 / (m1 + m2)
     rsq = (l * l).sum(axis=1)

@@ -72,13 +72,20 @@ def slip_fit(model, psi, slip_a=None, slip_b=None):
     return a, b
 
 
-def richman_h(nu0, e, psi, f2, g0):
+#: the three bracket layouts of (6.16) (module docstring): "printed" (the default), "bounded" (2(1 - cos psi) +
+#: 5F/(sqrt2 J) as the whole denominator), "inner" (5F/(sqrt2 J) inside the 2/3 bracket)
+H_READINGS = ("printed", "bounded", "inner")
+
+
+def richman_h(nu0, e, psi, f2, g0, reading: str = "printed"):
     """Richman's slip coefficient h (6.16) at wall concentration ``nu0`` (array ok).
 
     ``f2`` and ``g0`` are the kinetic functions at ``nu0``; J is recovered from (4.47)
     f2 = 8/(5 sqrt(pi)) nu G J and F from (3.42b), so the same kinetic theory is used in the bulk and at
-    the wall.  Bracket layout: see the module docstring.
+    the wall.  Bracket layout ``reading``: one of :data:`H_READINGS`, see the module docstring.
     """
+    if reading not in H_READINGS:
+        raise ValueError(f"reading of Richman's h (6.16) must be one of {H_READINGS}, got {reading!r}")
     nu0 = np.asarray(nu0, float)
     G = nu0 * g0
     F = 1.0 / (4.0 * G) + (1.0 + e) / 2.0
@@ -86,9 +93,13 @@ def richman_h(nu0, e, psi, f2, g0):
     B = np.pi * (1.0 + 5.0 / (8.0 * G)) / (12.0 * np.sqrt(2.0))
     s2 = np.sin(psi) ** 2
     one_m_cos = 1.0 - np.cos(psi)
-    return (2.0 / 3.0) * (1.0 + 5.0 * F * (1.0 + B) * s2 / (2.0 * np.sqrt(2.0) * J)) / (2.0 * one_m_cos) + 5.0 * F / (
-        np.sqrt(2.0) * J
-    )
+    num = 1.0 + 5.0 * F * (1.0 + B) * s2 / (2.0 * np.sqrt(2.0) * J)
+    extra = 5.0 * F / (np.sqrt(2.0) * J)
+    if reading == "bounded":
+        return (2.0 / 3.0) * num / (2.0 * one_m_cos + extra)
+    if reading == "inner":
+        return (2.0 / 3.0) * (num / (2.0 * one_m_cos) + extra)
+    return (2.0 / 3.0) * num / (2.0 * one_m_cos) + extra
 
 
 @dataclass
