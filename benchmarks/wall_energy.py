@@ -268,11 +268,65 @@ def print_slip(rows: list[dict]) -> None:
               f"{th['inner']:8.3f} {th['corrected']:9.3f} {r['S'] / th['printed']:9.3f} {r['S'] / th['inner']:8.3f}")
 
 
+def print_prefactor_fit(rows: list[dict]) -> None:
+    """Per psi: the weighted mean c over walls and cases, its chi^2/dof (one constant prefactor?), and per e."""
+    print("# dissipation prefactor c per psi (weighted mean over walls and cases; chi2/dof tests one constant c)")
+    for psi in sorted({r["psi"] for r in rows}):
+        rr = [r for r in rows if r["psi"] == psi]
+        c, w = np.array([r["c"] for r in rr]), np.array([r["ce"] for r in rr]) ** -2.0
+        m = float((c * w).sum() / w.sum())
+        chi = float(((c - m) ** 2 * w).sum() / max(len(c) - 1, 1))
+        per_e = ", ".join(f"e = {e:g}: {np.mean([r['c'] for r in rr if r['e'] == e]):.3f}"
+                          for e in sorted({r['e'] for r in rr}))
+        print(f"#   psi = {psi:.4f}: c = {m:.3f} +- {w.sum() ** -0.5:.3f} (chi2/dof {chi:.1f}, {len(c)} walls); {per_e}")
+
+
+def plot_energy(rows: list[dict], slip_runs, path: Path) -> None:
+    """c against e (both psi) with the two candidate prefactors; S/S_printed against e (also slip-only runs)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from benchmarks._figures import save_figure
+
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+    mk = {round(math.pi / 5, 4): ("o", "pi/5"), round(math.pi / 3, 4): ("s", "pi/3")}
+    for r in rows:
+        m, lab = mk.get(round(r["psi"], 4), ("x", f"{r['psi']:.3f}"))
+        axs[0].errorbar(r["e"], r["c"], r["ce"], fmt=m, color="C0" if lab == "pi/5" else "C3", ms=5)
+    for v, name in ((walls.SQRT_PI_2, "sqrt(pi/2) (printed)"), (SQRT_2_PI, "sqrt(2/pi)")):
+        axs[0].axhline(v, ls="--", color="k" if "printed" in name else "0.5", lw=1, label=name)
+    axs[0].plot([], [], "o", color="C0", label="DEM, pi/5 (H = 8)")
+    axs[0].plot([], [], "s", color="C3", label="DEM, pi/3 (H = 8)")
+    axs[0].set_xlabel("e")
+    axs[0].set_ylabel("c = D / ((1-e) k(psi) sigma T0^1/2)")
+    axs[0].legend(fontsize=7)
+    srows = rows + [r for run in slip_runs for r in slip_rows(Path(run))]
+    for r in srows:
+        m, lab = mk.get(round(r["psi"], 4), ("x", ""))
+        if math.isfinite(r["S_th"]["printed"]):
+            axs[1].errorbar(r["e"], r["S"] / r["S_th"]["printed"], r["Se"] / r["S_th"]["printed"], fmt=m,
+                            color="C0" if lab == "pi/5" else "C3", ms=5, alpha=0.8)
+    ee = np.linspace(0.65, 1.0, 50)
+    a, b = walls.THESIS_SLIP_FIT["slip_a"], walls.THESIS_SLIP_FIT["slip_b"]
+    axs[1].plot(ee, np.exp(a - b * ee) / walls.SQRT_PI_2, "k:", label="corrected (6.29) / Richman printed")
+    axs[1].axhline(1.0, color="k", lw=1, ls="--", label="Richman, printed (6.16)")
+    axs[1].axhline(float(np.mean([r["S_th"]["inner"] / r["S_th"]["printed"] for r in rows])), color="0.5", lw=1,
+                   ls="--", label="Richman, inner reading")
+    axs[1].set_xlabel("e")
+    axs[1].set_ylabel("S / (sqrt(pi/2) h_printed)")
+    axs[1].legend(fontsize=7)
+    save_figure(fig, path)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("cmd", choices=["run", "table", "slip"])
     ap.add_argument("items", nargs="+")
     ap.add_argument("-o", "--outdir", default="/work/scratch/s2-physics/wall_energy")
+    ap.add_argument("--plot", type=Path, help="table: figure of c and S against e (png)")
+    ap.add_argument("--slip-runs", nargs="*", default=[], help="table --plot: more finished runs for the slip panel")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         out = Path(a.outdir)
@@ -282,6 +336,9 @@ def main(argv=None):
     elif a.cmd == "table":
         rows = [r for run in a.items for r in energy_rows(Path(run))]
         print_energy(rows)
+        print_prefactor_fit(rows)
+        if a.plot:
+            plot_energy(rows, a.slip_runs, a.plot)
     else:
         print_slip([r for run in a.items for r in slip_rows(Path(run))])
 

@@ -1,0 +1,94 @@
+"""Issue 14, question 3: the onset of homogeneous cooling at low e -- energy-balance detector per time window.
+
+    /work/wt/wrun python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
+
+RUN_DIR: a lammps_inputs run folder (the sweep's e = 0.2, 0.5, 0.6 cases, theory start; benchmarks/dem_protocol.py's
+linear starts).  From the runner's series (lammps_inputs.runner.load_series) in consecutive windows of ``--window``
+d/V, the runner's own detector (lammps_inputs.steady.haff_check, fit over the whole window): the log-log slope of
+T_mean(t) (Haff cooling: -2; steady: 0), the walls' power P = tau_top V against the dissipation D = P - dE/dt
+(P/D = 1: the walls feed the whole dissipation, a sheared state; P/D -> 0: walls idle, free cooling), and the
+outcome (not_decaying / wall_fed_decay / free_cooling_not_haff / haff_cooling).  Also per window: T_mean, the
+first-slice slip u_1 = (u_b + 1 - u_t)/2 and the mid-gap velocity (1/2 for a plug moving with the mean of the two
+walls).  ``--theory``: the corrected-wall (6.29) and Richman theory's wall slip u_w at each (e, psi) with the
+scene's nu_bar, H (theory.couette; the workflow's defaults), for the "slip -> 1/2" comparison.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from lammps_inputs.runner import load_series
+from lammps_inputs.steady import haff_check
+from lammps_inputs.formats import TOP_WALL_VELOCITY
+
+
+def windows(run: Path, width: float):
+    sc = json.loads((run / "scene.json").read_text())
+    st = json.loads((run / "run.json").read_text())
+    S = load_series(run, len(st["chunks"]), sc)
+    t = np.asarray(S["t"])
+    c, vx = np.asarray(S["count"], float), np.asarray(S["ux"], float)
+    ns = c.shape[1]
+    u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+    umid = vx[:, ns // 2]
+    P = np.asarray(S["tau_top"]) * TOP_WALL_VELOCITY
+    rows = []
+    t0 = 0.0
+    while t0 + 0.9 * width <= t[-1]:  # the last window may be up to 10 % short
+        m = (t >= t0) & (t < t0 + width)
+        if m.sum() >= 20:
+            h = haff_check(t[m], np.asarray(S["T_mean"])[m], np.asarray(S["E_flow"])[m], P[m], t_min=0.0,
+                           fit_from=0.0)
+            rows.append(dict(t0=t0, t1=t0 + width, T=float(np.mean(np.asarray(S["T_mean"])[m])),
+                             u1=float(u1[m].mean()), umid=float(umid[m].mean()), h=h))
+        t0 += width
+    return sc, st, rows
+
+
+def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
+    from theory import couette
+
+    out = {}
+    for wall in ("corrected", "richman"):
+        try:
+            s = couette.solve(e, psi, nu_bar, H, wall)
+            out[wall] = s.u_w if s.converged else math.nan
+        except Exception:  # noqa: BLE001 - a failed solve is reported as nan
+            out[wall] = math.nan
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--window", type=float, default=500.0)
+    ap.add_argument("--theory", action="store_true")
+    a = ap.parse_args(argv)
+    print(f"# cooling-onset detector (lammps_inputs.steady.haff_check) per window of {a.window:g} d/V; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"{'run':34s} {'e':>5s} {'psi':>5s} {'init':>7s} {'window':>11s} {'T_mean':>9s} {'slope':>14s} "
+          f"{'P/D':>13s} {'u_1':>6s} {'u_mid':>6s} outcome")
+    for run in a.runs:
+        sc, st, rows = windows(run, a.window)
+        name = run.parent.name if run.name == "run" else run.name
+        for r in rows:
+            h = r["h"]
+            frac = h.get("wall_power_fraction", math.nan)
+            ferr = h.get("wall_power_fraction_err", math.nan)
+            print(f"{name[:34]:34s} {sc['e']:5.2f} {sc['psi']:5.3f} {sc['init']:>7s} {r['t0']:5.0f}-{r['t1']:5.0f} "
+                  f"{r['T']:9.3e} {h['slope']:6.2f}+-{h['slope_err']:5.2f} {frac:6.3f}+-{ferr:5.3f} {r['u1']:6.3f} "
+                  f"{r['umid']:6.3f} {h['outcome']}")
+        if a.theory:
+            th = theory_slip(float(sc["e"]), float(sc["psi"]), float(sc["nu_bar"]), float(sc["H"]))
+            print(f"#   theory u_w at e = {sc['e']:g}, psi = {sc['psi']:.4f}, nu_bar = {sc['nu_bar']:.4f}, H = "
+                  f"{sc['H']:g}: corrected {th['corrected']:.4f}, richman {th['richman']:.4f}; run status "
+                  f"{st.get('status')}, t = {rows[-1]['t1'] if rows else 0:.0f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,143 @@
+"""Issue 14, question 5: where a rest start goes -- a second steady state or a long transient (its lifetime).
+
+    /work/wt/wrun python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
+
+REST_RUN, RUN: lammps_inputs run folders (benchmarks/dem_protocol.py; scene.json, run.json, chunks/).  From the
+runner's per-slice series (lammps_inputs.runner.load_series: centre-binned slices of 1 d over [-1/2, H + 1/2]),
+averaged over bins of ``--bin`` d/V, per bin:
+
+* asymmetry: ``dy_cm`` = centre of mass of the flowing spheres - H/2 (d; < 0: mass on the bottom wall);
+  ``A_nu`` = (mass in the lower half - upper half)/total; ``u_mid`` - 1/2 (the mid-gap velocity's offset);
+  slip of each wall's first slice (``u_b`` = u(slice 0), ``u_t`` = 1 - u(last slice)); ``tau_b``, ``tau_t`` the
+  two walls' shear stresses and their ratio of bin means ``tau_b/t`` (1 in a steady state);
+* symmetric observables as benchmarks/relaxation.py: central-half mass fraction ``X``, core ``T_c``, ``T_mean``.
+
+The asymmetry ``dy_cm`` is fitted with dy_cm(t) = a exp(-t/tau_asym) from t >= ``--skip`` (its lifetime);
+the reference runs (linear / theory starts of the same case) give the symmetric state's late values.  The
+theory's slowest linear modes (benchmarks/results/slow_mode.txt) set the scale: an antisymmetric mode with
+tau_0 ~ 6e4 d/V at e = 0.9 (pi/5), the next antisymmetric one ~ 120 d/V.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+from benchmarks._figures import save_figure
+from benchmarks.relaxation import bin_series
+from lammps_inputs.formats import SPHERE_VOLUME as SPHERE_VOL
+from lammps_inputs.runner import load_series
+
+
+def asymmetry_series(run: Path) -> tuple[dict, np.ndarray, dict, np.ndarray]:
+    """Per sample: the asymmetry and symmetric observables of the module docstring; also the slice centres."""
+    sc = json.loads((run / "scene.json").read_text())
+    st = json.loads((run / "run.json").read_text())
+    S = load_series(run, len(st["chunks"]), sc)
+    t, c, vx = np.asarray(S["t"]), np.asarray(S["count"], float), np.asarray(S["ux"], float)
+    H, ns = float(sc["H"]), c.shape[1]
+    lo, hi = float(sc["deck"]["slice_lo"]), float(sc["deck"]["slice_hi"])
+    yc = lo + (np.arange(ns) + 0.5) * (hi - lo) / ns
+    M = c.sum(axis=1)
+    lower, upper = yc < 0.5 * H - 1e-9, yc > 0.5 * H + 1e-9  # a slice centred on H/2 counts for neither half
+    q = ns // 4
+    Ts = np.asarray(S["T_slice"], float)
+    core = slice(ns // 2 - 2, ns // 2 + 3)
+    mid = [int(np.argmin(np.abs(yc - 0.5 * H)))]
+    obs = dict(dy_cm=(c * yc).sum(axis=1) / M - 0.5 * H,
+               A_nu=(c[:, lower].sum(axis=1) - c[:, upper].sum(axis=1)) / M,
+               u_mid=(c[:, mid] * vx[:, mid]).sum(axis=1) / np.maximum(c[:, mid].sum(axis=1), 1) - 0.5,
+               u_b=vx[:, 0], u_t=1.0 - vx[:, -1],
+               tau_b=np.asarray(S["tau_bottom"]), tau_t=np.asarray(S["tau_top"]),
+               X=c[:, q:ns - q].sum(axis=1) / M,
+               T_c=(c[:, core] * Ts[:, core]).sum(axis=1) / c[:, core].sum(axis=1),
+               T_mean=np.asarray(S["T_mean"]))
+    nu = c * SPHERE_VOL / (float(sc["wall_area"]) * (hi - lo) / ns)
+    return sc, t, obs, (yc, nu)
+
+
+def decay_fit(t: np.ndarray, a: np.ndarray):
+    """a(t) = a0 exp(-(t - t0)/tau): (tau, err, a0) or nans (a fit of a decaying |a| only)."""
+    f = lambda tt, a0, tau: a0 * np.exp(-(tt - t[0]) / tau)  # noqa: E731
+    try:
+        p, C = curve_fit(f, t, a, p0=(a[0], max(t[-1] - t[0], 1.0)), maxfev=20000)
+        return float(p[1]), float(math.sqrt(C[1, 1])), float(p[0])
+    except Exception:
+        return math.nan, math.nan, math.nan
+
+
+def table(run: Path, width: float, label: str):
+    sc, t, obs, (yc, nu) = asymmetry_series(run)
+    names = list(obs)
+    tb, _ = bin_series(t, obs["X"], width)
+    B = {k: bin_series(t, v, width)[1] for k, v in obs.items()}
+    B["tau_b/t"] = B["tau_b"] / B["tau_t"]  # ratio of bin means (a per-sample ratio is dominated by noise)
+    names.append("tau_b/t")
+    print(f"# {label}: {run.name}  (e = {sc['e']:g}, psi = {sc['psi']:.4f}, init {sc['init']}, k_n = {sc['kn']:g}, "
+          f"t_end = {t[-1]:.0f}, bins of {width:g} d/V)")
+    print(f"{'t':>6s} " + " ".join(f"{k:>10s}" for k in names))
+    for i in range(tb.size):
+        print(f"{tb[i]:6.0f} " + " ".join(f"{B[k][i]:10.4g}" for k in names))
+    nub = np.array([bin_series(t, nu[:, j], width)[1] for j in range(nu.shape[1])]).T
+    return sc, tb, B, yc, nub
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("rest", type=Path)
+    ap.add_argument("--reference", type=Path, nargs="*", default=[])
+    ap.add_argument("--bin", type=float, default=100.0)
+    ap.add_argument("--skip", type=float, default=200.0)
+    ap.add_argument("--plot", type=Path)
+    a = ap.parse_args(argv)
+    sc, tb, B, yc, nub = table(a.rest, a.bin, "rest start")
+    m = tb >= a.skip
+    tau, dtau, a0 = decay_fit(tb[m], B["dy_cm"][m])
+    print(f"# asymmetry dy_cm: fit a0 exp(-(t - {tb[m][0]:.0f})/tau) for t >= {a.skip:g}: a0 = {a0:.4g} d, "
+          f"tau_asym = {tau:.0f} +- {dtau:.0f} d/V")
+    refs = []
+    for r in a.reference:
+        refs.append(table(r, a.bin, "reference"))
+    if a.plot:
+        plot(tb, B, yc, nub, refs, a.plot, tau, a0, tb[m][0] if m.any() else 0.0)
+
+
+def plot(tb, B, yc, nub, refs, path: Path, tau, a0, t0):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(14, 4))
+    picks = [i for i in range(tb.size) if i in (0, 2, 5, 10, 20, tb.size - 1)]
+    for i in picks:
+        axs[0].plot(yc, nub[i], label=f"rest, t = {tb[i]:.0f}")
+    for sc_r, tb_r, B_r, yc_r, nub_r in refs:
+        axs[0].plot(yc_r, nub_r[-1], "k--", lw=1, label=f"{sc_r['init']} start, t = {tb_r[-1]:.0f}")
+    axs[0].set_xlabel("y (d)")
+    axs[0].set_ylabel("nu (slices of 1 d)")
+    axs[0].legend(fontsize=7)
+    axs[1].plot(tb, B["dy_cm"], "o-", ms=3, label="rest start")
+    if math.isfinite(tau):
+        tt = np.linspace(t0, tb[-1], 200)
+        axs[1].plot(tt, a0 * np.exp(-(tt - t0) / tau), "--", label=f"fit tau = {tau:.0f} d/V")
+    for sc_r, tb_r, B_r, *_ in refs:
+        axs[1].plot(tb_r, B_r["dy_cm"], "s-", ms=3, label=f"{sc_r['init']} start")
+    axs[1].set_xlabel("t (d/V)")
+    axs[1].set_ylabel("centre of mass - H/2 (d)")
+    axs[1].legend(fontsize=7)
+    for k, mk in (("X", "o"), ("u_b", "^"), ("u_t", "v")):
+        axs[2].plot(tb, B[k], mk + "-", ms=3, label=f"rest: {k}")
+    for sc_r, tb_r, B_r, *_ in refs:
+        axs[2].plot(tb_r, B_r["X"], "k--", lw=1, label=f"{sc_r['init']}: X")
+    axs[2].set_xlabel("t (d/V)")
+    axs[2].legend(fontsize=7)
+    save_figure(fig, path)
+
+
+if __name__ == "__main__":
+    main()
