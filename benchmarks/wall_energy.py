@@ -71,16 +71,14 @@ def case_name(c: dict) -> str:
     return f"{c['psi']}_e{float(c['e']):g}_H{float(c['H']):g}_{c['start']}_fr{float(c['fr']):g}_T{float(c['T']):g}_s{c['seed']}"
 
 
-def wallpower_lines(sc: dict) -> str:
-    """Deck lines: |v_n|^2 sums per pair class, and the flat-plane v_y^2 sums, averaged per sample interval."""
-    H = float(sc["H"])
-    flat = (sc.get("flat_walls") or {}).get("needed", False)
-    sample = int(sc["deck"]["sample_every"])
-    L = [f"# ---- wall-contact dissipation (benchmarks/wall_energy.py): sum of |v_n|^2 per pair class every {EVERY} steps",
+def wallpower_lines(flat: bool, sample: int, every: int = EVERY, out: str = "chunks/" + WALLPOWER) -> str:
+    """Deck lines: |v_n|^2 sums per pair class every ``every`` steps, and the flat-plane v_y^2 sums (fix
+    wall/gran ``contacts`` flag), averaged per ``sample`` steps into ``out.${chunk}.txt``."""
+    L = [f"# ---- wall-contact dissipation (benchmarks/wall_energy.py): sum of |v_n|^2 per pair class every {every} steps",
          f"region wpb block INF INF INF {REGION_MARGIN} INF INF units box"]
     names = []
     for g, par in (("wpba", "all"), ("wpbf", "flow")):
-        L.append(f"group {g} dynamic {par} region wpb every {EVERY}")
+        L.append(f"group {g} dynamic {par} region wpb every {every}")
     for g in ("wpba", "wpbf", "all", "flow"):
         L += [f"compute vn{g} {g} pair/local p5 p6 p7 cutoff radius",
               f"compute s{g} all reduce sumsq c_vn{g}[1] c_vn{g}[2] c_vn{g}[3] inputs local",
@@ -90,8 +88,8 @@ def wallpower_lines(sc: dict) -> str:
         for side, fid in (("b", "wall_bottom"), ("t", "wall_top")):
             L += [f"variable fv{side} atom f_{fid}[1]*vy*vy", f"compute sf{side} flow reduce sum v_fv{side}"]
             names.append(f"c_sf{side}")
-    L.append(f"fix wallpower all ave/time {EVERY} {sample // EVERY} {sample} {' '.join(names)} "
-             f"file chunks/{WALLPOWER}.${{chunk}}.txt format \" %.12g\"")
+    L.append(f"fix wallpower all ave/time {every} {sample // every} {sample} {' '.join(names)} "
+             f"file {out}.${{chunk}}.txt format \" %.12g\"")
     return "\n".join(L) + "\n\n"
 
 
@@ -108,7 +106,9 @@ def make_case(c: dict, d: Path) -> None:
     mark = "thermo_style"
     if sc["deck"]["sample_every"] % EVERY:
         raise ValueError(f"deck sample_every = {sc['deck']['sample_every']} is not a multiple of EVERY = {EVERY}")
-    (d / "in.couette").write_text(deck.replace(mark, wallpower_lines(sc) + mark, 1))
+    flat = (sc.get("flat_walls") or {}).get("needed", False)
+    lines = wallpower_lines(flat, int(sc["deck"]["sample_every"]))
+    (d / "in.couette").write_text(deck.replace(mark, lines + mark, 1))
 
 
 def run_case(c: dict, out: Path) -> dict:
