@@ -134,3 +134,51 @@ def test_wallpower_lines_integrate_the_dashpot_loss_of_real_collisions(tmp_path)
     ratio = {k: got[k] / lost[k] for k in got}
     assert all(abs(r - 1.0) < 0.03 for r in ratio.values()), ratio
     assert S["flat_t"] == 0.0
+
+
+def test_richman_h_readings():
+    """(6.16)'s three bracket layouts: 'inner' = printed - 5F/(3 sqrt2 J); 'bounded' stays finite as psi -> 0 while
+    the printed one grows as (2/3)/psi^2; an unknown reading is refused by name."""
+    from theory import kinetic
+    from theory.walls import richman_h
+
+    k = kinetic.functions(np.array([0.4]), 0.8)
+    G = 0.4 * k["g0"][0]
+    F = 1 / (4 * G) + 0.9
+    J = k["f2"][0] * 5 * math.sqrt(math.pi) / (8 * 0.4 * G)
+    hp, hi = (richman_h(0.4, 0.8, math.pi / 5, k["f2"], k["g0"], r)[0] for r in ("printed", "inner"))
+    assert hp - hi == pytest.approx(5 * F / (3 * math.sqrt(2) * J), rel=1e-12)
+    hb = [richman_h(0.4, 0.8, psi, k["f2"], k["g0"], "bounded")[0] for psi in (0.1, 0.01, 0.001)]
+    assert hb[2] == pytest.approx(hb[1], rel=1e-3) and hb[2] < 1.0
+    with pytest.raises(ValueError, match="reading"):
+        richman_h(0.4, 0.8, math.pi / 5, k["f2"], k["g0"], "other")
+
+
+def test_slow_mode_parity_and_central_mass_change():
+    """benchmarks/slow_mode.describe on a real steady solution: a symmetric concentration perturbation is '+' and
+    moves mass into (or out of) the central half, an antisymmetric one is '-' with no central-mass change."""
+    from benchmarks.slow_mode import H, describe
+    from theory import couette
+
+    s = couette.solve(0.9, math.pi / 5, 0.45, H, "richman")
+    y = np.linspace(0.0, H, 181)
+    n = y.size
+    bump = np.cos(2 * math.pi * y / H)           # symmetric about H/2, mass-free
+    shift = np.sin(math.pi * (y - H / 2) / H)    # antisymmetric
+    T = s.sample(y)["T"]
+    for shape, parity in ((bump, "+"), (shift, "-")):  # dT/T = 0.1 shape, dnu/nu ~ 2 shape
+        vec = np.concatenate([shape, np.zeros(n), 0.1 * shape * T, np.zeros(n - 1)])
+        par, shares, dX = describe(vec.astype(complex), y, s)
+        assert par == parity
+        assert shares[1] == 0.0 and shares[0] > shares[2]
+        assert (abs(dX) > 0.1) if parity == "+" else (abs(dX) < 1e-3)
+
+
+def test_rest_start_decay_fit_recovers_a_lifetime():
+    from benchmarks.rest_start import decay_fit
+
+    t = np.arange(200.0, 3000.0, 100.0)
+    rng = np.random.default_rng(3)
+    a = -0.8 * np.exp(-(t - 200.0) / 900.0) + rng.normal(0, 0.01, t.size)
+    tau, dtau, a0 = decay_fit(t, a)
+    assert abs(tau - 900.0) < 4 * dtau and dtau < 100 and a0 == pytest.approx(-0.8, abs=0.05)
