@@ -1,6 +1,11 @@
 """Issue 14, question 5: where a rest start goes -- a second steady state or a long transient (its lifetime).
 
     /work/wt/wrun python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
+    /work/wt/wrun python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --Lx 10 --Lz 5 --T 3000]   # make + run
+
+``--run``: a rest start of the thesis gap (H = 18, psi = pi/5) in a box Lx x Lz at the full thesis scene's realized
+nu_bar (benchmarks._scenes.density), k_n = 1126 (the protocol runs' soft stiffness at e = 0.9), fixed length T,
+chunks of 100 d/V (resumable: rerun the same command).
 
 REST_RUN, RUN: lammps_inputs run folders (benchmarks/dem_protocol.py; scene.json, run.json, chunks/).  From the
 runner's per-slice series (lammps_inputs.runner.load_series: centre-binned slices of 1 d over [-1/2, H + 1/2]),
@@ -86,14 +91,40 @@ def table(run: Path, width: float, label: str):
     return sc, tb, B, yc, nub
 
 
+def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float) -> dict:
+    """Make (once) and run the rest-start scene of ``--run``."""
+    from benchmarks._scenes import density
+    from lammps_inputs import runner, scene
+
+    psi = math.pi / 5
+    if not (out / "scene.json").exists():
+        scale = (Lx * Lz) / 200.0
+        p = dict(e=e, H=18.0, Lx=Lx, Lz=Lz, psi=psi, init="rest", theory_wall="richman", seed=1, kn=1126.0, nc=50.0,
+                 t_max=T, t_production=10.0, steady_window=100.0, steady_check=False, production_samples=2,
+                 chunk_time=100.0, **density(psi, scale))
+        scene.make_scene(p, out)
+    with open(out / "runner.log", "a") as logf:
+        st = runner.run(out, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+    print(f"{out.name}: {st['status']}, {st['step']} steps, LAMMPS cpu {st['cpu_seconds']:.0f} s", flush=True)
+    return st
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("rest", type=Path)
+    ap.add_argument("rest", type=Path, nargs="?")
+    ap.add_argument("--run", type=Path, help="make and run a rest start in this folder (see the module docstring)")
+    ap.add_argument("--e", type=float, default=0.9)
+    ap.add_argument("--Lx", type=float, default=10.0)
+    ap.add_argument("--Lz", type=float, default=5.0)
+    ap.add_argument("--T", type=float, default=3000.0)
     ap.add_argument("--reference", type=Path, nargs="*", default=[])
     ap.add_argument("--bin", type=float, default=100.0)
     ap.add_argument("--skip", type=float, default=200.0)
     ap.add_argument("--plot", type=Path)
     a = ap.parse_args(argv)
+    if a.run:
+        run_rest(a.run, a.e, a.Lx, a.Lz, a.T)
+        return
     sc, tb, B, yc, nub = table(a.rest, a.bin, "rest start")
     m = tb >= a.skip
     tau, dtau, a0 = decay_fit(tb[m], B["dy_cm"][m])
