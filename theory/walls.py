@@ -41,6 +41,12 @@ h -> (2/3) (1 + sin^2 psi / 2) / (2 (1 - cos psi)).
 The dissipation prefactor ``c_diss`` of (6.19) defaults to the printed sqrt(pi/2); an elementary
 half-Maxwellian estimate of the wall collision rate gives sqrt(2/pi) instead (SPEC Sec. 6), so it is a
 parameter.
+
+Measured in our DEM (benchmarks/wall_energy.py, README "What our DEM says", question 1): the wall-contact
+dissipation D gives c = D / ((1-e) k sigma T_0^(1/2)) = 0.90 (e = 0.9, pi/5), 1.60 (e = 0.7, pi/5), 1.26 (e = 0.7,
+pi/3): sqrt(pi/2) is the better single constant (RMS log deviation 0.24 vs 0.48 for sqrt(2/pi)), so it stays the
+default, though no constant fits.  The "bounded" reading of (6.16) gives slips 10-50x below the DEM's and is not
+the default; "printed" and "inner" differ by a near-constant factor that the corrected wall's fit absorbs.
 """
 from __future__ import annotations
 
