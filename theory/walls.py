@@ -44,8 +44,8 @@ parameter.
 
 Measured in our DEM (benchmarks/wall_energy.py, README "What our DEM says", question 1): the wall-contact
 dissipation D gives c = D / ((1-e) k sigma T_0^(1/2)) = 0.90 (e = 0.9, pi/5), 1.60 (e = 0.7, pi/5), 1.26 (e = 0.7,
-pi/3): sqrt(pi/2) is the better single constant (RMS log deviation 0.24 vs 0.48 for sqrt(2/pi)), so it stays the
-default, though no constant fits.  The "bounded" reading of (6.16) gives slips 10-50x below the DEM's and is not
+pi/3), 2.09 (e = 0.9, pi/3): sqrt(pi/2) is the better single constant (RMS log deviation 0.33 vs 0.64 for sqrt(2/pi)),
+so it stays the default, though no constant fits.  The "bounded" reading of (6.16) gives slips 10-50x below the DEM's and is not
 the default; "printed" and "inner" differ by a near-constant factor that the corrected wall's fit absorbs.
 """
 from __future__ import annotations
