@@ -205,7 +205,7 @@ def energy_rows(run: Path) -> list[dict]:
         ce = c * _rel((D, De), (sig, sige), (T0, 0.5 * T0e))
         c2 = D / (0.5 * (1.0 - e * e) * base)
         Sm = uw * sig / (tau * math.sqrt(T0))
-        Se = Sm * _rel((uw, uwe), (sig, sige), (tau, taue), (T0, 0.5 * T0e))
+        Se = abs(Sm) * _rel((uw, uwe), (sig, sige), (tau, taue), (T0, 0.5 * T0e))
         q = tau * uw - D
         qe = math.hypot(q and tau * uw * _rel((uw, uwe), (tau, taue)), De)
         rd = slip_readings(nu0, e, psi)
@@ -249,7 +249,7 @@ def slip_rows(run: Path) -> list[dict]:
         (uw, uwe), (nu0, _), (T0, T0e) = w[(wall, "u_w")], w[(wall, "nu_0")], w[(wall, "T_0")]
         (tau, taue), (sig, sige) = w[(wall, "tau")], w[(wall, "sigma")]
         Sm = uw * sig / (tau * math.sqrt(T0))
-        Se = Sm * _rel((uw, uwe), (sig, sige), (tau, taue), (T0, 0.5 * T0e))
+        Se = abs(Sm) * _rel((uw, uwe), (sig, sige), (tau, taue), (T0, 0.5 * T0e))
         rows.append(dict(run=run, wall=wall, e=e, psi=psi, nu0=nu0, T0=T0, u_w=uw, S=Sm, Se=Se,
                          S_th=slip_readings(nu0, e, psi)))
     return rows
