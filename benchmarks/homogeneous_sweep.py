@@ -20,6 +20,9 @@ import numpy as np
 NU_SWEEP = (0.05, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.53, 0.56, 0.58, 0.60, 0.62)
 # the two densest points need longer windows for 2 % on p (error ~ window^-1/2, measured at 5/10/20 strain units)
 PRODUCTION = {0.60: 25.0, 0.62: 40.0}
+SEVERAL_E_NU = (0.1, 0.2, 0.3, 0.4, 0.5, 0.56)
+# e = 0.7 data: 5 strain units of production give T, p errors <= 1.7 % up to nu = 0.53 and 1.0 / 1.9 % at 0.56
+SHORT = {nu: dict(strain_transient=10.0 if nu <= 0.2 else 6.0, strain_production=8.0) for nu in SEVERAL_E_NU}
 SETS = {
     "nu": [dict(e=0.7, mu=0.0, nu=nu, **({"strain_production": PRODUCTION[nu]} if nu in PRODUCTION else {}))
            for nu in NU_SWEEP],
@@ -31,8 +34,15 @@ SETS = {
                         for I in Is], key=lambda p: p["kn"]),        # cheapest first
     # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
     "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
-    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
-              for I in (0.5, 0.2, 0.1)],
+    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1),
+                   strain_transient=10.0, strain_production=12.0) for I in (0.5, 0.2, 0.1)],
+    # Figs. 5.17-5.20 at several e: short runs sized from the e = 0.7 error-against-strain data (<= 60 CPU s each)
+    **{f"e{e:g}": [dict(e=e, mu=0.0, nu=nu, **SHORT[nu]) for nu in SEVERAL_E_NU] for e in (0.5, 0.9)},
+    # seed replicas of three e = 0.7 points with the sweep's own strains (seed 1 is the sweep's run)
+    "replicas": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu in (0.2, 0.4, 0.53) for s in (2, 3)],
+    # Fig. 5.25 at mu = 0.1: collisional to soft at three nu below nu_s = 0.613
+    "soft_mu0.1": [dict(e=0.7, mu=0.1, nu=nu, kn=kn, strain_transient=8.0, strain_production=12.0)
+                   for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
 }
 
 
@@ -41,7 +51,8 @@ def _name(pt: dict) -> str:
         return f"nu_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}_kn{pt['kn']:g}"
     if pt.get("mode") == "pressure":
         return f"pressure_e{pt['e']:g}_mu{pt['mu']:g}_s{pt['sigma_dK']:g}_kn{pt['kn']:g}"
-    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"
+    seed = f"_seed{pt['seed']}" if pt.get("seed", 1) != 1 else ""
+    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}{seed}"
 
 
 def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Path]:

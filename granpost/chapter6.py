@@ -675,15 +675,37 @@ def fig6_4(cases: dict, out, e: float = 0.8, psi: float = PI5) -> Path:
     return _save(fig, out)
 
 
-def fig6_5(cases: dict, out, e: float = 0.7, g0: str = "thesis") -> Path:
+def _draw_homogeneous_fig65(a1, a2, summary, e: float) -> str:
+    """Homogeneous-shear DEM points of ``summary`` (granpost.homogeneous summary.csv) on Fig. 6.5's axes (red
+    circles, open if not steady); returns the note for an absent set ('' when drawn)."""
+    absent = ("homogeneous-shear DEM points (thesis: Mitarai & Nakanishi, Chialvo & Sundaresan) absent: "
+              "no such runs in this result set")
+    if summary is None or not Path(summary).exists():
+        return absent
+    from granpost.homogeneous_plots import fig65_points
+
+    h = fig65_points(summary, e)
+    if len(h["nu"]) == 0:
+        return absent + f" (none at e={e:g}, mu=0 in {Path(summary).name})"
+    for ax, k in ((a1, "sigma_over_T"), (a2, "tau_over_sqrtT_du_dy")):
+        for steady in (True, False):
+            m = (h["status"] == STEADY) == steady
+            ax.errorbar(h["nu"][m], h[k][m], yerr=h[k + "_err"][m], xerr=h["nu_err"][m], fmt="o", ms=5, capsize=2,
+                        color="tab:red", mfc="tab:red" if steady else "none",
+                        label=("homogeneous DEM (Lees-Edwards)" + ("" if steady else " [not steady]")) if m.any()
+                        else None)
+    return ""
+
+
+def fig6_5(cases: dict, out, e: float = 0.7, g0: str = "thesis", homogeneous=None) -> Path:
     """Fig. 6.5: sigma/T (6.26) and tau/(T^1/2 u') (6.27) per slice against nu, e = 0.7, pi/5 (squares) and
-    pi/3 (diamonds), with f1 (4.46), f2 (4.47) of theory.kinetic."""
+    pi/3 (diamonds), with f1 (4.46), f2 (4.47) of theory.kinetic; optionally the homogeneous-shear points of the
+    ``homogeneous`` summary.csv (granpost.homogeneous) beside them."""
     from theory import kinetic
 
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.6))
-    notes = ["homogeneous-shear DEM points (thesis: Mitarai & Nakanishi, Chialvo & Sundaresan) absent: "
-             "no such runs in this result set"]
+    notes = [_draw_homogeneous_fig65(a1, a2, homogeneous, e)]
     for psi, mk in ((PI5, "s"), (PI3, "D")):
         c = find(cases, e, psi)
         if c is None or "profile" not in c or "fig65_nu" not in c["profile"]:
@@ -834,7 +856,7 @@ def fig6_12(cases: dict, out) -> Path:
     return _save(fig, out)
 
 
-def render(h5, outdir, g0: str = "thesis") -> dict:
+def render(h5, outdir, g0: str = "thesis", homogeneous=None) -> dict:
     """Every figure, summary.csv, fit_slip_correction.json and results.md from the shipped HDF5 alone."""
     outdir = Path(outdir)
     cases = load(h5)
@@ -845,7 +867,7 @@ def render(h5, outdir, g0: str = "thesis") -> dict:
     made = {
         "fig6_3": fig6_3(cases, outdir / "fig6_3.png"),
         "fig6_4": fig6_4(cases, outdir / "fig6_4.png"),
-        "fig6_5": fig6_5(cases, outdir / "fig6_5.png", g0=g0),
+        "fig6_5": fig6_5(cases, outdir / "fig6_5.png", g0=g0, homogeneous=homogeneous),
         "fig6_6": fig_profiles(cases, PI5, FIG_THEORY["fig6_6"], outdir / "fig6_6.png", THEORY_E,
                                "Fig. 6.6: psi=pi/5, theory with Richman's slip (6.15)"),
         "fig6_7": fig6_7(cases, fits, outdir / "fig6_7.png"),
@@ -936,6 +958,7 @@ def main(argv=None) -> int:
     b.add_argument("h5")
     b.add_argument("-o", "--outdir", required=True)
     b.add_argument("--g0", default="thesis")
+    b.add_argument("--homogeneous", help="homogeneous-shear summary.csv: its points are drawn in Fig. 6.5")
     f = sub.add_parser("fit", help="case folders -> fit_slip_correction.json (DEM only, before any theory)")
     f.add_argument("case_dirs", nargs="+")
     f.add_argument("--combined-dir")
@@ -968,7 +991,7 @@ def main(argv=None) -> int:
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0)
         elif args.cmd == "render":
-            res = render(args.h5, args.outdir, g0=args.g0)
+            res = render(args.h5, args.outdir, g0=args.g0, homogeneous=args.homogeneous)
             print("\n".join(res["figures"].values()))
         else:
             cfg = json.loads(Path(args.config).read_text()) if args.config else None

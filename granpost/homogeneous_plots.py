@@ -19,7 +19,7 @@ import numpy as np
 
 from theory.packing import NU_RCP
 
-__all__ = ["theory_lines", "plot_all"]
+__all__ = ["theory_lines", "plot_all", "fig65_points"]
 
 
 def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -> dict:
@@ -36,6 +36,26 @@ def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -
     f6 = L * fn["f2"] / fn["f3"]
     return dict(nu=nu, f1=fn["f1"], f2=fn["f2"], L=L, T=f6, p=fn["f1"] * f6, ratio=fn["f2"] / (fn["f1"] * np.sqrt(f6)),
                 e_eff=ee)
+
+
+def fig65_points(csv_path, e: float = 0.7, mu: float = 0.0) -> dict:
+    """Fig. 6.5's ratios (6.26, 6.27) from homogeneous points: sigma_yy/(rho_p T) and tau/(rho_p d T^1/2 gd).
+
+    As measured (no f_r division, like the Couette slices); fixed-concentration points of one e and mu only.
+    Errors: relative block errors of the two factors in quadrature (their positive covariance is ignored, so
+    this is an upper bound). Returns arrays nu, nu_err, sigma_over_T(_err), tau_over_sqrtT_du_dy(_err), f_r,
+    status (empty arrays when the summary has no such point)."""
+    df = _read(csv_path)
+    d = df[(df["mode"] == "nu") & np.isclose(df["e"], e) & np.isclose(df["mu"], mu)].sort_values("nu")
+    T, Te = d["T"].to_numpy(float), d["T_err"].to_numpy(float)
+    s, se = d["sigma_yy"].to_numpy(float), d["sigma_yy_err"].to_numpy(float)
+    t, te = d["sigma_xy"].to_numpy(float), d["sigma_xy_err"].to_numpy(float)
+    sig = s / T
+    tau = t / (np.sqrt(T) * d["gamma_dot"].to_numpy(float))
+    return dict(nu=d["nu"].to_numpy(float), nu_err=d["nu_err"].to_numpy(float), sigma_over_T=sig,
+                sigma_over_T_err=sig * np.hypot(se / s, Te / T), tau_over_sqrtT_du_dy=tau,
+                tau_over_sqrtT_du_dy_err=tau * np.hypot(te / t, 0.5 * Te / T), f_r=d["f_r"].to_numpy(float),
+                status=d["status"].to_numpy(str))
 
 
 def _read(csv_path) -> dict:

@@ -243,3 +243,38 @@ def test_combine_seeds_scales_errors_by_replica_scatter():
     assert c["replicas"] == 2 and c["status"] == "not_steady"
     assert math.isclose(c["T"], 1.05) and math.isclose(c["T_err"], 0.01 / math.sqrt(2) * F)
     assert len(combine_seeds([a, dict(b, nu=0.4)])) == 2
+
+
+def test_fig6_5_draws_the_homogeneous_points_beside_the_couette_slices(tmp_path):
+    """Fig. 6.5 with the shipped homogeneous summary (real DEM): sigma_yy/T and tau/(T^1/2 gd) as measured, drawn
+    on both panels; a summary without the e asked for leaves the 'absent' note."""
+    from pathlib import Path
+
+    import matplotlib
+    import pandas as pd
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from granpost.chapter6 import _draw_homogeneous_fig65, fig6_5, load
+    from granpost.homogeneous_plots import fig65_points
+
+    root = Path(__file__).resolve().parents[1]
+    summary = root / "benchmarks" / "results" / "homogeneous_summary.csv"
+    df = pd.read_csv(summary)
+    d = df[(df["mode"] == "nu") & np.isclose(df["e"], 0.7) & (df["mu"] == 0)].sort_values("nu")
+    h = fig65_points(summary, 0.7)
+    assert len(h["nu"]) == len(d) >= 5
+    np.testing.assert_allclose(h["sigma_over_T"], d["sigma_yy"] / d["T"])
+    np.testing.assert_allclose(h["tau_over_sqrtT_du_dy"], d["sigma_xy"] / np.sqrt(d["T"]))
+    assert np.all(h["sigma_over_T_err"] > 0) and np.all(h["tau_over_sqrtT_du_dy_err"] < 0.1 * h["tau_over_sqrtT_du_dy"])
+    fig, (a1, a2) = plt.subplots(1, 2)
+    assert _draw_homogeneous_fig65(a1, a2, summary, 0.7) == ""
+    for ax, k in ((a1, "sigma_over_T"), (a2, "tau_over_sqrtT_du_dy")):
+        x, y = (np.concatenate([c.lines[0].get_data()[i] for c in ax.containers]) for i in (0, 1))
+        np.testing.assert_allclose(y[np.argsort(x)], h[k][np.argsort(h["nu"])])
+    assert "absent" in _draw_homogeneous_fig65(a1, a2, summary, 0.3)
+    assert "absent" in _draw_homogeneous_fig65(a1, a2, None, 0.7)
+    plt.close(fig)
+    cases = load(root / "tests" / "data" / "chapter6_smoke" / "chapter6.h5")
+    assert fig6_5(cases, tmp_path / "fig6_5.png", homogeneous=summary).stat().st_size > 0
