@@ -102,6 +102,30 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def replica_table(rows: list[dict], keys=("T", "p", "tau_over_p", "f1", "f2", "L")) -> str:
+    """Seed replicas of one point: per quantity the replica scatter (std over seeds, R - 1 dof) against the mean
+    block error, and F = (chi2/dof)^1/2 of granpost.replicas (F ~ 1: block errors are honest)."""
+    from granpost.replicas import replica_factor
+
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["e"], r["mu"], round(r["nu"], 3), r["kn"]), []).append(r)
+    out = ["e, mu, nu, R | per quantity: mean, replica std (%), mean block err (%), F"]
+    for (e, mu, nu, _), g in sorted(groups.items()):
+        if len(g) < 2:
+            continue
+        cells = []
+        for k in keys:
+            x = np.array([[r[k]] for r in g], float)
+            er = np.array([[r[k + "_err"]] for r in g], float)
+            F = replica_factor(x, er)[0]
+            m = x.mean()
+            cells.append(f"{k} {m:.4g}: std {100 * x.std(ddof=1) / m:.2f} %, block {100 * np.sqrt(np.mean(er ** 2)) / m:.2f} %,"
+                         f" F {F:.2f}")
+        out.append(f"{e:.2f} {mu:.2f} {nu:.3f} R={len(g)} | " + "; ".join(cells))
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
 
@@ -112,11 +136,13 @@ def main(argv=None) -> int:
     ap.add_argument("--transient", type=float, default=10.0)
     ap.add_argument("--kn-max", type=float, default=2e6)
     ap.add_argument("--no-truncation", action="store_true")
+    ap.add_argument("--also", nargs="*", default=[], help="finished run folders measured with this set (e.g. the "
+                    "seed-1 runs of the replicas)")
     a = ap.parse_args(argv)
     runs = Path(a.runs)
     common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
                   frame_strain=0.5, chunk_strain=10.0)
-    dirs = run_set(runs, SETS[a.set], common)
+    dirs = run_set(runs, SETS[a.set], common) + [Path(d) for d in a.also]
     rows = []
     for d in dirs:
         m = measure_point(d)
@@ -135,6 +161,9 @@ def main(argv=None) -> int:
     print(markdown_table(rows))
     tot = sum(r["cpu_seconds"] for r in rows)
     print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
+    if any(r["replicas"] == 1 for r in rows) and a.set == "replicas":
+        print("\nseed replicas against block errors (same strains; seed 1 from --also)")
+        print(replica_table(rows))
     print("\nspeed against error: production strain window -> relative error of T, p (block errors)")
     for d, r in zip(dirs, rows):
         te = truncated_errors(d)

@@ -132,7 +132,8 @@ def _fig5_16(df, out):
 
 
 def _fig_pressure(dp, out):
-    """Fixed sigma_yy d/K: nu and tau/sigma against I (Fig. 5.10's axes; Fig. 5.15 for glass-like spheres)."""
+    """Fixed sigma_yy d/K: nu and tau/sigma against I (Fig. 5.10's axes; Fig. 5.15 for glass-like spheres, with the
+    thesis's line at sigma d/K = 1e-8 beside ours at the DEM's sigma d/K and e_eff)."""
     from lammps_inputs.homogeneous import _material, effective_e
     from theory.simple_shear import mu_I
 
@@ -151,12 +152,27 @@ def _fig_pressure(dp, out):
                 ax.plot(th["I"][ok], (nu if key == "nu" else th["ratio"])[ok], "-", color=c, label=f"sigma d/K = {s:g}")
                 dd = d[np.isclose(d["sigma_dK"], s, rtol=0.2)]
                 ax.plot(dd["I"], dd["nu"] if key == "nu" else dd["tau_over_sigma_yy"], "o", color=c)
+            if glass_like:
+                _fig5_15_line(ax, key)
             ax.set_xscale("log")
             ax.set_xlabel("I = gd d (rho_p nu/sigma)^1/2")
             ax.set_ylabel("nu" if key == "nu" else "tau/sigma")
             ax.legend(fontsize=7)
 
-        _fig(out / f"pressure_e{e:g}_mu{mu:g}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
+        glass_like = bool(np.isclose(e, 0.6) and np.isclose(mu, 0.5))
+        name = "fig5_15_glass" if glass_like else f"pressure_e{e:g}_mu{mu:g}"
+        _fig(out / f"{name}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
+
+
+def _fig5_15_line(ax, key):
+    """The thesis's Fig. 5.15 line: glass spheres (theory.materials.glass, e = 0.6 as given), sigma d/K = 1e-8."""
+    from theory.materials import glass
+    from theory.simple_shear import mu_I
+
+    nu = np.linspace(0.3, glass.nu_s * (1 - 1e-4), 600)
+    th = mu_I(nu, 1e-8, glass)
+    ok = np.isfinite(th["I"]) & (th["I"] > 0)
+    ax.plot(th["I"][ok], (nu if key == "nu" else th["ratio"])[ok], "k--", label="Fig. 5.15: glass, e = 0.6, 1e-8")
 
 
 def _fig5_25(df, out):
