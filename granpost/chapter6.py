@@ -926,8 +926,9 @@ def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None
                                    nu_bar=sc["nu_bar"], nu_bar_source="scene")
 
 
-def ship(h5, outdir, config: dict | None = None, g0: str = "thesis") -> dict:
-    """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json."""
+def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None) -> dict:
+    """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json
+    (and a copy of the ``homogeneous`` summary.csv as homogeneous_summary.csv, drawn in Fig. 6.5)."""
     import shutil
 
     outdir = Path(outdir)
@@ -935,7 +936,10 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis") -> dict:
     dest = outdir / "chapter6.h5"
     if Path(h5).resolve() != dest.resolve():
         shutil.copyfile(h5, dest)
-    res = render(dest, outdir, g0=g0)
+    if homogeneous is not None:
+        shutil.copyfile(homogeneous, outdir / "homogeneous_summary.csv")
+        homogeneous = outdir / "homogeneous_summary.csv"
+    res = render(dest, outdir, g0=g0, homogeneous=homogeneous)
     C._dump(provenance(dest, config), outdir / "provenance.json")
     return res
 
@@ -975,6 +979,7 @@ def main(argv=None) -> int:
     sh.add_argument("h5")
     sh.add_argument("-o", "--outdir", required=True)
     sh.add_argument("--g0", default="thesis")
+    sh.add_argument("--homogeneous", help="homogeneous-shear summary.csv: its points are drawn in Fig. 6.5")
     sh.add_argument("--config-json", default="{}", help="the workflow configuration (JSON text)")
     p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
     p.add_argument("h5")
@@ -989,7 +994,7 @@ def main(argv=None) -> int:
         elif args.cmd == "theory-calibrated":
             theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0)
         elif args.cmd == "ship":
-            ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0)
+            ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous)
         elif args.cmd == "render":
             res = render(args.h5, args.outdir, g0=args.g0, homogeneous=args.homogeneous)
             print("\n".join(res["figures"].values()))

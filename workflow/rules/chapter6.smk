@@ -130,25 +130,34 @@ def _ch6_render_outputs(d):
     return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json", f"{d}/results.md"]
 
 
+# Fig. 6.5 draws the homogeneous-shear points beside the slices when the config has a homogeneous: section
+_HOMOG65 = [f"{HR}/summary.csv"] if HPOINTS else []
+_HOMOG65_OPT = f"--homogeneous {_HOMOG65[0]}" if _HOMOG65 else ""
+
+
 rule chapter6:
-    """Figures, summary and fit from chapter6.h5 alone, in <results>/chapter6/."""
+    """Figures, summary and fit from chapter6.h5 (and the homogeneous summary, if configured), in <results>/chapter6/."""
     input:
-        f"{CH6}/chapter6.h5",
+        h5=f"{CH6}/chapter6.h5",
+        homogeneous=_HOMOG65,
     output:
         _ch6_render_outputs(CH6),
     params:
         outdir=CH6,
         g0=TH["g0"],
+        homogeneous=_HOMOG65_OPT,
     log:
         f"{R}/logs/chapter6_render.log",
     shell:
-        "python -m granpost.chapter6 render {input} -o {params.outdir} --g0 {params.g0} > {log} 2>&1"
+        "python -m granpost.chapter6 render {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
+        "> {log} 2>&1"
 
 
 rule ship:
     """The shipped results: <ship_dir>/ chapter6.h5, figures, summary.csv, fit_slip_correction.json, provenance.json."""
     input:
-        f"{CH6}/chapter6.h5",
+        h5=f"{CH6}/chapter6.h5",
+        homogeneous=_HOMOG65,
     output:
         h5=f"{SHIP}/chapter6.h5",
         prov=f"{SHIP}/provenance.json",
@@ -157,10 +166,11 @@ rule ship:
         outdir=SHIP,
         g0=TH["g0"],
         config_json=_shlex6.quote(_json6.dumps(config, default=str)),
+        homogeneous=_HOMOG65_OPT,
     log:
         f"{R}/logs/ship.log",
     shell:
-        "python -m granpost.chapter6 ship {input} -o {params.outdir} --g0 {params.g0} "
+        "python -m granpost.chapter6 ship {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
         "--config-json {params.config_json} > {log} 2>&1"
 
 
