@@ -38,11 +38,15 @@ SETS = {
                    strain_transient=10.0, strain_production=12.0) for I in (0.5, 0.2, 0.1)],
     # Figs. 5.17-5.20 at several e: short runs sized from the e = 0.7 error-against-strain data (<= 60 CPU s each)
     **{f"e{e:g}": [dict(e=e, mu=0.0, nu=nu, **SHORT[nu]) for nu in SEVERAL_E_NU] for e in (0.5, 0.9)},
+    # the dilute points that drifted by 7-11 % over 8 strain units, continued to 28 (same run folders)
+    "dilute_long": [dict(e=e, mu=0.0, nu=nu, strain_transient=SHORT[nu]["strain_transient"], strain_production=28.0)
+                    for e, nu in ((0.5, 0.1), (0.9, 0.1), (0.9, 0.2), (0.9, 0.3))],
     # seed replicas of three e = 0.7 points with the sweep's own strains (seed 1 is the sweep's run)
-    "replicas": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu in (0.2, 0.4, 0.53) for s in (2, 3)],
+    "replicas": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu, seeds in ((0.2, (2, 3)), (0.4, (2, 3)), (0.53, (2,)))
+                 for s in seeds],
     # Fig. 5.25 at mu = 0.1: collisional to soft at three nu below nu_s = 0.613
     "soft_mu0.1": [dict(e=0.7, mu=0.1, nu=nu, kn=kn, strain_transient=8.0, strain_production=12.0)
-                   for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
+                   for nu in (0.5, 0.58) for kn in (3e2, 3e3, 3e4)],
 }
 
 

@@ -224,7 +224,7 @@ def plot_all(csv_path, outdir) -> list[Path]:
                   lambda ax, d=d, es=es, mu=mu: _panel(ax, d, es, mu, "ratio", "tau_over_p", "tau_over_p_err",
                                                        "tau/p", log=False, th_col="tau_over_p_th", L_one_e=0.7),
                   lambda ax, d=d, es=es, mu=mu: _panel(ax, d, es, mu, "L", "L", "L_err", "L/d (5.40 / 5.4)",
-                                                       log=False)]
+                                                       log=True)]
         if mu == 0:
             _fig(out / "fig5_18.png", panels[:2])
             _fig(out / "fig5_20.png", panels[2:3])
