@@ -34,8 +34,10 @@ SETS = {
                         for I in Is], key=lambda p: p["kn"]),        # cheapest first
     # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
     "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
+    # (sigma_yy settles within 3 strain units: the stiffest point runs 6 + 8)
     "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1),
-                   strain_transient=10.0, strain_production=12.0) for I in (0.5, 0.2, 0.1)],
+                   strain_transient=10.0 if I > 0.1 else 6.0, strain_production=12.0 if I > 0.1 else 8.0)
+              for I in (0.5, 0.2, 0.1)],
     # Figs. 5.17-5.20 at several e: short runs sized from the e = 0.7 error-against-strain data (<= 60 CPU s each)
     **{f"e{e:g}": [dict(e=e, mu=0.0, nu=nu, **SHORT[nu]) for nu in SEVERAL_E_NU] for e in (0.5, 0.9)},
     # the dilute points that drifted by 7-11 % over 8 strain units, continued to 28 (same run folders)
