@@ -20,6 +20,9 @@ import numpy as np
 NU_SWEEP = (0.05, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.53, 0.56, 0.58, 0.60, 0.62)
 # the two densest points need longer windows for 2 % on p (error ~ window^-1/2, measured at 5/10/20 strain units)
 PRODUCTION = {0.60: 25.0, 0.62: 40.0}
+SEVERAL_E_NU = (0.1, 0.2, 0.3, 0.4, 0.5, 0.56)
+# e = 0.7 data: 5 strain units of production give T, p errors <= 1.7 % up to nu = 0.53 and 1.0 / 1.9 % at 0.56
+SHORT = {nu: dict(strain_transient=10.0 if nu <= 0.2 else 6.0, strain_production=8.0) for nu in SEVERAL_E_NU}
 SETS = {
     "nu": [dict(e=0.7, mu=0.0, nu=nu, **({"strain_production": PRODUCTION[nu]} if nu in PRODUCTION else {}))
            for nu in NU_SWEEP],
@@ -31,8 +34,21 @@ SETS = {
                         for I in Is], key=lambda p: p["kn"]),        # cheapest first
     # Fig. 5.25: sigma d/K against gd d (rho_p d/K)^(1/2) = k_n^(-1/2) at fixed nu, collisional to soft regime
     "soft": [dict(e=0.7, mu=0.5, nu=nu, kn=kn) for nu in (0.5, 0.55, 0.58) for kn in (3e2, 3e3, 3e4)],
-    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1))
+    # (sigma_yy settles within 3 strain units: the stiffest point runs 6 + 8)
+    "glass": [dict(mode="pressure", e=0.6, mu=0.5, nu=0.5, sigma_dK=1e-4, kn=round(0.55 / (1e-4 * I * I), -1),
+                   strain_transient=10.0 if I > 0.1 else 6.0, strain_production=12.0 if I > 0.1 else 8.0)
               for I in (0.5, 0.2, 0.1)],
+    # Figs. 5.17-5.20 at several e: short runs sized from the e = 0.7 error-against-strain data (<= 60 CPU s each)
+    **{f"e{e:g}": [dict(e=e, mu=0.0, nu=nu, **SHORT[nu]) for nu in SEVERAL_E_NU] for e in (0.5, 0.9)},
+    # the dilute points that drifted by 7-11 % over 8 strain units, continued to 28 (same run folders)
+    "dilute_long": [dict(e=e, mu=0.0, nu=nu, strain_transient=SHORT[nu]["strain_transient"], strain_production=28.0)
+                    for e, nu in ((0.5, 0.1), (0.9, 0.1), (0.9, 0.2), (0.9, 0.3))],
+    # seed replicas of three e = 0.7 points with the sweep's own strains (seed 1 is the sweep's run)
+    "replicas": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu, seeds in ((0.2, (2, 3)), (0.4, (2, 3)), (0.53, (2,)))
+                 for s in seeds],
+    # Fig. 5.25 at mu = 0.1: collisional to soft at three nu below nu_s = 0.613
+    "soft_mu0.1": [dict(e=0.7, mu=0.1, nu=nu, kn=kn, strain_transient=8.0, strain_production=12.0)
+                   for nu in (0.5, 0.58) for kn in (3e2, 3e3, 3e4)],
 }
 
 
@@ -41,7 +57,8 @@ def _name(pt: dict) -> str:
         return f"nu_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}_kn{pt['kn']:g}"
     if pt.get("mode") == "pressure":
         return f"pressure_e{pt['e']:g}_mu{pt['mu']:g}_s{pt['sigma_dK']:g}_kn{pt['kn']:g}"
-    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}"
+    seed = f"_seed{pt['seed']}" if pt.get("seed", 1) != 1 else ""
+    return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}{seed}"
 
 
 def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Path]:
@@ -91,6 +108,30 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def replica_table(rows: list[dict], keys=("T", "p", "tau_over_p", "f1", "f2", "L")) -> str:
+    """Seed replicas of one point: per quantity the replica scatter (std over seeds, R - 1 dof) against the mean
+    block error, and F = (chi2/dof)^1/2 of granpost.replicas (F ~ 1: block errors are honest)."""
+    from granpost.replicas import replica_factor
+
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["e"], r["mu"], round(r["nu"], 3), r["kn"]), []).append(r)
+    out = ["e, mu, nu, R | per quantity: mean, replica std (%), mean block err (%), F"]
+    for (e, mu, nu, _), g in sorted(groups.items()):
+        if len(g) < 2:
+            continue
+        cells = []
+        for k in keys:
+            x = np.array([[r[k]] for r in g], float)
+            er = np.array([[r[k + "_err"]] for r in g], float)
+            F = replica_factor(x, er)[0]
+            m = x.mean()
+            cells.append(f"{k} {m:.4g}: std {100 * x.std(ddof=1) / m:.2f} %, block {100 * np.sqrt(np.mean(er ** 2)) / m:.2f} %,"
+                         f" F {F:.2f}")
+        out.append(f"{e:.2f} {mu:.2f} {nu:.3f} R={len(g)} | " + "; ".join(cells))
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
 
@@ -101,11 +142,13 @@ def main(argv=None) -> int:
     ap.add_argument("--transient", type=float, default=10.0)
     ap.add_argument("--kn-max", type=float, default=2e6)
     ap.add_argument("--no-truncation", action="store_true")
+    ap.add_argument("--also", nargs="*", default=[], help="finished run folders measured with this set (e.g. the "
+                    "seed-1 runs of the replicas)")
     a = ap.parse_args(argv)
     runs = Path(a.runs)
     common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
                   frame_strain=0.5, chunk_strain=10.0)
-    dirs = run_set(runs, SETS[a.set], common)
+    dirs = run_set(runs, SETS[a.set], common) + [Path(d) for d in a.also]
     rows = []
     for d in dirs:
         m = measure_point(d)
@@ -124,6 +167,9 @@ def main(argv=None) -> int:
     print(markdown_table(rows))
     tot = sum(r["cpu_seconds"] for r in rows)
     print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
+    if any(r["replicas"] == 1 for r in rows) and a.set == "replicas":
+        print("\nseed replicas against block errors (same strains; seed 1 from --also)")
+        print(replica_table(rows))
     print("\nspeed against error: production strain window -> relative error of T, p (block errors)")
     for d, r in zip(dirs, rows):
         te = truncated_errors(d)

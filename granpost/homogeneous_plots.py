@@ -19,7 +19,7 @@ import numpy as np
 
 from theory.packing import NU_RCP
 
-__all__ = ["theory_lines", "plot_all"]
+__all__ = ["theory_lines", "plot_all", "fig65_points"]
 
 
 def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -> dict:
@@ -36,6 +36,26 @@ def theory_lines(e: float, mu: float, g0: str = "thesis", L_one: bool = False) -
     f6 = L * fn["f2"] / fn["f3"]
     return dict(nu=nu, f1=fn["f1"], f2=fn["f2"], L=L, T=f6, p=fn["f1"] * f6, ratio=fn["f2"] / (fn["f1"] * np.sqrt(f6)),
                 e_eff=ee)
+
+
+def fig65_points(csv_path, e: float = 0.7, mu: float = 0.0) -> dict:
+    """Fig. 6.5's ratios (6.26, 6.27) from homogeneous points: sigma_yy/(rho_p T) and tau/(rho_p d T^1/2 gd).
+
+    As measured (no f_r division, like the Couette slices); fixed-concentration points of one e and mu only.
+    Errors: relative block errors of the two factors in quadrature (their positive covariance is ignored, so
+    this is an upper bound). Returns arrays nu, nu_err, sigma_over_T(_err), tau_over_sqrtT_du_dy(_err), f_r,
+    status (empty arrays when the summary has no such point)."""
+    df = _read(csv_path)
+    d = df[(df["mode"] == "nu") & np.isclose(df["e"], e) & np.isclose(df["mu"], mu)].sort_values("nu")
+    T, Te = d["T"].to_numpy(float), d["T_err"].to_numpy(float)
+    s, se = d["sigma_yy"].to_numpy(float), d["sigma_yy_err"].to_numpy(float)
+    t, te = d["sigma_xy"].to_numpy(float), d["sigma_xy_err"].to_numpy(float)
+    sig = s / T
+    tau = t / (np.sqrt(T) * d["gamma_dot"].to_numpy(float))
+    return dict(nu=d["nu"].to_numpy(float), nu_err=d["nu_err"].to_numpy(float), sigma_over_T=sig,
+                sigma_over_T_err=sig * np.hypot(se / s, Te / T), tau_over_sqrtT_du_dy=tau,
+                tau_over_sqrtT_du_dy_err=tau * np.hypot(te / t, 0.5 * Te / T), f_r=d["f_r"].to_numpy(float),
+                status=d["status"].to_numpy(str))
 
 
 def _read(csv_path) -> dict:
@@ -112,7 +132,8 @@ def _fig5_16(df, out):
 
 
 def _fig_pressure(dp, out):
-    """Fixed sigma_yy d/K: nu and tau/sigma against I (Fig. 5.10's axes; Fig. 5.15 for glass-like spheres)."""
+    """Fixed sigma_yy d/K: nu and tau/sigma against I (Fig. 5.10's axes; Fig. 5.15 for glass-like spheres, with the
+    thesis's line at sigma d/K = 1e-8 beside ours at the DEM's sigma d/K and e_eff)."""
     from lammps_inputs.homogeneous import _material, effective_e
     from theory.simple_shear import mu_I
 
@@ -131,12 +152,27 @@ def _fig_pressure(dp, out):
                 ax.plot(th["I"][ok], (nu if key == "nu" else th["ratio"])[ok], "-", color=c, label=f"sigma d/K = {s:g}")
                 dd = d[np.isclose(d["sigma_dK"], s, rtol=0.2)]
                 ax.plot(dd["I"], dd["nu"] if key == "nu" else dd["tau_over_sigma_yy"], "o", color=c)
+            if glass_like:
+                _fig5_15_line(ax, key)
             ax.set_xscale("log")
             ax.set_xlabel("I = gd d (rho_p nu/sigma)^1/2")
             ax.set_ylabel("nu" if key == "nu" else "tau/sigma")
             ax.legend(fontsize=7)
 
-        _fig(out / f"pressure_e{e:g}_mu{mu:g}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
+        glass_like = bool(np.isclose(e, 0.6) and np.isclose(mu, 0.5))
+        name = "fig5_15_glass" if glass_like else f"pressure_e{e:g}_mu{mu:g}"
+        _fig(out / f"{name}.png", [lambda ax: draw(ax, "nu"), lambda ax: draw(ax, "ratio")])
+
+
+def _fig5_15_line(ax, key):
+    """The thesis's Fig. 5.15 line: glass spheres (theory.materials.glass, e = 0.6 as given), sigma d/K = 1e-8."""
+    from theory.materials import glass
+    from theory.simple_shear import mu_I
+
+    nu = np.linspace(0.3, glass.nu_s * (1 - 1e-4), 600)
+    th = mu_I(nu, 1e-8, glass)
+    ok = np.isfinite(th["I"]) & (th["I"] > 0)
+    ax.plot(th["I"][ok], (nu if key == "nu" else th["ratio"])[ok], "k--", label="Fig. 5.15: glass, e = 0.6, 1e-8")
 
 
 def _fig5_25(df, out):
@@ -188,7 +224,7 @@ def plot_all(csv_path, outdir) -> list[Path]:
                   lambda ax, d=d, es=es, mu=mu: _panel(ax, d, es, mu, "ratio", "tau_over_p", "tau_over_p_err",
                                                        "tau/p", log=False, th_col="tau_over_p_th", L_one_e=0.7),
                   lambda ax, d=d, es=es, mu=mu: _panel(ax, d, es, mu, "L", "L", "L_err", "L/d (5.40 / 5.4)",
-                                                       log=False)]
+                                                       log=True)]
         if mu == 0:
             _fig(out / "fig5_18.png", panels[:2])
             _fig(out / "fig5_20.png", panels[2:3])
