@@ -44,6 +44,38 @@ def window_profile(s: dict, sc: dict, t0: float, t1: float, n_blocks: int = 5) -
     return out
 
 
+def stationary_errors(s: dict, sc: dict, t0: float, t1: float) -> dict:
+    """Per field (nu, u, T) and slice: the sample scatter ``sd`` and integrated autocorrelation time ``tau`` on the
+    (stationary) window (t0, t1], for errors of a mean over any length ``L``: ``sd sqrt(2 tau / L)`` (the 5-block
+    errors of a 50 d/V window miss the slow profile fluctuations: tau_int of u up to 50 d/V on the e = 0.9 run)."""
+    sel = (s["t"] > t0 + 1e-12) & (s["t"] <= t1 + 1e-12)
+    d = sc["deck"]
+    vol = sc["wall_area"] * (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
+    dts = float(np.mean(np.diff(s["t"][sel])))
+    series = {"nu": np.asarray(s["count"])[sel] * SPHERE_VOLUME / vol,
+              "u": np.nan_to_num(np.asarray(s["ux"])[sel]), "T": np.nan_to_num(np.asarray(s["T_slice"])[sel])}
+    occ = np.nonzero(s["count"].mean(axis=0) >= 1.0)[0]
+    U = series["u"]
+    series["T_mean"] = np.asarray(s["T_mean"])[sel][:, None]
+    series["u_w"] = (0.5 * (U[:, occ[0]] + 1.0 - U[:, occ[-1]]))[:, None]
+    out = {}
+    for k, X in series.items():
+        X = X - X.mean(axis=0)
+        sd = X.std(axis=0)
+        tau = np.array([steady.autocorr_time(X[:, j], dts) if sd[j] > 0 else dts for j in range(X.shape[1])])
+        out[k] = (sd, tau) if k in FIELDS else (float(sd[0]), float(tau[0]))
+    return out
+
+
+def with_stationary_errors(p: dict, stat: dict, length: float) -> dict:
+    """The profile ``p`` with its errors replaced by ``sd sqrt(2 tau / length)`` from ``stationary_errors``."""
+    err = {k: sd * np.sqrt(2.0 * tau / length) for k, (sd, tau) in stat.items()}
+    scal = dict(p["scalars"])
+    for k in ("T_mean", "u_w"):
+        scal[k] = (scal[k][0], float(err[k]))
+    return dict(p, errors={k: err[k] for k in FIELDS}, scalars=scal)
+
+
 def compare(a: dict, b: dict) -> dict:
     """chi^2/slice and max|z| of a against b per field over the occupied slices; relative scalar differences."""
     occ = a["occ"]
@@ -65,47 +97,79 @@ def load(d: Path):
     return st, sc, s
 
 
-def replay(st, sc, s, window: float, production: float, every: float = 25.0) -> dict:
+def replay(st, sc, s, window: float, production: float, every: float = 25.0, relaxation="upper") -> dict:
     dk = sc["deck"]
     sw = (dk["slice_hi"] - dk["slice_lo"]) / dk["n_slices"]
     r = steady.first_steady(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"], s["sigma_top"],
                             s["count"], s["ux"], every=every, H=sc["H"], slice_y=_deck.slice_centres(sc["H"], dk["n_slices"]),
                             slice_volume=sc["wall_area"] * sw, window=window, production=production,
-                            tol=sc["params"]["steady_tol"])
+                            tol=sc["params"]["steady_tol"], relaxation=relaxation)
     return r
 
 
+def null_chi2(s, sc, P: float, late: float, span: float = 1000.0) -> str:
+    """The FP criterion's noise floor: max-field chi^2/slice of every P-long window in [t_end - late - span,
+    t_end - late] against the last ``late`` d/V of the same run (median and max; a flow already steady there
+    shows what the 5-block errors of a P-long window give against a stationary late window)."""
+    t_end = float(s["t"][-1])
+    if t_end - late - span < 0.25 * t_end:
+        return "-"
+    lp = window_profile(s, sc, t_end - late, t_end)
+    st = stationary_errors(s, sc, t_end - late, t_end)
+    lps = with_stationary_errors(lp, st, late)
+    chi, chis = [], []
+    for a in np.arange(t_end - late - span, t_end - late - P + 1e-9, P):
+        w = window_profile(s, sc, a, a + P)
+        chi.append(max(compare(w, lp)[k][0] for k in FIELDS))
+        chis.append(max(compare(with_stationary_errors(w, st, P), lps)[k][0] for k in FIELDS))
+    return f"{np.median(chi):.1f} / {np.max(chi):.1f}; tau_int errors {np.median(chis):.1f} / {np.max(chis):.1f}"
+
+
 def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (40.0, 250.0), (50.0, 250.0), (100.0, 500.0)),
-               late: float = 500.0):
+               late: float = 500.0, tests=(None, "point", "upper")):
     """The steady test against the long runs: per run and (production P, window W), the first pass t_s and the
     protocol profile [t_s, t_s + P] against the rest of the run after it (its last ``late`` d/V at most, at least
     150 d/V).  A false
     positive: certified, and the late window differs beyond errors: chi^2/slice > 4 in nu, u or T (5-block errors of
     one run underestimate the seed-to-seed scatter by F = 1.6-2.3, benchmarks/results/dem_cost.txt, so chi^2/slice
     up to ~F^2 is agreement), or a scalar T_mean, tau/sigma, u_w more than 3 errors off."""
-    print(f"# validation of the steady test (replayed every 25 d/V) against the rest of each run")
-    print("| run | run to | late window | P / W | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"# validation of the steady test (replayed every 25 d/V) against the rest of each run; test: window = the "
+          f"two-window drift test alone, +relax upper / point = with the relaxation bound (steady.relaxation_bound); FP: "
+          f"chi2/slice > 4 or a scalar |z| > 3 with 5-block errors; the same with tau_int errors (stationary_errors of the "
+          f"late window: T_mean and u_w z); null: median / max "
+          f"of the max-field chi2/slice of P-long windows in the 1000 d/V before the late window against it")
+    print("| run | run to | late window | P / W | test | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive | null |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for d in sorted(q for q in out.iterdir() if (q / "run.json").exists()):
         st, sc, s = load(d)
         t_end = float(s["t"][-1])
         for P, W in cases:
-            r = replay(st, sc, s, W, P)
-            ts = r["t_steady"]
-            if ts is None:
-                print(f"| {d.name} | {t_end:.0f} | - | {P:g} / {W:g} | not certified | - | - | - |")
-                continue
-            t_late = max(ts + P, t_end - late)      # the rest of the run after the protocol window, at most `late`
-            if t_end - t_late < 150.0:
-                print(f"| {d.name} | {t_end:.0f} | - | {P:g} / {W:g} | {ts:.0f} | (less than 150 d/V after it) | - | - |")
-                continue
-            c = compare(window_profile(s, sc, ts, ts + P), window_profile(s, sc, t_late, t_end))
-            zs = {k: c[k][0] / c[k][1] for k in ("T_mean", "tau_over_sigma", "u_w")}
-            fp = any(c[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
-            print(f"| {d.name} | {t_end:.0f} | {t_late:.0f}-{t_end:.0f} | {P:g} / {W:g} | {ts:.0f} | "
-                  + ", ".join(f"{c[k][0]:.2f} ({c[k][1]:.1f})" for k in FIELDS) + " | "
-                  + ", ".join(f"{100 * c[k][0]:+.1f} % ({zs[k]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w"))
-                  + f" | {'YES' if fp else 'no'} |")
+            nul = null_chi2(s, sc, P, late)
+            for relax in tests:
+                r = replay(st, sc, s, W, P, relaxation=relax)
+                ts = r["t_steady"]
+                head = f"| {d.name} | {t_end:.0f} | {t_end - late:.0f}-{t_end:.0f} | {P:g} / {W:g} | {'+relax ' + relax if relax else 'window'} |"
+                if ts is None:
+                    print(f"{head} not certified | - | - | - | {nul} |")
+                    continue
+                t_late = max(ts + P, t_end - late)      # the rest of the run after the protocol window, at most `late`
+                if t_end - t_late < 150.0:
+                    print(f"{head} {ts:.0f} | (less than 150 d/V after it) | - | - | {nul} |")
+                    continue
+                pw, lw = window_profile(s, sc, ts, ts + P), window_profile(s, sc, t_late, t_end)
+                c = compare(pw, lw)
+                stat = stationary_errors(s, sc, t_late, t_end)
+                cs = compare(with_stationary_errors(pw, stat, P), with_stationary_errors(lw, stat, t_end - t_late))
+                zs = {k: c[k][0] / c[k][1] for k in ("T_mean", "tau_over_sigma", "u_w")}
+                zss = {k: cs[k][0] / cs[k][1] for k in ("T_mean", "u_w")}
+                fp = any(c[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
+                fps = any(cs[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zss.values())
+                print(f"{head} {ts:.0f} | "
+                      + ", ".join(f"{c[k][0]:.2f} ({c[k][1]:.1f})" for k in FIELDS) + "; tau_int errors "
+                      + ", ".join(f"{cs[k][0]:.2f} ({cs[k][1]:.1f})" for k in FIELDS) + " | "
+                      + ", ".join(f"{100 * c[k][0]:+.1f} % ({zs[k]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w"))
+                      + "; tau_int errors " + ", ".join(f"{zss[k]:+.1f}" for k in ("T_mean", "u_w"))
+                      + f" | {'YES' if fp else 'no'}; {'YES' if fps else 'no'} | {nul} |")
 
 
 def equal_window(out: Path, ref: str, a0: float, a1: float, plot=None):
@@ -193,6 +257,8 @@ def slow_trace(out: Path, step: float = 100.0):
 def main(out: Path, a):
     validation(out, late=a.late)
     print()
+    if a.validate_only:
+        return
     if a.reference and a.equal_window:
         a0, a1 = (float(x) for x in a.equal_window.split(","))
         equal_window(out, a.reference, a0, a1, a.plot)

@@ -152,6 +152,7 @@ def main(argv=None):
     ap.add_argument("--equal-window", default=None, help="a0,a1: every run against --reference on t = [a0, a1]")
     ap.add_argument("--pairs", default=None, help="RUN:a0:a1=RUN:a0:a1;...: windows of two runs compared")
     ap.add_argument("--trace", action="store_true", help="the slow mode per 100 d/V of every run")
+    ap.add_argument("--validate-only", action="store_true", help="only the validation of the steady test (both tests)")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)

@@ -231,6 +231,81 @@ def drift_equivalence(t: np.ndarray, quantities: dict, *, window: float, product
     return out
 
 
+def relaxation_bound(t: np.ndarray, q: np.ndarray, *, production: float, tau_min: float, fit_from: float = 0.25,
+                     n_bins: int = 100, n_tau: int = 30, dchi2: float = 1.0) -> dict:
+    """Remaining change of a slow exponential approach ``q(t) = q_inf + a exp(-(t - t_end)/tau)`` over the run's
+    history ``[t_end - (1 - fit_from) t_end, t_end]``, against the error ``err_P`` of a production of length
+    ``production`` that starts at ``t_end``.
+
+    A relaxation with ``tau`` longer than the steady window has per-window drifts below the noise and passes the
+    window test (``drift_equivalence``) while the production it starts is still biased by
+    ``R = a (tau/P)(1 - exp(-P/tau))`` (the production mean of the mode minus ``q_inf``).  The fit is linear in
+    ``(q_inf, a)`` for each ``tau`` of a log grid from ``tau_min`` to the history length ``L`` (a mode slower than
+    the history cannot be told from a trend: it is bounded by its slope only).  ``tau_min`` is the steady window
+    ``W``: a mode with ``tau <= W`` and a remaining amplitude ``a`` had ``a e^(W/tau) >= e a`` one window earlier, and
+    the two-window drift test bounds it (``a <~ err_P`` at ``W = 5 P``); below ``W`` the fit's "mode" is the noise of
+    the last bins (its ``R`` scatters by ``~ err_P sqrt(tau/P)``).  The ``tau`` kept are those within
+    ``dchi2`` of the best fit (1: one-sigma in ``tau``).  The first ``fit_from`` of the run is left out (the fast
+    thermal transient is not one slow mode).  ``err_P`` is the production error from the best fit's residuals at
+    full resolution (their integrated autocorrelation time includes the slow fluctuations that a detrended short
+    window misses).  ``ratio = max over kept tau of (|R| + err_R) / err_P``: the remaining change with its fit error
+    (the upper end of its one-sigma interval, tau's uncertainty included through the kept set) below the
+    production's one-sigma error (<= 1).  ``ratio_point`` (max of max(|R|, err_R) / err_P: the point estimate,
+    resolved) is the weaker variant, reported for comparison (benchmarks/results/steady_equivalence.txt).  Returns
+    {"ratio", "ratio_point", "tau" (best), "remaining" (R at it), "remaining_err", "err_P", "q_inf"}."""
+    t, q = np.asarray(t, float), np.asarray(q, float)
+    sel = t >= t[0] + fit_from * (t[-1] - t[0])
+    tt, qq = t[sel], q[sel]
+    n = (len(tt) // n_bins) * n_bins
+    if n_bins < 8 or n < 2 * n_bins or tt[-1] - tt[0] <= tau_min:
+        return {"ratio": float("inf"), "ratio_point": float("inf"), "tau": None, "remaining": None,
+                "remaining_err": None, "err_P": None, "q_inf": None}
+    tb = tt[len(tt) - n:].reshape(n_bins, -1).mean(axis=1)
+    qb = qq[len(qq) - n:].reshape(n_bins, -1).mean(axis=1)
+    L, dtb = tt[-1] - tt[0], float(np.mean(np.diff(tb)))
+    taus = np.geomspace(tau_min, L, n_tau)
+    X = np.stack([np.column_stack([np.ones(n_bins), np.exp(-(tb - tt[0]) / tau)]) for tau in taus])
+    XtX_inv = np.linalg.inv(np.einsum("kni,knj->kij", X, X))
+    beta = np.einsum("kij,knj,n->ki", XtX_inv, X, qb)
+    rss = ((qb[None, :] - np.einsum("kni,ki->kn", X, beta)) ** 2).sum(axis=1)
+    ib = int(np.argmin(rss))
+    resid_b = qb - X[ib] @ beta[ib]
+    s2 = rss[ib] / (n_bins - 3) * max(1.0, 2.0 * autocorr_time(resid_b, dtb) / dtb)
+    model = beta[ib, 0] + beta[ib, 1] * np.exp(-(tt - tt[0]) / taus[ib])
+    err_P = production_error(qq - model, float(np.mean(np.diff(tt))), production)
+    # production mean over [t_end, t_end + P] of the mode, per unit of its amplitude at t0 = tt[0]
+    f = np.exp(-L / taus) * taus / production * (1.0 - np.exp(-production / taus))
+    R = beta[:, 1] * f
+    R_err = np.sqrt(s2 * XtX_inv[:, 1, 1]) * f
+    keep = (rss - rss[ib]) / s2 <= dchi2
+    if not err_P > 0:
+        return {"ratio": float("inf"), "ratio_point": float("inf"), "tau": float(taus[ib]), "remaining": float(R[ib]),
+                "remaining_err": float(R_err[ib]), "err_P": float(err_P), "q_inf": float(beta[ib, 0])}
+    upper = float(np.max(np.abs(R[keep]) + R_err[keep]) / err_P)
+    point = float(np.max(np.maximum(np.abs(R[keep]), R_err[keep])) / err_P)
+    return {"ratio": upper, "ratio_point": point, "tau": float(taus[ib]), "remaining": float(R[ib]),
+            "remaining_err": float(R_err[ib]), "err_P": float(err_P), "q_inf": float(beta[ib, 0])}
+
+
+#: the relaxation criterion's variants: the value of ``relaxation_bound`` each compares with 1
+RELAXATION_BOUNDS = {"upper": "ratio", "point": "ratio_point"}
+
+
+def relaxation_equivalence(t: np.ndarray, quantities: dict, *, production: float, key: str = "ratio", **kw) -> dict:
+    """``relaxation_bound`` on every column of every tracked quantity: {"ok", "ratio" (largest ``key`` value),
+    "per_quantity": {name: the ``relaxation_bound`` result of its worst column, with "ratio" = its ``key``}}."""
+    t = np.asarray(t, float)
+    out, worst = {"per_quantity": {}}, 0.0
+    for name, q in quantities.items():
+        cols = [relaxation_bound(t, c, production=production, **kw) for c in np.asarray(q, float).reshape(len(t), -1).T]
+        w = dict(max(cols, key=lambda c: c[key]))
+        w["ratio"] = w[key]
+        out["per_quantity"][name] = w
+        worst = max(worst, w["ratio"])
+    out.update(ratio=float(worst), ok=bool(np.isfinite(worst) and worst <= 1.0))
+    return out
+
+
 def tracked_quantities(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, area: float) -> dict:
     """The series whose drift the steady test bounds: ``T_mean``, the walls' mean shear and normal stress, the slip
     at each wall (u of the first occupied slice, 1 - u of the last), the mass fraction of the central half of the
@@ -327,10 +402,12 @@ def _drift(cr: _Criteria, t, tracked: dict, window: float, production: float, n_
 
 def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, slice_y: np.ndarray,
              slice_volume: float, window: float, production: float, tol: float = 0.1, n_blocks: int = 8,
-             n_windows: int = 2) -> dict:
+             n_windows: int = 2, relaxation: str | None = "upper") -> dict:
     """Steady test on the end of the series (module docstring): the equivalence drift test on the last
     ``n_windows`` windows of length ``window`` against a production of length ``production``; T blocks, wall
-    balance and symmetry on the last window.  Returns {"steady", "ready", "window", "measure", "criteria",
+    balance and symmetry on the last window; with ``relaxation`` ("upper", or the weaker "point"; None: off) the
+    remaining change of a slow exponential approach fitted to the history (``relaxation_equivalence``, modes with
+    ``window <= tau <= 3/4 t_end``) below the production's error.  Returns {"steady", "ready", "window", "measure", "criteria",
     "failing", "values", "drift_test"}."""
     t = np.asarray(t, float)
     res = {"steady": False, "ready": False, "measure": float("inf"), "criteria": {}, "values": {}}
@@ -349,6 +426,13 @@ def evaluate(t, T, tau_bot, tau_top, sig_bot, sig_top, counts, ux, *, H: float, 
     area = slice_volume / max(np.diff(np.asarray(slice_y, float)).mean(), 1e-12) if len(slice_y) > 1 else np.inf
     tracked = tracked_quantities(t, T, tau_bot, tau_top, sig_bot, sig_top, C, U, area=area)
     res["drift_test"] = _drift(cr, t, tracked, window, production, n_windows, vals)
+    if relaxation:
+        if relaxation not in RELAXATION_BOUNDS:
+            raise ValueError(f"relaxation = {relaxation!r}: allowed {sorted(RELAXATION_BOUNDS)} or None")
+        rx = relaxation_equivalence(t, tracked, production=production, tau_min=window, key=RELAXATION_BOUNDS[relaxation])
+        cr.add("relaxation", rx["ratio"], 1.0)
+        vals["relaxation"] = {k: v["ratio"] for k, v in rx["per_quantity"].items()}
+        vals["relaxation_tau"] = {k: v["tau"] for k, v in rx["per_quantity"].items()}
     vals["slice_y"] = np.asarray(slice_y).tolist()
     res.update(cr.summary(), values=vals)
     return res

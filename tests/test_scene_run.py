@@ -269,7 +269,7 @@ def test_steady_criterion_on_synthetic_series():
     from lammps_inputs import steady
 
     kw = dict(H=9.0, slice_y=np.arange(10.0), slice_volume=100 * math.pi / 6 / 0.4, window=150.0, production=30.0,
-              tol=0.1)
+              tol=0.1, relaxation=None)      # 310 d/V of history: too short for the relaxation bound (tested below)
     ok = steady.evaluate(*_synthetic(), **kw)
     assert ok["steady"], ok["failing"]
     assert ok["values"]["drift_windows"][0][1] < ok["values"]["drift_windows"][1][0]      # non-overlapping
@@ -302,7 +302,7 @@ def test_compaction_fails_the_drift_test():
         T = 0.002 + 1e-5 * rng.standard_normal(len(t))
         tau = 0.01 + 1e-4 * rng.standard_normal(len(t))
         return steady.evaluate(t, T, tau, tau, 2 * tau, 2 * tau, C, U, H=18.0, slice_y=np.linspace(0.45, 17.55, ns),
-                               slice_volume=0.9 * 200, window=100.0, production=25.0)
+                               slice_volume=0.9 * 200, window=100.0, production=25.0, relaxation=None)
 
     ev = series(1e-4, 4)
     v = ev["values"]
@@ -327,6 +327,35 @@ def test_drift_equivalence_pass_rates_on_ar1_series():
     assert pass_rate(4.0, 0.0, **kw) >= 0.85
     assert pass_rate(4.0, 2.0, **kw) <= 0.03
     assert pass_rate(2.0, 0.0, **kw) <= 0.6
+
+
+
+def test_relaxation_bound_sees_a_slow_approach_the_windows_miss():
+    """q = A0 exp(-t/600) + AR(1) noise (tau_int 2 d/V), A0 = 10 production errors (P = 50): at t_end = 700 the
+    remaining bias of a production is 3.0 err_P; the two-window test (W = 250) sees per-window drifts below 1 err_P
+    and passes, the relaxation bound fails it (2.0-4.6 over 8 seeds); the bound passes the noise alone; at t_end =
+    3000 (bias 0.07 err_P) it is lower than at 700 (but still above 1 in 4 of 8 seeds: the slower modes the fit
+    cannot exclude, benchmarks/results/steady_equivalence.txt); the point variant is never stricter."""
+    from benchmarks.steady_equivalence import ar1
+    from lammps_inputs import steady
+
+    rng = np.random.default_rng(11)
+    t = np.arange(1, 3001) * 1.0
+    noise = ar1(rng, len(t), 1.0, 2.0, 1)[:, 0]
+    errP = math.sqrt(2 * 2.0 / 50.0)
+    q = noise + 10 * errP * np.exp(-t / 600.0)
+    m = t <= 700
+    assert steady.drift_equivalence(t[m], {"q": q[m]}, window=250.0, production=50.0)["ok"]
+    early = steady.relaxation_bound(t[m], q[m], production=50.0, tau_min=250.0)
+    assert early["ratio"] > 2 and early["err_P"] == pytest.approx(errP, rel=0.3)
+    late = steady.relaxation_bound(t, q, production=50.0, tau_min=250.0)
+    flat = steady.relaxation_bound(t, noise, production=50.0, tau_min=250.0)
+    assert late["ratio"] < early["ratio"] / 2 and flat["ratio"] <= 1
+    assert all(r["ratio_point"] <= r["ratio"] for r in (early, late, flat))
+    assert steady.relaxation_bound(t[:200], q[:200], production=50.0, tau_min=250.0)["ratio"] == float("inf")
+    with pytest.raises(ValueError, match="relaxation"):
+        steady.evaluate(*_synthetic(), H=9.0, slice_y=np.arange(10.0), slice_volume=100.0, window=150.0,
+                        production=30.0, relaxation="strict")
 
 
 def test_slice_temperature_has_no_shear_variance():
