@@ -107,13 +107,14 @@ def replay(st, sc, s, window: float, production: float, every: float = 25.0, rel
     return r
 
 
-def null_chi2(s, sc, P: float, late: float, span: float = 1000.0) -> str:
+def null_chi2(s, sc, P: float, late: float, span: float = 1000.0) -> tuple[str, float]:
     """The FP criterion's noise floor: max-field chi^2/slice of every P-long window in [t_end - late - span,
     t_end - late] against the last ``late`` d/V of the same run (median and max; a flow already steady there
-    shows what the 5-block errors of a P-long window give against a stationary late window)."""
+    shows what the 5-block errors of a P-long window give against a stationary late window).  Returns the text and
+    the max with tau_int errors (inf when the run is too short for it)."""
     t_end = float(s["t"][-1])
     if t_end - late - span < 0.25 * t_end:
-        return "-"
+        return "-", float("inf")
     lp = window_profile(s, sc, t_end - late, t_end)
     st = stationary_errors(s, sc, t_end - late, t_end)
     lps = with_stationary_errors(lp, st, late)
@@ -122,7 +123,8 @@ def null_chi2(s, sc, P: float, late: float, span: float = 1000.0) -> str:
         w = window_profile(s, sc, a, a + P)
         chi.append(max(compare(w, lp)[k][0] for k in FIELDS))
         chis.append(max(compare(with_stationary_errors(w, st, P), lps)[k][0] for k in FIELDS))
-    return f"{np.median(chi):.1f} / {np.max(chi):.1f}; tau_int errors {np.median(chis):.1f} / {np.max(chis):.1f}"
+    return (f"{np.median(chi):.1f} / {np.max(chi):.1f}; tau_int errors {np.median(chis):.1f} / {np.max(chis):.1f}",
+            float(np.max(chis)))
 
 
 def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (40.0, 250.0), (50.0, 250.0), (100.0, 500.0)),
@@ -136,7 +138,8 @@ def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (4
     print(f"# validation of the steady test (replayed every 25 d/V) against the rest of each run; test: window = the "
           f"two-window drift test alone, +relax upper / point = with the relaxation bound (steady.relaxation_bound); FP: "
           f"chi2/slice > 4 or a scalar |z| > 3 with 5-block errors; the same with tau_int errors (stationary_errors of the "
-          f"late window: T_mean and u_w z); null: median / max "
+          f"late window: T_mean and u_w z); and against the null (max-field chi2 with tau_int errors above the null's "
+          f"max); null: median / max "
           f"of the max-field chi2/slice of P-long windows in the 1000 d/V before the late window against it")
     print("| run | run to | late window | P / W | test | t_s | chi2/slice nu, u, T (max|z|) | T_mean, tau/sigma, u_w: rel. diff (z) | false positive | null |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -144,7 +147,7 @@ def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (4
         st, sc, s = load(d)
         t_end = float(s["t"][-1])
         for P, W in cases:
-            nul = null_chi2(s, sc, P, late)
+            nul, nul_max = null_chi2(s, sc, P, late)
             for relax in tests:
                 r = replay(st, sc, s, W, P, relaxation=relax)
                 ts = r["t_steady"]
@@ -164,12 +167,14 @@ def validation(out: Path, cases=((25.0, 100.0), (40.0, 200.0), (50.0, 200.0), (4
                 zss = {k: cs[k][0] / cs[k][1] for k in ("T_mean", "u_w")}
                 fp = any(c[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zs.values())
                 fps = any(cs[k][0] > 4 for k in FIELDS) or any(abs(z) > 3 for z in zss.values())
+                # against the null: the protocol window further from the late window than any stationary P-window
+                fpn = "-" if not np.isfinite(nul_max) else ("YES" if max(cs[k][0] for k in FIELDS) > nul_max else "no")
                 print(f"{head} {ts:.0f} | "
                       + ", ".join(f"{c[k][0]:.2f} ({c[k][1]:.1f})" for k in FIELDS) + "; tau_int errors "
                       + ", ".join(f"{cs[k][0]:.2f} ({cs[k][1]:.1f})" for k in FIELDS) + " | "
                       + ", ".join(f"{100 * c[k][0]:+.1f} % ({zs[k]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w"))
                       + "; tau_int errors " + ", ".join(f"{zss[k]:+.1f}" for k in ("T_mean", "u_w"))
-                      + f" | {'YES' if fp else 'no'}; {'YES' if fps else 'no'} | {nul} |")
+                      + f" | {'YES' if fp else 'no'}; {'YES' if fps else 'no'}; {fpn} | {nul} |")
 
 
 def equal_window(out: Path, ref: str, a0: float, a1: float, plot=None):

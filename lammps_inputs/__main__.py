@@ -28,7 +28,7 @@ def _parser() -> argparse.ArgumentParser:
                         "the same scene keys is kept with its run (run-control keys never rebuild a scene)")
     b = sub.add_parser("run", help="run (or resume) LAMMPS to a steady state and through production")
     b.add_argument("rundir")
-    b.add_argument("--control", help="run_control.json: t_max, t_production, steady_window, steady_tol, dump_every "
+    b.add_argument("--control", help="run_control.json: t_max, t_production, steady_window, steady_tol, steady_relaxation, dump_every "
                                      "(default: the values recorded in scene.json); a change resumes the run")
     b.add_argument("--ranks", type=int, default=None, help="MPI ranks (default: the case's 'ranks')")
     b.add_argument("--threads", type=int, default=None, help="OpenMP threads per rank (default: the case's)")

@@ -38,9 +38,10 @@ RUN_CONTROL_KEYS = {
     "t_production": "production window in d/V, 0 < t_production < t_max",
     "steady_window": "window of the steady criterion in d/V, 0 < steady_window <= t_max - t_production",
     "steady_tol": "relative tolerance of the steady criterion, 0 < steady_tol <= 1",
+    "steady_relaxation": "relaxation bound of the steady criterion: 'upper', 'point' or 'none'",
     "dump_every": "steps between dumps, integer >= 1, or null (from the decorrelation time)",
 }
-CRITERION_KEYS = ("steady_window", "steady_tol")
+CRITERION_KEYS = ("steady_window", "steady_tol", "steady_relaxation")
 #: parameter keys of scene.json that do not define the scene: the run control, the layout and the runner's protocol
 #: switches (every other validated parameter is scene identity, see :func:`same_scene`)
 NOT_SCENE_KEYS = (*RUN_CONTROL_KEYS, "ranks", "threads", "production_samples", "steady_check")
@@ -59,6 +60,11 @@ def validate_control(control: dict, where: str = "run control") -> dict:
     for k, v in control.items():
         if k == "dump_every" and v is None:
             out[k] = None
+            continue
+        if k == "steady_relaxation":
+            if v not in ("upper", "point", "none"):
+                raise ValueError(f"{where}: {k} = {v!r} is out of range ({RUN_CONTROL_KEYS[k]})")
+            out[k] = v
             continue
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v <= 0:
             raise ValueError(f"{where}: {k} = {v!r} is out of range ({RUN_CONTROL_KEYS[k]})")

@@ -333,7 +333,9 @@ class Runner:
             self.chunk_steps = max(sample, min(self.chunk_steps, quarter))
         # the run controls the loop uses (one place: the run control over the scene's values)
         self.c = {"t_max": self.t_max, "t_production": float(p["t_production"]),
-                  "steady_window": float(p["steady_window"]), "steady_tol": float(p["steady_tol"])}
+                  "steady_window": float(p["steady_window"]), "steady_tol": float(p["steady_tol"]),
+                  # a scene made before the key existed: the criterion it was made with (no relaxation bound)
+                  "steady_relaxation": p.get("steady_relaxation") or "none"}
         if self.c["steady_window"] > self.t_max - self.c["t_production"]:
             raise ValueError(f"steady_window = {self.c['steady_window']} does not fit in t_max - t_production = "
                              f"{self.t_max - self.c['t_production']}")
@@ -463,7 +465,8 @@ class Runner:
         return _steady.evaluate(s["t"], s["T_mean"], s["tau_bottom"], s["tau_top"], s["sigma_bottom"],
                                 s["sigma_top"], s["count"], s["ux"], H=sc["H"], slice_y=self.slice_y,
                                 slice_volume=sc["wall_area"] * self.slice_w, window=self.c["steady_window"],
-                                production=self.c["t_production"], tol=self.c["steady_tol"])
+                                production=self.c["t_production"], tol=self.c["steady_tol"],
+                                relaxation=None if self.c["steady_relaxation"] == "none" else self.c["steady_relaxation"])
 
     def _after_transient_chunk(self, st, s):
         """Steady test and Haff check after a transient chunk; ends the transient when one of them says so.

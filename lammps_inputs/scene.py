@@ -50,6 +50,8 @@ DEM_KEYS = {
     "dump_every": (None, "steps between dumps, integer >= 1, or null (from the decorrelation time)"),
     "steady_tol": (0.1, "relative tolerance of the steady criterion, 0 < steady_tol <= 1"),
     "steady_window": (200.0, "window of the steady criterion in d/V, 0 < steady_window < t_max"),
+    "steady_relaxation": ("upper", "relaxation bound of the steady criterion (lammps_inputs.steady.relaxation_bound): "
+                                   "'upper', 'point' or 'none'"),
     "ranks": (1, "MPI ranks, 1..4096"),
     "threads": (1, "OpenMP threads per rank, 1..256"),
     # keys of this package (not in the workflow schema); all optional
@@ -129,6 +131,7 @@ def validate_params(params: dict) -> dict:
     out["dump_every"] = _num(p, "dump_every", 1, integer=True, allow_none=True)
     out["steady_tol"] = _num(p, "steady_tol", 0.0, 1.0, lo_open=True)
     out["steady_window"] = _num(p, "steady_window", 0.0, out["t_max"], lo_open=True, hi_open=True)
+    out["steady_relaxation"] = _choice(p, "steady_relaxation", ("upper", "point", "none"))
     out["ranks"] = _num(p, "ranks", 1, 4096, integer=True)
     out["threads"] = _num(p, "threads", 1, 256, integer=True)
     out["theory_wall"] = _choice(p, "theory_wall", ("richman", "corrected", "neutral"))

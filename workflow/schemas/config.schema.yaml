@@ -164,6 +164,11 @@ properties:
         exclusiveMinimum: 0
         default: 200
         description: "length (d/V, > 0) of the window on which the steady criterion is tested, steady_window <= t_max - t_production; run control"
+      steady_relaxation:
+        type: string
+        enum: ["upper", "point", "none"]
+        default: "upper"
+        description: "relaxation bound of the steady criterion (lammps_inputs.steady.relaxation_bound): 'upper' (remaining change of an exponential approach fitted to the history, plus its fit error, below the production's error), 'point' (its point estimate and its error each below it) or 'none' (the two-window drift test alone); run control"
       ranks:
         type: integer
         minimum: 1
