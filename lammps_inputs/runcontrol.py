@@ -105,7 +105,10 @@ def effective_params(scene_params: dict, control: dict | None) -> dict:
 
 
 def control_of(p: dict) -> dict:
-    return {k: p.get(k) for k in RUN_CONTROL_KEYS}
+    """The run control of parameters ``p``; a run made before ``steady_relaxation`` existed tested without it."""
+    c = {k: p.get(k) for k in RUN_CONTROL_KEYS}
+    c["steady_relaxation"] = c["steady_relaxation"] or "none"
+    return c
 
 
 def _supersede_dumps(rundir: Path, st: dict, why: str, log) -> None:
@@ -162,7 +165,7 @@ def reconcile(st: dict, p: dict, rundir, dt: float, log=print) -> dict:
     Records the run control it now follows in ``st["control"]``."""
     rundir = Path(rundir)
     new = control_of(p)
-    old = st.get("control") or new
+    old = control_of(st.get("control") or new)
     changed = sorted(k for k in new if old.get(k) != new[k])
     if changed:
         log(f"[runner] run control changed: " + ", ".join(f"{k} {old.get(k)!r} -> {new[k]!r}" for k in changed))

@@ -384,3 +384,28 @@ def test_stiffness_check_flags_the_measured_profile():
     assert ok["ok"] and ok["max_1_minus_fr_y"] == 1.0 and ok["min_kn_over_sigma"] == pytest.approx(2e5 / 0.012)
     soft = runner.stiffness_check(prof, pv, None, 500.0, 0.01, 1e5)
     assert not soft["ok"] and len(soft["flags"]) == 2 and soft["max_1_minus_fr"] > 0.01
+
+
+def test_steady_relaxation_is_a_criterion_key_and_old_runs_kept_the_window_test(tmp_path):
+    """A finished steady run recorded before ``steady_relaxation`` existed (no key in its control) tested without
+    the relaxation bound: a run control asking for 'none' changes nothing; 'upper' re-evaluates it (the transient
+    is reopened); an unknown value is refused naming the key."""
+    from lammps_inputs import runcontrol
+
+    old = {"t_max": 1200.0, "t_production": 50.0, "steady_window": 250.0, "steady_tol": 0.1, "dump_every": None}
+
+    def finished():
+        (tmp_path / "dump").mkdir(exist_ok=True)
+        (tmp_path / "dump" / "atoms.100.gz").write_text("x")
+        for f in ("timeseries.csv", "production_profile.csv"):
+            (tmp_path / f).write_text("x")
+        return {"finished": True, "status": "steady", "status_transient": "steady", "phase": "production", "step": 1000,
+                "production": {"step0": 100}, "control": dict(old)}
+
+    logs = []
+    st = runcontrol.reconcile(finished(), dict(old, steady_relaxation="none"), tmp_path, 1.0, log=logs.append)
+    assert st["finished"] and not logs, logs
+    st = runcontrol.reconcile(finished(), dict(old, steady_relaxation="upper"), tmp_path, 1.0, log=logs.append)
+    assert not st["finished"] and st["phase"] == "transient" and any("reopened" in m for m in logs), logs
+    with pytest.raises(ValueError, match="steady_relaxation"):
+        runcontrol.validate_control(dict(old, steady_relaxation="strict"))
