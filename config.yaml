@@ -1,8 +1,9 @@
 # Default workflow configuration: three cases spanning e (0.8, 0.9, 0.95) at psi = pi/5 in the thesis's
 # scene: H = 18, 20 x 10 box (realized 19.98 x 10.18 after the lattice fit), nu_bar = 0.45 (3184 spheres).
-# Measured from a fresh clone of 31b7b08: 6 min 55 s wall, 577 CPU s on this 2-core machine (mostly free cores);
-# with this protocol (linear start, the equivalence steady test of lammps_inputs.steady) e = 0.95 ends steady and
-# e = 0.8, 0.9 end NOT steady at t_max = 1200 (drift: the dense core still compacts, README "DEM protocol").
+# Measured from a fresh clone of 31b7b08 (linear start, t_max 1200, window test only): 6 min 55 s wall, 577 CPU s on
+# this 2-core machine; e = 0.95 ended steady, e = 0.8, 0.9 NOT steady (README "DEM protocol"). This protocol (theory
+# start, relaxation bound, t_max 3000) is NOT yet measured end to end: estimated 250-480 LAMMPS CPU s per case
+# (certification at t ~ 1500-2500 d/V, at most 3000, at 0.13-0.19 CPU s per d/V), 13-24 CPU min in all.
 # Raising dem.t_max resumes the finished runs from their checkpoints (no scene is rebuilt). A narrower box was
 # tried and is NOT the default: benchmarks/box_size.py could not show
 # its profiles unchanged within errors (benchmarks/results/box_size.txt).
@@ -18,9 +19,15 @@ scene:
   Lz: 10
   nu_bar: 0.45
   N: null
-  # proposed, not the default (benchmarks/results/dem_protocol.txt): `init: theory` with `theory_wall: corrected` is
-  # ~500 d/V ahead of the linear start at e = 0.9, pi/5 (same state), but it needs a converged theory for every case
-  # (a scene with init theory fails without one, e.g. e = 0.2) and at pi/3, e = 0.8 the DEM drifts far from it
+  # start from the corrected-wall theory's profile (issue 15, benchmarks/results/dem_protocol.txt): at pi/5 it is
+  # where the other starts go, not a state of its own: e = 0.9 (N = 3132) its t = 800-1000 profile matches the
+  # linear start's t = 1300-1500 (chi2/slice 3.0/3.3/2.3 with 5-block errors, within their null 4.4) and it is ~500
+  # d/V ahead; e = 0.7 it stays put from t ~ 300 to 2500 (u_w 0.33-0.35, core nu 0.563-0.568, core T 0.069-0.079e-3)
+  # while the linear start (u_w 0.064 -> 0.18 in 1200 d/V) and the continuation from e = 0.9 (0.12 -> 0.22) crawl
+  # towards it; the linear default runs end not steady at 1200 with relaxation bounds 12-21 (e = 0.8, 0.9).  It needs
+  # a converged theory for each case (this file's e = 0.8-0.95 at pi/5 have one; at pi/3, e = 0.8 the DEM leaves it)
+  init: theory
+  theory_wall: corrected
 dem:
   # the k_n/sigma floor binds (k_n = 1126 at e = 0.9): profiles within errors of the thesis protocol k_n = 2e5
   # (benchmarks/results/dem_cost.txt, D vs A, two seeds) at 1/10 of its CPU; measured max(1 - f_r) 0.045
@@ -29,10 +36,16 @@ dem:
   # atom-steps/s per core on a free core, 480-620 LAMMPS CPU s per case. The runner stops the transient as soon as the
   # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never
   # silently averaged as steady).
-  t_max: 1200
-  # the steady test (lammps_inputs.steady, issue 15) bounds every drift x t_production by the production's own
-  # error on two windows: it needs steady_window >= 4-5 t_production (benchmarks/results/steady_equivalence.txt);
-  # 50 / 250: no false positive on the 1000-1500 d/V runs of benchmarks/results/dem_protocol.txt; on the 2500 d/V
-  # run its t = 750 certification agrees with the last 500 d/V in T_mean, tau/sigma, u_w but not in the profiles
+  # 3000 (was 1200): with the relaxation bound below a run is certified only once its history bounds the slow mode:
+  # the 2500 d/V pi/5 runs are certified at t = 1675 (e = 0.7) and 2475 (e = 0.9) with P/W 50/250, and a
+  # perfectly stationary series passes all 8 tracked columns in 0 / 17 / 50 / 80 % of evaluations at t = 1000 /
+  # 1500 / 2000 / 3000 (benchmarks/results/steady_equivalence.txt); ~0.13-0.19 CPU s per d/V here
+  t_max: 3000
+  # the steady test (lammps_inputs.steady, issue 15): every tracked drift x t_production below the production's own
+  # error on two windows (needs steady_window >= 4-5 t_production), AND the remaining change of an exponential
+  # approach fitted to the history, with its fit error, below it (steady_relaxation: upper).  Without the bound
+  # (steady_relaxation: none) the 2500 d/V e = 0.9 run is certified at t = 750, a false positive (its profile is
+  # further from the last 500 d/V than any stationary 50 d/V window: T chi2/slice 3.7 against 2.9, with tau_int errors)
   t_production: 50
   steady_window: 250
+  steady_relaxation: upper
