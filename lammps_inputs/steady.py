@@ -14,6 +14,13 @@ production of length ``P`` (``t_production``), than the error the production's m
                    value is the largest ``|rate| P / err_P``.  Its noise is ``sqrt(12) (P/W)^1.5`` in these units:
                    a stationary series needs ``W >~ 4 P`` to pass (pass rates measured on AR(1) series by
                    benchmarks/steady_equivalence.py); two windows keep a noise dip from passing a real drift;
+``relaxation``     (``relaxation="upper"``, the default; "point" the weaker variant; None off) for every tracked
+                   column, an exponential approach ``q_inf + a exp(-(t - t_end)/tau)`` fitted to the history
+                   ``[t_end/4, t_end]`` for ``W <= tau <= 3/4 t_end``: the remaining bias of a production that starts
+                   now, plus its fit error, at most ``err_P`` (``relaxation_bound``).  A slow mode (tau ~ 600 d/V at
+                   e = 0.9, pi/5) drifts by less than the noise per window and passes ``drift`` while the production
+                   is still biased (the 2500 d/V run: certified at t = 750 by ``drift`` alone, at 2475 with the bound;
+                   benchmarks/results/dem_protocol.txt).  A mode slower than 3/4 of the history is not bounded;
 ``T_blocks``      every block mean of T_mean on the last window within ``tol`` of the window mean (the thesis's
                   "fluctuations below 10 %");
 ``tau_balance``, ``sigma_balance``  top and bottom walls carry the same stress on the last window:
