@@ -26,7 +26,10 @@ from lammps_inputs import deck, runner, scene
 ROOT = Path(__file__).resolve().parents[1]
 
 BASE = dict(e=0.95, psi=math.pi / 3, H=8.0, Lx=6.0, Lz=5.0, nu_bar=0.35, seed=3, kn=1000.0,
-            t_max=600.0, t_production=20.0, steady_window=80.0, steady_tol=0.2, chunk_time=10.0)
+            t_max=600.0, t_production=20.0, steady_window=80.0, steady_tol=0.2, chunk_time=10.0,
+            # the window test alone: the relaxation bound (the default) needs >= ~1500 d/V of history
+            # (benchmarks/results/steady_equivalence.txt), far beyond this 600 d/V test scene; it has its own tests
+            steady_relaxation="none")
 
 
 def _case(**kw):
