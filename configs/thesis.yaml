@@ -28,4 +28,11 @@ dem:
   t_max: 3000
   t_production: 100
   steady_window: 500
+  # The shipped sweep (docs/results/thesis/) was run and certified with the window test alone; the relaxation
+  # bound (config.yaml's default, issue 15) came after it. Replayed on the sweep's finished runs the bound
+  # certifies none of its steady ones (e0.920_psipi5_s1 bound 3.67 at t = 2000, e0.980_psipi3_s2 2.56 at 1129,
+  # e0.980_psipi5_s1 2.95 at 1255: half-gap momentum; benchmarks/results/dem_protocol.txt), and at P/W 100/500 it
+  # needs more history than t_max = 3000 gives. Kept `none` so that this file reproduces the shipped statuses;
+  # remove the line to reopen every run under the bound (the steady ones then run on towards t_max).
+  steady_relaxation: none
   ranks: 2
