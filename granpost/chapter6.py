@@ -93,6 +93,26 @@ def read_table(ds) -> dict:
     return {k: ds[i] for i, k in enumerate(json.loads(ds.attrs["columns"]))} if ds.shape[0] else {}
 
 
+def run_status(case_dir: Path) -> tuple[str, str]:
+    """(status, reason) of one seed: the finished run's run.json, else what lammps_inputs.status sees (running,
+    not started), else the scene job's error (no scene: e.g. init 'theory' without a converged theory)."""
+    from lammps_inputs.status import case_status
+
+    run = _json(case_dir / "run" / "run.json")
+    if run:
+        return str(run.get("status", "unknown")), str(run.get("reason", ""))
+    if (case_dir / "run" / "scene.json").exists():
+        try:
+            row = case_status(case_dir)
+        except (KeyError, ValueError, TypeError) as exc:  # a scene.json without dt, a half-written state.json
+            return "not run", f"lammps_inputs status: {exc!r}"
+        t = f"t = {row['t']:.0f} / {row['t_max']:g}" if row.get("t") is not None and row.get("t_max") else ""
+        return ("running" if row["t"] else "not run"), f"{row['phase']} {t}".strip()
+    log = case_dir / "logs" / "scene.log"
+    errs = [ln for ln in log.read_text(errors="replace").splitlines() if "error" in ln.lower()] if log.exists() else []
+    return "no scene", (errs[-1].strip()[:300] if errs else "no scene.json")
+
+
 def _seed_record(case_dir: Path) -> dict:
     """What one seed contributes: status, cost, time series, the jointly blocked wall scalars."""
     from lammps_inputs.timeseries import read_timeseries
@@ -101,8 +121,9 @@ def _seed_record(case_dir: Path) -> dict:
     run = _json(case_dir / "run" / "run.json")
     scene = _json(case_dir / "run" / "scene.json")
     params = _json(case_dir / "case.json")
+    status, reason = run_status(case_dir)
     rec = dict(case=case_dir.name, seed=int(scene.get("seed", params.get("seed", 0))),
-               status=str(run.get("status", "not run")), reason=str(run.get("reason", "")),
+               status=status, reason=reason,
                cpu_seconds=C.cpu_seconds(run), wall_seconds=float(run.get("wall_seconds", float("nan"))),
                lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={})
     ts_path = case_dir / "run" / "timeseries.csv"
@@ -191,8 +212,8 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
 
     groups: dict[str, list[dict]] = {}
     for d in map(Path, case_dirs):
-        if partial and not (d / "run" / "scene.json").exists():
-            continue  # not even a scene yet: nothing to say about the case but its absence
+        if partial and not (d / "run" / "scene.json").exists() and not (d / "case.json").exists():
+            continue  # not even a case: nothing to say about it but its absence
         rec = _seed_record(d)
         sc, pa = rec["scene"], rec["params"]
         e = float(sc.get("e", pa.get("e")))
@@ -214,21 +235,56 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
     return out
 
 
+def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = False):
+    """(seeds used, {"profile": Profile, "profile_fine": Profile}, note) of a group of seed replicas.
+
+    Strict (the full sweep): one seed -> its own profiles; several -> ``combined_dir/<group>/`` (granpost
+    combine), which must exist.  ``partial`` (an unfinished or partly failed sweep): the seeds with a profile are
+    used -- one seed alone, several from the combined file when it holds exactly that many replicas, else combined
+    here by :func:`granpost.replicas.combine_replicas` (the same function); seeds without one are named in the note."""
+    from granpost.replicas import combine_replicas
+    from theory.profiles import read_profile
+
+    kinds = (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine"))
+    if len(recs) == 1 or not partial:
+        if len(recs) > 1 and combined_dir is None:
+            raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
+                             f"(python -m granpost combine)")
+        src = recs[0]["dir"] if len(recs) == 1 else Path(combined_dir) / name
+        out = {g: read_profile(src / f) for f, g in kinds if (src / f).exists()}
+        if "profile" not in out and not partial:
+            raise FileNotFoundError(f"group {name}: {src / 'profiles.h5'} missing (collect --partial draws such a "
+                                    f"case as absent)")
+        return recs, out, ""
+    used = [r for r in recs if (r["dir"] / "profiles.h5").exists()]
+    absent = [r for r in recs if r not in used]
+    note = "; ".join(f"seed {r['seed']} without a profile: {r['status']}" for r in absent)
+    if not used:
+        return recs, {}, note
+    if len(used) == 1:
+        d = used[0]["dir"]
+        return used, {g: read_profile(d / f) for f, g in kinds if (d / f).exists()}, note
+    out = {}
+    for f, g in kinds:
+        comb = Path(combined_dir or "/nonexistent") / name / f
+        if comb.exists() and read_profile(comb).attrs.get("replicas") == len(used):
+            out[g] = read_profile(comb)
+        elif all((r["dir"] / f).exists() for r in used):
+            out[g] = combine_replicas([read_profile(r["dir"] / f) for r in used])
+    return used, out, note
+
+
 def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool = True,
                  partial: bool = False) -> None:
     from theory.profiles import read_profile
 
+    all_recs = recs
+    recs, profs, note = group_profiles(name, recs, combined_dir, partial)
     first = recs[0]
     sc, pa = first["scene"], first["params"]
-    if len(recs) > 1:
-        if combined_dir is None and not partial:
-            raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
-                             f"(python -m granpost combine)")
-        src = Path(combined_dir or "/nonexistent") / name
-    else:
-        src = first["dir"]
     statuses = [r["status"] for r in recs]
     status = statuses[0] if len(set(statuses)) == 1 else "mixed: " + ", ".join(statuses)
+    absent = [dict(seed=r["seed"], status=r["status"], reason=r["reason"]) for r in all_recs if r not in recs]
     g.attrs.update(e=float(sc.get("e", pa.get("e"))), psi=float(sc.get("psi", pa.get("psi"))),
                    psi_label=str(pa.get("psi_label", "")), wall=str(sc.get("wall", pa.get("wall", "hex"))),
                    H=float(sc.get("H", pa.get("H", np.nan))), N=float(sc.get("N", np.nan)),
@@ -239,17 +295,14 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
                    cpu_seconds=json.dumps([r["cpu_seconds"] for r in recs]),
                    wall_seconds=json.dumps([r["wall_seconds"] for r in recs]),
                    lammps_version=first["lammps_version"],
-                   seed_scalars=json.dumps([r["scalars"] for r in recs]))
-    for fname, gname in (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine")):
-        p = Path(src) / fname
-        if p.exists():
-            f65 = None
-            if gname == "profile" and len(recs) > 1:  # granpost combine keeps no /extra: combine Fig. 6.5's here
-                seeds = [r["dir"] / "profiles.h5" for r in recs]
-                f65 = combined_fig65([read_profile(q) for q in seeds if q.exists()])
-            _write_profile_group(g.create_group(gname), read_profile(p), f65)
-        elif gname == "profile" and not partial:
-            raise FileNotFoundError(f"group {name}: {p} missing (collect --partial draws such a case as absent)")
+                   seed_scalars=json.dumps([r["scalars"] for r in recs]),
+                   absent_seeds=json.dumps(absent), seed_note=note)
+    for gname, prof in profs.items():
+        f65 = None
+        if gname == "profile" and len(recs) > 1:  # granpost combine keeps no /extra: combine Fig. 6.5's here
+            seeds = [r["dir"] / "profiles.h5" for r in recs]
+            f65 = combined_fig65([read_profile(q) for q in seeds if q.exists()])
+        _write_profile_group(g.create_group(gname), prof, f65)
     ts = g.create_group("timeseries")
     for r in recs:
         write_table(ts, f"s{r['seed']}", r["ts"])
@@ -273,6 +326,8 @@ def load(path) -> dict[str, dict]:
             c = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
             for k in ("seeds", "statuses", "reasons", "cpu_seconds", "wall_seconds", "seed_scalars"):
                 c[k] = json.loads(c[k])
+            c["absent_seeds"] = json.loads(c.get("absent_seeds", "[]"))  # format 1 files before partial sweeps
+            c.setdefault("seed_note", "")
             c["name"] = name
             for gname in ("profile", "profile_fine"):
                 if gname in g:
@@ -315,22 +370,30 @@ def scalar(c: dict, key: str, prof: str = "profile") -> tuple[float, float]:
 
 def replica_calibrated(cs: list[dict], key: str) -> tuple[np.ndarray, np.ndarray, dict]:
     """Values and errors of ``key`` for cases ``cs`` with the errors calibrated on the seed scatter pooled over
-    the cases (:func:`granpost.replicas.replica_factor`: F = sqrt(chi2/dof), dof = n_cases (R - 1));
-    err_i = sqrt(mean_r e_ri^2 / R) max(1, F).  Cases of one seed keep their block error."""
-    vals = np.array([scalar(c, key)[0] for c in cs], float)
-    errs = np.array([scalar(c, key)[1] for c in cs], float)
-    R = sorted({len(c["seed_scalars"]) for c in cs})
-    info = {"replicas": R, "F": float("nan"), "chi2": float("nan"), "dof": 0,
-            "error_model": "block errors of the jointly blocked ratio (one seed per case)"}
-    if len(cs) and R == [R[0]] and R[0] >= 2:
-        x = np.array([[s[key][0] for s in c["seed_scalars"]] for c in cs], float).T
-        e = np.array([[s[key][1] for s in c["seed_scalars"]] for c in cs], float).T
-        F, chi2, dof = replica_factor(x, e)
-        info.update(F=F, chi2=chi2, dof=dof, error_model=(
-            f"seed replicas: block errors / sqrt({R[0]}) x max(1, F), F from the seed scatter pooled over "
-            f"{len(cs)} cases ({dof} dof)"))
-        vals = x.mean(axis=0)
-        errs = np.sqrt(np.mean(e ** 2, axis=0) / R[0]) * (max(1.0, F) if np.isfinite(F) else 1.0)
+    the cases of >= 2 seeds (as :func:`granpost.replicas.replica_factor`: chi2 = sum_i sum_r (x_ri - m_i)^2 /
+    mean_r e_ri^2, dof = sum_i (R_i - 1), F = sqrt(chi2/dof)); value_i = m_i, err_i = sqrt(mean_r e_ri^2 / R_i)
+    max(1, F) -- a case left with one seed (the other not run or failed) keeps its block error x max(1, F)."""
+    per = []
+    for c in cs:
+        ss = np.array([s[key] for s in c["seed_scalars"] if key in s], float).reshape(-1, 2)
+        ss = ss[np.isfinite(ss).all(axis=1)]
+        per.append(ss if ss.size else np.array([scalar(c, key)], float))
+    chi2, dof = 0.0, 0
+    for ss in per:
+        e2 = float(np.mean(ss[:, 1] ** 2))
+        if ss.shape[0] >= 2 and e2 > 0:
+            chi2 += float(np.sum((ss[:, 0] - ss[:, 0].mean()) ** 2)) / e2
+            dof += ss.shape[0] - 1
+    F = math.sqrt(chi2 / dof) if dof else float("nan")
+    infl = max(1.0, F) if math.isfinite(F) else 1.0
+    vals = np.array([ss[:, 0].mean() for ss in per], float)
+    errs = np.array([math.sqrt(np.mean(ss[:, 1] ** 2) / ss.shape[0]) * infl for ss in per], float)
+    R = sorted({ss.shape[0] for ss in per})
+    info = {"replicas": R, "F": F, "chi2": chi2 if dof else float("nan"), "dof": dof}
+    info["error_model"] = (
+        f"seed replicas: block errors / sqrt(R) x max(1, F), F = {F:.3g} from the seed scatter pooled over "
+        f"{sum(ss.shape[0] >= 2 for ss in per)} cases of >= 2 seeds ({dof} dof); R per case {R}" if dof else
+        "block errors of the jointly blocked ratio (no case with two seeds to calibrate them on)")
     return vals, errs, info
 
 
@@ -367,12 +430,12 @@ def fit_slip_correction(cases: dict) -> dict:
     return out
 
 
-def fit_from_runs(case_dirs, combined_dir=None) -> dict:
+def fit_from_runs(case_dirs, combined_dir=None, partial: bool = False) -> dict:
     """:func:`fit_slip_correction` straight from the case folders (the DEM only; for the calibrated theory)."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        h5 = collect(case_dirs, Path(tmp) / "dem.h5", combined_dir, with_theory=False)
+        h5 = collect(case_dirs, Path(tmp) / "dem.h5", combined_dir, with_theory=False, partial=partial)
         return fit_slip_correction(load(h5))
 
 
@@ -482,6 +545,111 @@ def markdown(cases: dict, fits: dict) -> str:
 
 
 # ------------------------------------------------------------------------------------------------
+# README section: the per-case table, the calibrated (a, b), the headline figures
+# ------------------------------------------------------------------------------------------------
+README_BEGIN = "<!-- chapter6:begin (generated: python -m granpost.chapter6 readme --ship DIR --splice README.md) -->"
+README_END = "<!-- chapter6:end -->"
+# wall models in the README table (all of them, also at the DEM mean nu, are in summary.csv)
+README_MODELS = (("richman", "Richman (6.15)"), ("corrected", "thesis's correction (6.29)"),
+                 ("calibrated", "our calibrated (6.29)"), ("neutral_nudem", "u_w = Q_w = 0 at DEM mean nu"))
+HEADLINE = ("fig6_7", "fig6_8", "fig6_10", "fig6_12")
+
+
+def _model_cell(r: dict) -> str:
+    if not r:
+        return "--"
+    if r.get("converged") is not True or "rms_nu" not in r:
+        return "no solution"
+    return (f"{r['rms_nu']:.2g} / {r['rms_u']:.2g} / {r['rms_T']:.2g}; {r['u_w_theory']:.3g}; "
+            f"{r['tau_over_sigma_theory']:.3g}")
+
+
+def readme_table(cases: dict, psi: float) -> list[str]:
+    """Markdown rows of one psi: DEM u_w, tau/sigma (errors), status; per wall model rms nu/u/T, u_w, tau/sigma."""
+    rows = summary_rows(cases)
+    out = ["| e | wall | seeds | status | DEM u_w | DEM tau/sigma | "
+           + " | ".join(f"{name}: rms nu / u / T; u_w; tau/sigma" for _, name in README_MODELS) + " |",
+           "|" + "---|" * (6 + len(README_MODELS))]
+    for c in sorted([c for c in cases.values() if abs(c["psi"] - psi) < 1e-6], key=lambda c: (c["wall"], c["e"])):
+        rs = {r["theory"]: r for r in rows if r["group"] == c["name"]}
+        cells = [f"{c['e']:g}", c["wall"], " ".join(map(str, c["seeds"])) or "--",
+                 status_text(c).replace("|", "/"), _pm(*scalar(c, "u_w")), _pm(*scalar(c, "tau_over_sigma"))]
+        out.append("| " + " | ".join(cells + [_model_cell(rs.get(lab, {})) for lab, _ in README_MODELS]) + " |")
+    return out
+
+
+def readme_fit(fits: dict, psi: float) -> str:
+    """One line: our (a, b) with errors, covariance, chi2/dof and cases beside the thesis's 7.3, 8.6."""
+    f = fits["fits"].get(f"{psi:.6f}")
+    if not f:
+        return "no case"
+    if not math.isfinite(f["a"]):
+        return f"no fit ({f['message']}; steady cases: {', '.join(f['cases']) or 'none'})"
+    cov = np.asarray(f[f["cov_used"]], float)
+    sa, sb = math.sqrt(max(cov[0, 0], 0)), math.sqrt(max(cov[1, 1], 0))
+    rho = cov[0, 1] / (sa * sb) if sa * sb > 0 else float("nan")
+    gof = (f"chi2 = {f['chi2']:.3g} on {f['dof']} dof (p = {f['p_value']:.2g})" if f["dof"] > 0 else
+           f"{f['n']} points for 2 parameters: no goodness of fit, errors from the stated errors only")
+    vs = (f"; the thesis's (7.3, 8.6) is at Mahalanobis^2 = {f['thesis_mahalanobis2']:.3g} "
+          f"(p = {f['thesis_p_value']:.2g})" if "thesis_mahalanobis2" in f else "")
+    return (f"a = {f['a']:.3g} +- {sa:.2g}, b = {f['b']:.3g} +- {sb:.2g}, cov = [[{cov[0, 0]:.3g}, {cov[0, 1]:.3g}], "
+            f"[{cov[0, 1]:.3g}, {cov[1, 1]:.3g}]] (corr {rho:.3f}, {f['cov_used']}), {gof}; from the steady cases "
+            f"e = {', '.join(f'{e:g}' for e in f['e'])}; errors: {f['errors']['error_model']}{vs}. "
+            f"Thesis: a = {THESIS_A}, b = {THESIS_B}")
+
+
+def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None) -> str:
+    """The README's Chapter 6 section (between :data:`README_BEGIN` / :data:`README_END`); ``link`` is the ship
+    folder relative to the README.  Every number is the one in summary.csv / fit_slip_correction.json."""
+    prov = prov or {}
+    psis = sorted({round(float(c["psi"]), 9) for c in cases.values()})
+    n_steady = {psi: [c["e"] for c in select(cases, psi) if c["status"] == STEADY] for psi in psis}
+    head = [README_BEGIN, "", f"Shipped in [`{link}/`]({link}/) (commit `{str(prov.get('commit', '?'))[:10]}`"
+            + (" + uncommitted changes" if prov.get("dirty") else "") + f", {prov.get('date', '?')}; "
+            f"{len(cases)} cases, LAMMPS {', '.join(prov.get('lammps_version', [])) or '?'}, "
+            f"{prov.get('lammps_cpu_seconds_total', float('nan')) / 3600:.2f} CPU h, "
+            f"{prov.get('lammps_wall_seconds_total', float('nan')) / 3600:.2f} h wall summed over runs).", "",
+            "Steady cases: " + "; ".join(f"psi = {_psi_name(p)}: {len(v)} (e = {', '.join(f'{e:g}' for e in v) or '-'})"
+                                         for p, v in n_steady.items()) + ". "
+            "Per wall model: RMS of DEM - theory over the DEM slices relative to the DEM field's range (nu / u / T), "
+            "the theory's u_w and tau/sigma; DEM errors: blocked as whole ratios, seed-calibrated with two seeds. "
+            "All models and the wall scalars: summary.csv.", ""]
+    body = []
+    for psi in psis:
+        body += [f"**psi = {_psi_name(psi)}**", ""] + readme_table(cases, psi) + [
+            "", f"Slip correction (6.29) ln R = a - b e at psi = {_psi_name(psi)}: {readme_fit(fits, psi)}.", ""]
+    figs = [f"![{k}]({link}/{k}.png)" for k in HEADLINE]
+    body += ["Figures: " + ", ".join(f"[{k}]({link}/{k}.png)" for k in FIGURES) + ".", ""] + figs + ["", README_END]
+    return "\n".join(head + body) + "\n"
+
+
+def readme(ship_dir, splice=None, link: str | None = None) -> str:
+    """The README section from a ship folder (chapter6.h5, fit_slip_correction.json, provenance.json); with
+    ``splice``, written into that file between the markers (appended with them if absent)."""
+    import os
+
+    ship_dir = Path(ship_dir)
+    cases = load(ship_dir / "chapter6.h5")
+    fits = json.loads((ship_dir / "fit_slip_correction.json").read_text())
+    prov = _json(ship_dir / "provenance.json")
+    if link is None:
+        base = Path(splice).resolve().parent if splice else Path.cwd()
+        link = os.path.relpath(ship_dir.resolve(), base)
+    text = readme_section(cases, fits, link, prov)
+    if splice:
+        path = Path(splice)
+        old = path.read_text() if path.exists() else ""
+        if README_BEGIN in old and README_END in old:
+            new = old[:old.index(README_BEGIN)] + text.rstrip("\n") + old[old.index(README_END) + len(README_END):]
+        elif README_BEGIN in old or README_END in old:
+            raise ValueError(f"{path}: only one of the markers {README_BEGIN!r} / {README_END!r}")
+        else:
+            new = old.rstrip("\n") + "\n\n## Thesis Chapter 6 from our DEM\n\n" + text
+        path.write_text(new)
+    return text
+
+
+# ------------------------------------------------------------------------------------------------
 # figures in the thesis's layout
 # ------------------------------------------------------------------------------------------------
 def _plt():
@@ -507,6 +675,11 @@ def _marker(e: float) -> str:
 
 def _psi_name(psi: float) -> str:
     return {round(PI5, 6): "pi/5", round(PI3, 6): "pi/3"}.get(round(psi, 6), f"{psi:.4g}")
+
+
+def status_text(c: dict) -> str:
+    """The case's status with the seeds left out of it (partial sweep): 'steady; seed 2 without a profile: running'."""
+    return c["status"] + (f"; {c['seed_note']}" if c.get("seed_note") else "")
 
 
 def _label(c: dict) -> str:
@@ -939,6 +1112,7 @@ def main(argv=None) -> int:
     f = sub.add_parser("fit", help="case folders -> fit_slip_correction.json (DEM only, before any theory)")
     f.add_argument("case_dirs", nargs="+")
     f.add_argument("--combined-dir")
+    f.add_argument("--partial", action="store_true", help="as collect --partial (seeds without a profile left out)")
     f.add_argument("-o", "--output", required=True)
     t = sub.add_parser("theory-calibrated", help="theory with OUR fitted slip correction (wall corrected, a, b of the "
                                                  "case's psi) -> theory.h5; a missing fit or failed solve is recorded")
@@ -953,6 +1127,11 @@ def main(argv=None) -> int:
     sh.add_argument("-o", "--outdir", required=True)
     sh.add_argument("--g0", default="thesis")
     sh.add_argument("--config-json", default="{}", help="the workflow configuration (JSON text)")
+    r = sub.add_parser("readme", help="ship folder -> the README's Chapter 6 section (printed; --splice: written "
+                                      "into README.md between its markers)")
+    r.add_argument("--ship", required=True, help="folder with chapter6.h5, fit_slip_correction.json, provenance.json")
+    r.add_argument("--splice", help="README file to write the section into (between the chapter6 markers)")
+    r.add_argument("--link", help="the ship folder as linked from the README (default: relative to it)")
     p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
     p.add_argument("h5")
     p.add_argument("--config", help="the workflow configuration as JSON")
@@ -962,11 +1141,13 @@ def main(argv=None) -> int:
         if args.cmd == "collect":
             print(collect(args.case_dirs, args.output, args.combined_dir, partial=args.partial))
         elif args.cmd == "fit":
-            C._dump(fit_from_runs(args.case_dirs, args.combined_dir), args.output)
+            C._dump(fit_from_runs(args.case_dirs, args.combined_dir, args.partial), args.output)
         elif args.cmd == "theory-calibrated":
             theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0)
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0)
+        elif args.cmd == "readme":
+            print(readme(args.ship, args.splice, args.link), end="")
         elif args.cmd == "render":
             res = render(args.h5, args.outdir, g0=args.g0)
             print("\n".join(res["figures"].values()))

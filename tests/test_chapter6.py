@@ -265,3 +265,78 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
     assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
     assert "combine_seeds" not in one and one["profiles_fine"] == 4
+
+
+def _seed_case(root, seed, status="steady", profile=True, state=False):
+    """A seed case folder of one scene (e = 0.8, pi/5): synthetic dumps, and as asked a finished run.json + its
+    profile, or a running one (state.json only, as the runner leaves it mid-run)."""
+    from granpost.profile import write_run_profile
+
+    case = root / f"e0.800_psipi5_s{seed}"
+    run = case / "run"
+    _symmetric_slip_run(run, seed=seed)
+    (case / "case.json").write_text(json.dumps({"e": 0.8, "psi": math.pi / 5, "psi_label": "pi/5", "seed": seed}))
+    if state:
+        (run / "state.json").write_text(json.dumps({"status": "running", "phase": "transient", "step": 250_000,
+                                                    "finished": False, "cpu_seconds": 30.0}))
+        (case / "run_control.json").write_text(json.dumps({"t_max": 3000}))
+    else:
+        (run / "run.json").write_text(json.dumps({"status": status, "finished": True, "cpu_seconds": 10.0 * seed,
+                                                  "wall_seconds": 15.0}))
+    if profile:
+        write_run_profile(run, case / "profiles.h5", n_slices=20)
+    return case
+
+
+def test_partial_sweep_uses_the_finished_seed_and_names_the_others(tmp_path):
+    """A sweep cut short: seed 1 finished, seed 2 still running, seed 3's scene failed (init 'theory' without a
+    converged theory).  Strict collect refuses the group; --partial keeps seed 1's own profile and errors (not a
+    combination with nothing), names seeds 2 and 3 with their status, and the fit's replica calibration of a
+    1-seed case is its block error."""
+    s1 = _seed_case(tmp_path, 1)
+    s2 = _seed_case(tmp_path, 2, profile=False, state=True)
+    s3 = tmp_path / "e0.800_psipi5_s3"
+    (s3 / "logs").mkdir(parents=True)
+    (s3 / "case.json").write_text(json.dumps({"e": 0.8, "psi": math.pi / 5, "psi_label": "pi/5", "seed": 3}))
+    (s3 / "logs" / "scene.log").write_text("Traceback ...\nerror: parameter 'init' = 'theory' needs a converged "
+                                          "theory profile\n")
+    with pytest.raises(ValueError, match="--combined-dir"):
+        C6.collect([s1, s2, s3], tmp_path / "strict.h5")
+    cc = C6.load(C6.collect([s1, s2, s3], tmp_path / "p.h5", partial=True))["e0.800_psipi5"]
+    one = C6.load(C6.collect([s1], tmp_path / "one.h5"))["e0.800_psipi5"]
+    assert cc["seeds"] == [1] and cc["status"] == "steady" and cc["cpu_seconds"] == [10.0]
+    assert [(a["seed"], a["status"]) for a in cc["absent_seeds"]] == [(2, "running"), (3, "no scene")]
+    assert "t = 250" in cc["absent_seeds"][0]["reason"] and "converged theory" in cc["absent_seeds"][1]["reason"]
+    assert C6.scalar(cc, "u_w") == C6.scalar(one, "u_w")
+    np.testing.assert_array_equal(cc["profile"]["u_err"], one["profile"]["u_err"])
+    vals, errs, info = C6.replica_calibrated([cc], "u_w")
+    assert vals[0] == C6.scalar(one, "u_w")[0] and errs[0] == pytest.approx(C6.scalar(one, "u_w")[1], rel=1e-12)
+    assert info["dof"] == 0 and "no case with two seeds" in info["error_model"]
+    assert "seed 2 without a profile: running" in C6.status_text(cc)
+
+
+def test_partial_sweep_combines_two_finished_seeds_without_the_combined_file(tmp_path):
+    """Two finished seeds and no combine job run yet: --partial combines them with granpost.replicas itself --
+    the same numbers as `python -m granpost combine` -- and a third, running seed is left out."""
+    from granpost.replicas import main as combine_main
+    from theory.profiles import read_profile
+
+    cs = [_seed_case(tmp_path, s) for s in (1, 2)] + [_seed_case(tmp_path, 3, profile=False, state=True)]
+    cc = C6.load(C6.collect(cs, tmp_path / "p.h5", partial=True))["e0.800_psipi5"]
+    assert cc["seeds"] == [1, 2] and [a["seed"] for a in cc["absent_seeds"]] == [3]
+    assert combine_main([str(c / "profiles.h5") for c in cs[:2]] + ["-o", str(tmp_path / "comb.h5")]) == 0
+    ref = read_profile(tmp_path / "comb.h5")
+    np.testing.assert_allclose(cc["profile"]["u"], ref.fields["u"], rtol=1e-12)
+    np.testing.assert_allclose(cc["profile"]["u_err"], ref.errors["u"], rtol=1e-12)
+    assert set(cc["profile"]["replica_F"]) >= {"nu", "u", "T"}
+
+
+def test_replica_calibration_with_unequal_seed_counts():
+    """Cases of 2 seeds calibrate F; a case left with one seed gets its block error x max(1, F)."""
+    two = [_case(e, C6.PI5, R=1.0, seeds=[{"slip_ratio": (1.0 + s * 0.1, 0.1 / math.sqrt(2))} for s in (-1, 1)])
+           for e in (0.6, 0.7)]
+    single = _case(0.8, C6.PI5, R=1.2, seeds=[{"slip_ratio": (1.2, 0.03)}])
+    vals, errs, info = C6.replica_calibrated(two + [single], "slip_ratio")
+    assert info["F"] == pytest.approx(2.0, rel=1e-12) and info["dof"] == 2 and info["replicas"] == [1, 2]
+    np.testing.assert_allclose(vals, [1.0, 1.0, 1.2])
+    np.testing.assert_allclose(errs, [math.sqrt(0.005 / 2) * 2.0] * 2 + [0.03 * 2.0])

@@ -17,6 +17,22 @@ SHIP = config.get("ship_dir", "docs/results/thesis")
 FINE_SLICES = 2 * int(config["cg"]["slices"])
 CH6 = f"{R}/chapter6"
 EXTRA6 = list(config.get("chapter6_extra_cases", []))  # case folders of other runs (Fig. 6.11 disordered walls)
+# chapter6_finished_only: Chapter 6 / ship from the cases whose LAMMPS run has finished when the DAG is built (a
+# sweep that ran out of time, or whose case failed, e.g. a scene that cannot start); the others are collected
+# with --partial and drawn as absent with their status (running, not run, no scene), a group left with one
+# finished seed uses that seed alone.  Off (default): every configured case is an input.
+PARTIAL6 = bool(config.get("chapter6_finished_only", False))
+
+
+def _finished6(c):
+    try:
+        return bool(_json6.loads(Path(f"{R}/{c}/run/run.json").read_text()).get("finished"))
+    except (OSError, ValueError):
+        return False
+
+
+CASES6 = [c for c in CASES if not PARTIAL6 or _finished6(c)]
+COLLECT6 = "--partial " if PARTIAL6 else ""
 
 
 def _group6(p):
@@ -26,14 +42,14 @@ def _group6(p):
 
 
 GROUPS6 = {}
-for _name, _p in CASES.items():
-    GROUPS6.setdefault(_group6(_p), []).append(_name)
+for _name in CASES6:
+    GROUPS6.setdefault(_group6(CASES[_name]), []).append(_name)
 COMBINED6 = {g: cs for g, cs in GROUPS6.items() if len(cs) > 1}
 
 
 def _ch6_inputs(wc=None):
     ins = []
-    for c in CASES:
+    for c in CASES6:
         ins += [f"{R}/{c}/run/run.json", f"{R}/{c}/run/timeseries.csv", f"{R}/{c}/profiles.h5",
                 f"{R}/{c}/profiles_fine.h5"]
     for g in COMBINED6:
@@ -82,7 +98,7 @@ rule slip_fit:
     output:
         f"{CH6}/fit_dem.json",
     params:
-        dirs=[f"{R}/{c}" for c in CASES],
+        dirs=[f"{R}/{c}" for c in CASES6],
         combined=f"{R}/combined",
     log:
         f"{R}/logs/slip_fit.log",
@@ -110,8 +126,8 @@ rule theory_calibrated:
 rule chapter6_collect:
     input:
         _ch6_inputs,
-        expand(f"{R}/{{case}}/theory_{{label}}.h5", case=CASES, label=THEORY_LABELS),
-        expand(f"{R}/{{case}}/chapter6/theory_calibrated.h5", case=CASES),
+        expand(f"{R}/{{case}}/theory_{{label}}.h5", case=CASES6, label=THEORY_LABELS),
+        expand(f"{R}/{{case}}/chapter6/theory_calibrated.h5", case=CASES6),
         [f"{d}/profiles.h5" for d in EXTRA6],
     output:
         f"{CH6}/chapter6.h5",
@@ -121,7 +137,8 @@ rule chapter6_collect:
     log:
         f"{R}/logs/chapter6_collect.log",
     shell:
-        "python -m granpost.chapter6 collect {params.dirs} --combined-dir {params.combined} -o {output} > {log} 2>&1"
+        "python -m granpost.chapter6 collect {params.dirs} " + COLLECT6 + "--combined-dir {params.combined} -o {output} "
+        "> {log} 2>&1"
 
 
 def _ch6_render_outputs(d):

@@ -22,6 +22,10 @@ properties:
     items: {type: string, minLength: 1}
     default: []
     description: "case folders of other runs added to chapter6.h5 (e.g. a scene.wall = disordered run at e = 0.7, pi/3 for Fig. 6.11); each needs profiles.h5 and run/"
+  chapter6_finished_only:
+    type: boolean
+    default: false
+    description: "Chapter 6 / ship from the cases whose LAMMPS run has finished when the DAG is built (a sweep cut short, or with a case that cannot start); the others are shown absent with their status, a group with one finished seed uses it alone"
   theory_figures:
     type: boolean
     default: true
