@@ -453,7 +453,7 @@ SUMMARY_COLUMNS = [
     "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_wall_ts_dem",
     "tau_over_sigma_wall_ts_dem_err", "tau_over_sigma_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_0_dem", "T_0_dem", "nu_mean_dem", "trapped_layer_dem",
-    "trapped_layer_dem_err", "replica_F_u", "cpu_seconds",
+    "trapped_layer_dem_err", "replica_F_u", "cpu_seconds", "absent_seeds",
 ]
 
 
@@ -465,7 +465,8 @@ def summary_rows(cases: dict) -> list[dict]:
         base = dict(group=name, e=c["e"], psi=c["psi"], psi_label=c["psi_label"], wall_type=c["wall"],
                     seeds=" ".join(map(str, c["seeds"])), status=c["status"],
                     cpu_seconds=float(np.nansum(c["cpu_seconds"])),
-                    replica_F_u=p.get("replica_F", {}).get("u", ""))
+                    replica_F_u=p.get("replica_F", {}).get("u", ""),
+                    absent_seeds="; ".join(f"{a['seed']}: {a['status']}" for a in c.get("absent_seeds", [])))
         for key, col in (("u_w", "u_w_dem"), ("tau_over_sigma", "tau_over_sigma_dem"),
                          ("tau_over_sigma_wall_ts", "tau_over_sigma_wall_ts_dem"),
                          ("slip_ratio", "slip_ratio_dem"), ("trapped_layer", "trapped_layer_dem")):
@@ -520,7 +521,7 @@ def markdown(cases: dict, fits: dict) -> str:
                 "|" + "---|" * (8 + len(labels))]
         for c in sorted([c for c in cases.values() if abs(c["psi"] - psi) < 1e-6], key=lambda c: (c["wall"], c["e"])):
             rs = {r["theory"]: r for r in rows if r["group"] == c["name"]}
-            cells = [f"{c['e']:g}", c["wall"], " ".join(map(str, c["seeds"])), c["status"],
+            cells = [f"{c['e']:g}", c["wall"], " ".join(map(str, c["seeds"])), status_text(c),
                      f"{_pm(*scalar(c, 'u_w'))} / {_pm(*scalar(c, 'u_w', 'profile_fine'))}",
                      _pm(*scalar(c, "tau_over_sigma")), _pm(*scalar(c, "slip_ratio")), _pm(*scalar(c, "trapped_layer"))]
             for lab in labels:
@@ -530,16 +531,8 @@ def markdown(cases: dict, fits: dict) -> str:
                 else:
                     cells.append("no solution" if r else "--")
             out.append("| " + " | ".join(cells) + " |")
-        f = fits["fits"].get(f"{psi:.6f}")
-        if f:
-            cov = np.asarray(f[f["cov_used"]], float)
-            fit_txt = (f"a = {f['a']:.3g} +- {math.sqrt(max(cov[0, 0], 0)):.2g}, b = {f['b']:.3g} +- "
-                       f"{math.sqrt(max(cov[1, 1], 0)):.2g}, cov(a, b) = {cov[0, 1]:.3g}, chi2 = {f['chi2']:.3g} on "
-                       f"{f['dof']} dof, n = {f['n']} steady cases; errors: {f['errors']['error_model']}"
-                       if math.isfinite(f["a"]) else f"no fit: {f['message']}")
-            out += ["", f"Slip correction (6.29), ln R = a - b e: {fit_txt}. Thesis: a = {THESIS_A}, b = {THESIS_B}"
-                    + (f" (Mahalanobis^2 {f['thesis_mahalanobis2']:.3g}, p = {f['thesis_p_value']:.2g})"
-                       if "thesis_mahalanobis2" in f else "") + ".", ""]
+        if f"{psi:.6f}" in fits["fits"]:
+            out += ["", f"Slip correction (6.29), ln R = a - b e: {readme_fit(fits, psi)}.", ""]
     out += ["## Figures", ""] + [f"![{k}]({k}.png)" for k in FIGURES]
     return "\n".join(out) + "\n"
 
@@ -584,7 +577,8 @@ def readme_fit(fits: dict, psi: float) -> str:
     if not f:
         return "no case"
     if not math.isfinite(f["a"]):
-        return f"no fit ({f['message']}; steady cases: {', '.join(f['cases']) or 'none'})"
+        return (f"no fit ({f['message']}; steady cases: {', '.join(f['cases']) or 'none'}). "
+                f"Thesis: a = {THESIS_A}, b = {THESIS_B}")
     cov = np.asarray(f[f["cov_used"]], float)
     sa, sb = math.sqrt(max(cov[0, 0], 0)), math.sqrt(max(cov[1, 1], 0))
     rho = cov[0, 1] / (sa * sb) if sa * sb > 0 else float("nan")
@@ -946,7 +940,8 @@ def fig6_11(cases: dict, out, e: float = 0.7, psi: float = PI3) -> Path:
     for wall, mk, name in (("hex", "o", "ordered"), ("disordered", "D", "disordered")):
         c = find(cases, e, psi, wall)
         if c is None or "profile" not in c:
-            notes.append(f"{name} wall at e={e:g}, psi={_psi_name(psi)} absent (not in this run)")
+            why = "not in this run" if c is None else f"no profile: {status_text(c)}"
+            notes.append(f"{name} wall at e={e:g}, psi={_psi_name(psi)} absent ({why})")
             continue
         for ax, f in zip(axes[:3], ("nu", "u", "T")):
             _draw_profile(ax, c["profile"], f, c["H"], marker=mk, mfc="none", color="k",
@@ -962,6 +957,7 @@ def fig6_11(cases: dict, out, e: float = 0.7, psi: float = PI3) -> Path:
     axes[3].set_ylabel(r"$\Delta/d$")
     axes[3].grid(alpha=0.3)
     axes[3].set_title(f"(d) psi={_psi_name(psi)}")
+    _legend(axes[3], fontsize=7)
     notes.append(missing_note(cs, psi, what="(d) "))
     fig.suptitle(f"Fig. 6.11: e={e:g}, psi={_psi_name(psi)}")
     _notes(fig, notes)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import shutil
 from pathlib import Path
 
@@ -24,8 +25,11 @@ from granpost.fields import CouetteProfile, CouetteTrajectory
 from synthetic_runs import atoms_array, no_contacts, write_run
 
 ROOT = Path(__file__).resolve().parents[1]
-# the committed fixture always; the shipped thesis results once they exist
-SHIPPED = [ROOT / "tests/data/chapter6_smoke"] + [p for p in (ROOT / "docs/results/thesis",) if (p / "chapter6.h5").exists()]
+# the committed fixture always; the shipped thesis results once they exist; any other ship folders named in
+# CHAPTER6_SHIPPED (os.pathsep-separated), e.g. a partial ship of the running sweep before it is committed
+_EXTRA = [Path(p) for p in os.environ.get("CHAPTER6_SHIPPED", "").split(os.pathsep) if p]
+SHIPPED = [ROOT / "tests/data/chapter6_smoke"] + [p for p in (ROOT / "docs/results/thesis", *_EXTRA)
+                                                  if (p / "chapter6.h5").exists()]
 
 
 # ------------------------------------------------------------------------------------------------ derived
@@ -340,3 +344,31 @@ def test_replica_calibration_with_unequal_seed_counts():
     assert info["F"] == pytest.approx(2.0, rel=1e-12) and info["dof"] == 2 and info["replicas"] == [1, 2]
     np.testing.assert_allclose(vals, [1.0, 1.0, 1.2])
     np.testing.assert_allclose(errs, [math.sqrt(0.005 / 2) * 2.0] * 2 + [0.03 * 2.0])
+
+
+def test_readme_section_is_spliced_between_its_markers(tmp_path):
+    """The README generator on the committed fixture: one table row per case with the shipped DEM numbers, the fit
+    line beside the thesis's (7.3, 8.6), the headline figures; splicing replaces only the marked section and is
+    idempotent, a README without markers gets the section appended."""
+    ship = tmp_path / "ship"
+    shutil.copytree(ROOT / "tests/data/chapter6_smoke", ship)
+    cases = C6.load(ship / "chapter6.h5")
+    text = C6.readme(ship, link="docs/results/thesis")
+    assert text.startswith(C6.README_BEGIN) and text.rstrip().endswith(C6.README_END)
+    rows = [ln for ln in text.splitlines() if ln.startswith("| 0.")]
+    assert len(rows) == len(cases)
+    c = cases["e0.700_psipi5"]
+    assert any(C6._pm(*C6.scalar(c, "u_w")) in r and C6._pm(*C6.scalar(c, "tau_over_sigma")) in r for r in rows)
+    assert text.count("Thesis: a = 7.3, b = 8.6") == 2 and "![fig6_7](docs/results/thesis/fig6_7.png)" in text
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# x\n\nbefore\n\n{C6.README_BEGIN}\nold table\n{C6.README_END}\n\nafter\n")
+    C6.readme(ship, splice=readme)
+    once = readme.read_text()
+    assert "old table" not in once and once.startswith("# x\n\nbefore\n\n") and once.endswith("\n\nafter\n")
+    assert "](ship/fig6_7.png)" in once  # linked relative to the README
+    C6.readme(ship, splice=readme)
+    assert readme.read_text() == once
+    bare = tmp_path / "BARE.md"
+    bare.write_text("# y\n")
+    C6.readme(ship, splice=bare)
+    assert bare.read_text().startswith("# y\n") and C6.README_END in bare.read_text()
