@@ -368,14 +368,17 @@ def scalar(c: dict, key: str, prof: str = "profile") -> tuple[float, float]:
     return float(sc.get(key, np.nan)), float(sc.get(key + "_err", np.nan))
 
 
-def replica_calibrated(cs: list[dict], key: str) -> tuple[np.ndarray, np.ndarray, dict]:
+def replica_calibrated(cs: list[dict], key: str, steady_seeds: bool = False) -> tuple[np.ndarray, np.ndarray, dict]:
     """Values and errors of ``key`` for cases ``cs`` with the errors calibrated on the seed scatter pooled over
     the cases of >= 2 seeds (as :func:`granpost.replicas.replica_factor`: chi2 = sum_i sum_r (x_ri - m_i)^2 /
     mean_r e_ri^2, dof = sum_i (R_i - 1), F = sqrt(chi2/dof)); value_i = m_i, err_i = sqrt(mean_r e_ri^2 / R_i)
-    max(1, F) -- a case left with one seed (the other not run or failed) keeps its block error x max(1, F)."""
+    max(1, F) -- a case left with one seed (the other not run or failed) keeps its block error x max(1, F).
+    ``steady_seeds``: only the seeds whose run ended steady (a mixed group: its steady seed alone)."""
     per = []
     for c in cs:
-        ss = np.array([s[key] for s in c["seed_scalars"] if key in s], float).reshape(-1, 2)
+        st = c.get("statuses") or [c["status"]] * len(c["seed_scalars"])
+        ss = np.array([s[key] for s, t in zip(c["seed_scalars"], st) if key in s and (not steady_seeds or t == STEADY)],
+                      float).reshape(-1, 2)
         ss = ss[np.isfinite(ss).all(axis=1)]
         per.append(ss if ss.size else np.array([scalar(c, key)], float))
     chi2, dof = 0.0, 0
@@ -402,13 +405,14 @@ def fit_slip_correction(cases: dict) -> dict:
     from scipy import stats
 
     out = {"thesis": {"a": THESIS_A, "b": THESIS_B}, "slip_definition": SLIP_DEFINITION,
-           "method": ("weighted least squares on ln R = a - b e, weights (R/err)^2, steady cases only; cov from the "
+           "method": ("weighted least squares on ln R = a - b e, weights (R/err)^2, steady seeds only (a group with one "
+                      "steady and one non-steady seed enters with its steady seed); cov from the "
                       "stated (replica-calibrated) errors, cov_scaled = cov chi2/dof; cov_used = cov_scaled if "
                       "chi2/dof > 1 else cov (never shrunk); dof = n - 2"), "fits": {}}
     for psi in sorted({round(float(c["psi"]), 9) for c in cases.values() if c["wall"] == "hex"}):
         cs = select(cases, psi)
-        use = [c for c in cs if c["status"] == STEADY]
-        R, Rerr, info = replica_calibrated(use, "slip_ratio")
+        use = [c for c in cs if STEADY in (c.get("statuses") or [c["status"]])]  # a mixed group: its steady seeds
+        R, Rerr, info = replica_calibrated(use, "slip_ratio", steady_seeds=True)
         fit = C.fit_exp_linear([c["e"] for c in use], R, Rerr)
         dof = fit["dof"]
         scaled = dof > 0 and math.isfinite(fit["chi2"]) and fit["chi2"] > dof
@@ -417,6 +421,8 @@ def fit_slip_correction(cases: dict) -> dict:
                    t68=float(stats.t.ppf(0.8413, dof)) if dof > 0 else float("nan"),
                    psi=psi, psi_label=cs[0]["psi_label"] if cs else "", e=[c["e"] for c in use],
                    R=R.tolist(), R_err=Rerr.tolist(), cases=[c["name"] for c in use],
+                   seeds_used={c["name"]: [sd for sd, t in zip(c["seeds"], c.get("statuses") or [c["status"]])
+                                           if t == STEADY] for c in use},
                    excluded={c["name"]: c["status"] for c in cs if c not in use})
         if math.isfinite(fit["a"]):
             cov = np.asarray(fit[fit["cov_used"]], float)
@@ -880,10 +886,14 @@ def fig6_5(cases: dict, out, e: float = 0.7, g0: str = "thesis") -> Path:
 
 def _scatter_vs_e(ax, cs: list[dict], key: str, prof: str = "profile", filled: bool = True, marker="o",
                   color="k", label="DEM", de: float = 0.0):
-    """Scalar ``key`` against e with error bars; non-steady cases open and annotated with their status."""
+    """Scalar ``key`` against e with error bars; non-steady cases open and annotated with their status.  Returns a
+    note naming the cases with a profile but no finite value (e.g. R without Richman's h: nu_0 out of range)."""
+    undefined = []
     for c in cs:
         v, ev = scalar(c, key, prof)
         if not math.isfinite(v):
+            if prof in c:
+                undefined.append(f"e={c['e']:g} [{c['status']}]")
             continue
         st = c["status"] == STEADY
         ax.errorbar([c["e"] + de], [v], yerr=[0 if not math.isfinite(ev) else ev], fmt=marker, color=color,
@@ -891,6 +901,7 @@ def _scatter_vs_e(ax, cs: list[dict], key: str, prof: str = "profile", filled: b
                     label=label if c is cs[0] else None)
         if not st:
             ax.annotate(c["status"], (c["e"], v), fontsize=6, xytext=(4, 4), textcoords="offset points")
+    return f"{key} ({prof}) not defined for: {', '.join(undefined)}" if undefined else ""
 
 
 def fig6_7(cases: dict, fits: dict, out, psi: float = PI5) -> Path:
@@ -906,9 +917,13 @@ def fig6_7(cases: dict, fits: dict, out, psi: float = PI5) -> Path:
     a.set_xlabel("e")
     a.set_ylabel(r"$u_w/V$")
     a.set_title(f"(a) psi={_psi_name(psi)}")
-    _scatter_vs_e(b, cs, "slip_ratio", label="DEM")
-    ee = np.linspace(0.15, 1.0, 200)
     fit = fits["fits"].get(f"{psi:.6f}")
+    fitted = set(fit["cases"]) if fit else set()
+    undef = _scatter_vs_e(b, [c for c in cs if c["name"] not in fitted], "slip_ratio", label="DEM, not fitted (status)")
+    if fitted:
+        b.errorbar(fit["e"], fit["R"], yerr=fit["R_err"], fmt="o", color="k", capsize=3, ms=6,
+                   label="DEM, steady seeds (fitted; errors seed-calibrated)")
+    ee = np.linspace(0.15, 1.0, 200)
     if fit and math.isfinite(fit["a"]):
         mid, lo, hi = C.fit_band(fit, ee, use_scaled=fit["cov_used"] == "cov_scaled")
         cov = np.asarray(fit[fit["cov_used"]], float)
@@ -927,7 +942,7 @@ def fig6_7(cases: dict, fits: dict, out, psi: float = PI5) -> Path:
     for ax in (a, b):
         ax.grid(alpha=0.3, which="both")
         _legend(ax, fontsize=7)
-    _notes(fig, [missing_note(cs, psi)])
+    _notes(fig, [missing_note(cs, psi), "(b) " + undef if undef else ""])
     return _save(fig, out)
 
 

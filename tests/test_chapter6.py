@@ -145,8 +145,11 @@ def test_collect_keeps_the_profile_and_the_status_of_a_run_folder(tmp_path):
 
 def _case(e, psi, status="steady", R=None, Rerr=0.1, seeds=None):
     sc = {} if R is None else {"slip_ratio": R, "slip_ratio_err": Rerr}
-    return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=status,
-                profile={"scalars": sc}, seed_scalars=seeds or [{}], theory={})
+    seeds = seeds or [{}]
+    statuses = status if isinstance(status, list) else [status] * len(seeds)
+    st = statuses[0] if len(set(statuses)) == 1 else "mixed: " + ", ".join(statuses)
+    return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=st, statuses=statuses,
+                seeds=list(range(1, len(seeds) + 1)), profile={"scalars": sc}, seed_scalars=seeds, theory={})
 
 
 def test_fit_recovers_a_b_and_excludes_non_steady():
@@ -372,3 +375,20 @@ def test_readme_section_is_spliced_between_its_markers(tmp_path):
     bare.write_text("# y\n")
     C6.readme(ship, splice=bare)
     assert bare.read_text().startswith("# y\n") and C6.README_END in bare.read_text()
+
+
+def test_fit_takes_the_steady_seed_of_a_mixed_group():
+    """One seed steady, the other not (still drifting at t_max): the group enters the fit with its steady seed's R
+    alone (block error x max(1, F), F from the groups of two steady seeds), never the mean with the drifting one."""
+    es = (0.6, 0.7, 0.8)
+    cases = {}
+    for e in es:
+        r = math.exp(7.3 - 8.6 * e)
+        cases[f"c{e}"] = _case(e, C6.PI5, R=r, seeds=[{"slip_ratio": (r, 0.05 * r)}, {"slip_ratio": (r, 0.05 * r)}])
+    r9 = math.exp(7.3 - 8.6 * 0.9)
+    cases["mixed"] = _case(0.9, C6.PI5, status=["not_steady", "steady"], R=5 * r9,
+                           seeds=[{"slip_ratio": (9 * r9, 0.05 * r9)}, {"slip_ratio": (r9, 0.05 * r9)}])
+    fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI5:.6f}"]
+    assert fit["n"] == 4 and fit["seeds_used"]["e0.9_psi0.628"] == [2] and fit["excluded"] == {}
+    assert fit["R"][-1] == pytest.approx(r9, rel=1e-12)
+    assert fit["a"] == pytest.approx(7.3, abs=1e-9) and fit["b"] == pytest.approx(8.6, abs=1e-9)
