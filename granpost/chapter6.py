@@ -110,7 +110,7 @@ def run_status(case_dir: Path) -> tuple[str, str]:
         return ("running" if row["t"] else "not run"), f"{row['phase']} {t}".strip()
     log = case_dir / "logs" / "scene.log"
     errs = [ln for ln in log.read_text(errors="replace").splitlines() if "error" in ln.lower()] if log.exists() else []
-    return "no scene", (errs[-1].strip()[:300] if errs else "no scene.json")
+    return ("no scene", errs[-1].strip()[:300]) if errs else ("not run", "no scene yet")
 
 
 def _seed_record(case_dir: Path) -> dict:

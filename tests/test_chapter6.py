@@ -250,12 +250,13 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
 
     import yaml
 
-    def dag(seeds):
+    def dag(seeds, **extra):
         cfg = yaml.safe_load((ROOT / "tests/smoke.yaml").read_text())
         cfg["scene"]["seeds"] = seeds
+        cfg.update(extra)
         cfg["psi"] = ["pi/5", "pi/3"]
         cfg["ship_dir"] = str(tmp_path / "ship")
-        f = tmp_path / f"cfg{len(seeds)}.yaml"
+        f = tmp_path / f"cfg{len(seeds)}{len(extra)}.yaml"
         f.write_text(yaml.safe_dump(cfg))
         r = subprocess.run([str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-n",
                             "--cores", "2", "ship", "--directory", str(tmp_path), "--configfile", str(f)],
@@ -272,6 +273,9 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
     assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
     assert "combine_seeds" not in one and one["profiles_fine"] == 4
+    # a sweep cut short (here: nothing finished): ship from the finished cases only, no LAMMPS job in the DAG
+    none = dag([1, 2], chapter6_finished_only=True)
+    assert none["ship"] == 1 and none["chapter6_collect"] == 1 and "lammps" not in none and "combine_seeds" not in none
 
 
 def _seed_case(root, seed, status="steady", profile=True, state=False):
