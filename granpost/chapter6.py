@@ -566,13 +566,14 @@ def _model_cell(r: dict) -> str:
 def readme_table(cases: dict, psi: float) -> list[str]:
     """Markdown rows of one psi: DEM u_w, tau/sigma (errors), status; per wall model rms nu/u/T, u_w, tau/sigma."""
     rows = summary_rows(cases)
-    out = ["| e | wall | seeds | status | DEM u_w | DEM tau/sigma | "
+    out = ["| e | wall | seeds | status | DEM u_w (twice the slices) | DEM tau/sigma | "
            + " | ".join(f"{name}: rms nu / u / T; u_w; tau/sigma" for _, name in README_MODELS) + " |",
            "|" + "---|" * (6 + len(README_MODELS))]
     for c in sorted([c for c in cases.values() if abs(c["psi"] - psi) < 1e-6], key=lambda c: (c["wall"], c["e"])):
         rs = {r["theory"]: r for r in rows if r["group"] == c["name"]}
         cells = [f"{c['e']:g}", c["wall"], " ".join(map(str, c["seeds"])) or "--",
-                 status_text(c).replace("|", "/"), _pm(*scalar(c, "u_w")), _pm(*scalar(c, "tau_over_sigma"))]
+                 status_text(c).replace("|", "/"),
+                 f"{_pm(*scalar(c, 'u_w'))} ({_pm(*scalar(c, 'u_w', 'profile_fine'))})", _pm(*scalar(c, "tau_over_sigma"))]
         out.append("| " + " | ".join(cells + [_model_cell(rs.get(lab, {})) for lab, _ in README_MODELS]) + " |")
     return out
 

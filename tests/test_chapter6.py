@@ -81,7 +81,7 @@ def test_trapped_layer_is_the_printed_6_30():
     assert D.trapped_layer(3132, 200.0, 0.44, 0.44) == 0.0
 
 
-def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7):
+def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7, scene=None):
     """Synthetic dumps: u = c + (1 - 2c) y/H with c random per frame (u_w = c at both walls), no contacts."""
     rng = np.random.default_rng(seed)
     c = rng.uniform(0.05, 0.25, n_frames)
@@ -92,7 +92,7 @@ def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7):
         v[:, 0] = ck + (1 - 2 * ck) * y0 / H
         frames.append((1000 * (k + 1), atoms_array(y0, v=v, Lx=Lx, Lz=Lz, rng=rng), no_contacts()))
     write_run(run_dir, frames, H, Lx, Lz, scene_extra={"e": 0.8, "psi": math.pi / 5, "seed": seed, "wall": "hex",
-                                                      "nu_bar": 0.3, "N": 600})
+                                                      "nu_bar": 0.3, "N": 600, **(scene or {})})
     return c
 
 
@@ -278,15 +278,17 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     assert none["ship"] == 1 and none["chapter6_collect"] == 1 and "lammps" not in none and "combine_seeds" not in none
 
 
-def _seed_case(root, seed, status="steady", profile=True, state=False):
-    """A seed case folder of one scene (e = 0.8, pi/5): synthetic dumps, and as asked a finished run.json + its
-    profile, or a running one (state.json only, as the runner leaves it mid-run)."""
+def _seed_case(root, seed, status="steady", profile=True, state=False, e=0.8, psi_label="pi/5", wall="hex"):
+    """A seed case folder of one scene (default e = 0.8, pi/5): synthetic dumps, and as asked a finished run.json +
+    its profile, or a running one (state.json only, as the runner leaves it mid-run)."""
     from granpost.profile import write_run_profile
 
-    case = root / f"e0.800_psipi5_s{seed}"
+    psi = {"pi/5": math.pi / 5, "pi/3": math.pi / 3}[psi_label]
+    case = root / f"e{e:.3f}_psi{psi_label.replace('/', '')}_s{seed}"
     run = case / "run"
-    _symmetric_slip_run(run, seed=seed)
-    (case / "case.json").write_text(json.dumps({"e": 0.8, "psi": math.pi / 5, "psi_label": "pi/5", "seed": seed}))
+    _symmetric_slip_run(run, seed=seed, scene={"e": e, "psi": psi, "wall": wall})
+    (case / "case.json").write_text(json.dumps({"e": e, "psi": psi, "psi_label": psi_label, "seed": seed,
+                                                "wall": wall}))
     if state:
         (run / "state.json").write_text(json.dumps({"status": "running", "phase": "transient", "step": 250_000,
                                                     "finished": False, "cpu_seconds": 30.0}))
@@ -396,3 +398,17 @@ def test_fit_takes_the_steady_seed_of_a_mixed_group():
     assert fit["n"] == 4 and fit["seeds_used"]["e0.9_psi0.628"] == [2] and fit["excluded"] == {}
     assert fit["R"][-1] == pytest.approx(r9, rel=1e-12)
     assert fit["a"] == pytest.approx(7.3, abs=1e-9) and fit["b"] == pytest.approx(8.6, abs=1e-9)
+
+
+def test_disordered_extra_case_is_its_own_group_in_fig6_11(tmp_path):
+    """chapter6_extra_cases: a disordered-wall run of the same e, psi and case name in another results folder is
+    collected as its own group (…_disordered), kept out of the hex fit, and drawn by Fig. 6.11 beside the hex case."""
+    hexc = _seed_case(tmp_path / "sweep", 1, e=0.7, psi_label="pi/3")
+    dis = _seed_case(tmp_path / "extra", 1, e=0.7, psi_label="pi/3", wall="disordered")
+    assert hexc.name == dis.name
+    cases = C6.load(C6.collect([hexc, dis], tmp_path / "c.h5", partial=True))
+    assert set(cases) == {"e0.700_psipi3", "e0.700_psipi3_disordered"}
+    d = C6.find(cases, 0.7, C6.PI3, "disordered")
+    assert d is not None and "profile" in d and C6.find(cases, 0.7, C6.PI3)["wall"] == "hex"
+    assert C6.fit_slip_correction(cases)["fits"][f"{C6.PI3:.6f}"]["cases"] == ["e0.700_psipi3"]
+    assert C6.fig6_11(cases, tmp_path / "fig6_11.png").stat().st_size > 10_000
