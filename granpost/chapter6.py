@@ -257,8 +257,8 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
                                     f"case as absent)")
         return recs, out, ""
     used = [r for r in recs if (r["dir"] / "profiles.h5").exists()]
-    absent = [r for r in recs if r not in used]
-    note = "; ".join(f"seed {r['seed']} without a profile: {r['status']}" for r in absent)
+    note = "; ".join(f"seed {r['seed']} without a profile: {r['status']}" for r in recs
+                     if not (r["dir"] / "profiles.h5").exists())
     if not used:
         return recs, {}, note
     if len(used) == 1:
@@ -284,7 +284,8 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
     sc, pa = first["scene"], first["params"]
     statuses = [r["status"] for r in recs]
     status = statuses[0] if len(set(statuses)) == 1 else "mixed: " + ", ".join(statuses)
-    absent = [dict(seed=r["seed"], status=r["status"], reason=r["reason"]) for r in all_recs if r not in recs]
+    kept = {id(r) for r in recs}
+    absent = [dict(seed=r["seed"], status=r["status"], reason=r["reason"]) for r in all_recs if id(r) not in kept]
     g.attrs.update(e=float(sc.get("e", pa.get("e"))), psi=float(sc.get("psi", pa.get("psi"))),
                    psi_label=str(pa.get("psi_label", "")), wall=str(sc.get("wall", pa.get("wall", "hex"))),
                    H=float(sc.get("H", pa.get("H", np.nan))), N=float(sc.get("N", np.nan)),
@@ -411,7 +412,7 @@ def fit_slip_correction(cases: dict) -> dict:
                       "chi2/dof > 1 else cov (never shrunk); dof = n - 2"), "fits": {}}
     for psi in sorted({round(float(c["psi"]), 9) for c in cases.values() if c["wall"] == "hex"}):
         cs = select(cases, psi)
-        use = [c for c in cs if STEADY in (c.get("statuses") or [c["status"]])]  # a mixed group: its steady seeds
+        use = [c for c in cs if "profile" in c and STEADY in (c.get("statuses") or [c["status"]])]  # mixed: steady seeds
         R, Rerr, info = replica_calibrated(use, "slip_ratio", steady_seeds=True)
         fit = C.fit_exp_linear([c["e"] for c in use], R, Rerr)
         dof = fit["dof"]
@@ -423,7 +424,7 @@ def fit_slip_correction(cases: dict) -> dict:
                    R=R.tolist(), R_err=Rerr.tolist(), cases=[c["name"] for c in use],
                    seeds_used={c["name"]: [sd for sd, t in zip(c["seeds"], c.get("statuses") or [c["status"]])
                                            if t == STEADY] for c in use},
-                   excluded={c["name"]: c["status"] for c in cs if c not in use})
+                   excluded={c["name"]: c["status"] for c in cs if c["name"] not in {u["name"] for u in use}})
         if math.isfinite(fit["a"]):
             cov = np.asarray(fit[fit["cov_used"]], float)
             d = np.array([fit["a"] - THESIS_A, fit["b"] - THESIS_B])
