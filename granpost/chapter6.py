@@ -1064,7 +1064,7 @@ def provenance(h5, config: dict | None = None) -> dict:
 
     cases = load(h5)
     per = {n: dict(seeds=c["seeds"], status=c["status"], statuses=c["statuses"], cpu_seconds=c["cpu_seconds"],
-                   wall_seconds=c["wall_seconds"]) for n, c in sorted(cases.items())}
+                   wall_seconds=c["wall_seconds"], absent_seeds=c["absent_seeds"]) for n, c in sorted(cases.items())}
     cpu = float(np.nansum([np.nansum(c["cpu_seconds"]) for c in cases.values()]))
     wall = float(np.nansum([np.nansum(c["wall_seconds"]) for c in cases.values()]))
     return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=bool(_git("status", "--porcelain")),
