@@ -414,6 +414,9 @@ def fit_slip_correction(cases: dict) -> dict:
         cs = select(cases, psi)
         use = [c for c in cs if "profile" in c and STEADY in (c.get("statuses") or [c["status"]])]  # mixed: steady seeds
         R, Rerr, info = replica_calibrated(use, "slip_ratio", steady_seeds=True)
+        ok = np.isfinite(R) & (R > 0) & np.isfinite(Rerr)  # ln R: R <= 0 (u_w < 0) or undefined R cannot enter
+        bad = {c["name"]: f"{c['status']}, R = {r:.3g} (not > 0 / undefined)" for c, r, k in zip(use, R, ok) if not k}
+        use, R, Rerr = [c for c, k in zip(use, ok) if k], R[ok], Rerr[ok]
         fit = C.fit_exp_linear([c["e"] for c in use], R, Rerr)
         dof = fit["dof"]
         scaled = dof > 0 and math.isfinite(fit["chi2"]) and fit["chi2"] > dof
@@ -424,7 +427,8 @@ def fit_slip_correction(cases: dict) -> dict:
                    R=R.tolist(), R_err=Rerr.tolist(), cases=[c["name"] for c in use],
                    seeds_used={c["name"]: [sd for sd, t in zip(c["seeds"], c.get("statuses") or [c["status"]])
                                            if t == STEADY] for c in use},
-                   excluded={c["name"]: c["status"] for c in cs if c["name"] not in {u["name"] for u in use}})
+                   excluded={c["name"]: bad.get(c["name"], c["status"]) for c in cs
+                             if c["name"] not in {u["name"] for u in use}})
         if math.isfinite(fit["a"]):
             cov = np.asarray(fit[fit["cov_used"]], float)
             d = np.array([fit["a"] - THESIS_A, fit["b"] - THESIS_B])
