@@ -410,5 +410,6 @@ def test_disordered_extra_case_is_its_own_group_in_fig6_11(tmp_path):
     assert set(cases) == {"e0.700_psipi3", "e0.700_psipi3_disordered"}
     d = C6.find(cases, 0.7, C6.PI3, "disordered")
     assert d is not None and "profile" in d and C6.find(cases, 0.7, C6.PI3)["wall"] == "hex"
-    assert C6.fit_slip_correction(cases)["fits"][f"{C6.PI3:.6f}"]["cases"] == ["e0.700_psipi3"]
+    fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI3:.6f}"]
+    assert set(fit["cases"]) | set(fit["excluded"]) == {"e0.700_psipi3"}  # the hex group only (its R may be undefined)
     assert C6.fig6_11(cases, tmp_path / "fig6_11.png").stat().st_size > 10_000
