@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import shutil
 from pathlib import Path
 
@@ -24,8 +25,11 @@ from granpost.fields import CouetteProfile, CouetteTrajectory
 from synthetic_runs import atoms_array, no_contacts, write_run
 
 ROOT = Path(__file__).resolve().parents[1]
-# the committed fixture always; the shipped thesis results once they exist
-SHIPPED = [ROOT / "tests/data/chapter6_smoke"] + [p for p in (ROOT / "docs/results/thesis",) if (p / "chapter6.h5").exists()]
+# the committed fixture always; the shipped thesis results once they exist; any other ship folders named in
+# CHAPTER6_SHIPPED (os.pathsep-separated), e.g. a partial ship of the running sweep before it is committed
+_EXTRA = [Path(p) for p in os.environ.get("CHAPTER6_SHIPPED", "").split(os.pathsep) if p]
+SHIPPED = [ROOT / "tests/data/chapter6_smoke"] + [p for p in (ROOT / "docs/results/thesis", *_EXTRA)
+                                                  if (p / "chapter6.h5").exists()]
 
 
 # ------------------------------------------------------------------------------------------------ derived
@@ -77,7 +81,7 @@ def test_trapped_layer_is_the_printed_6_30():
     assert D.trapped_layer(3132, 200.0, 0.44, 0.44) == 0.0
 
 
-def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7):
+def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7, scene=None):
     """Synthetic dumps: u = c + (1 - 2c) y/H with c random per frame (u_w = c at both walls), no contacts."""
     rng = np.random.default_rng(seed)
     c = rng.uniform(0.05, 0.25, n_frames)
@@ -88,7 +92,7 @@ def _symmetric_slip_run(run_dir, n_frames=64, H=10.0, Lx=6.0, Lz=6.0, seed=7):
         v[:, 0] = ck + (1 - 2 * ck) * y0 / H
         frames.append((1000 * (k + 1), atoms_array(y0, v=v, Lx=Lx, Lz=Lz, rng=rng), no_contacts()))
     write_run(run_dir, frames, H, Lx, Lz, scene_extra={"e": 0.8, "psi": math.pi / 5, "seed": seed, "wall": "hex",
-                                                      "nu_bar": 0.3, "N": 600})
+                                                      "nu_bar": 0.3, "N": 600, **(scene or {})})
     return c
 
 
@@ -141,8 +145,11 @@ def test_collect_keeps_the_profile_and_the_status_of_a_run_folder(tmp_path):
 
 def _case(e, psi, status="steady", R=None, Rerr=0.1, seeds=None):
     sc = {} if R is None else {"slip_ratio": R, "slip_ratio_err": Rerr}
-    return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=status,
-                profile={"scalars": sc}, seed_scalars=seeds or [{}], theory={})
+    seeds = seeds or [{}]
+    statuses = status if isinstance(status, list) else [status] * len(seeds)
+    st = statuses[0] if len(set(statuses)) == 1 else "mixed: " + ", ".join(statuses)
+    return dict(name=f"e{e}_psi{psi:.3f}", e=e, psi=psi, psi_label="", wall="hex", status=st, statuses=statuses,
+                seeds=list(range(1, len(seeds) + 1)), profile={"scalars": sc}, seed_scalars=seeds, theory={})
 
 
 def test_fit_recovers_a_b_and_excludes_non_steady():
@@ -243,12 +250,13 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
 
     import yaml
 
-    def dag(seeds):
+    def dag(seeds, **extra):
         cfg = yaml.safe_load((ROOT / "tests/smoke.yaml").read_text())
         cfg["scene"]["seeds"] = seeds
+        cfg.update(extra)
         cfg["psi"] = ["pi/5", "pi/3"]
         cfg["ship_dir"] = str(tmp_path / "ship")
-        f = tmp_path / f"cfg{len(seeds)}.yaml"
+        f = tmp_path / f"cfg{len(seeds)}{len(extra)}.yaml"
         f.write_text(yaml.safe_dump(cfg))
         r = subprocess.run([str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-n",
                             "--cores", "2", "ship", "--directory", str(tmp_path), "--configfile", str(f)],
@@ -265,3 +273,143 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
     assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
     assert "combine_seeds" not in one and one["profiles_fine"] == 4
+    # a sweep cut short (here: nothing finished): ship from the finished cases only, no LAMMPS job in the DAG
+    none = dag([1, 2], chapter6_finished_only=True)
+    assert none["ship"] == 1 and none["chapter6_collect"] == 1 and "lammps" not in none and "combine_seeds" not in none
+
+
+def _seed_case(root, seed, status="steady", profile=True, state=False, e=0.8, psi_label="pi/5", wall="hex"):
+    """A seed case folder of one scene (default e = 0.8, pi/5): synthetic dumps, and as asked a finished run.json +
+    its profile, or a running one (state.json only, as the runner leaves it mid-run)."""
+    from granpost.profile import write_run_profile
+
+    psi = {"pi/5": math.pi / 5, "pi/3": math.pi / 3}[psi_label]
+    case = root / f"e{e:.3f}_psi{psi_label.replace('/', '')}_s{seed}"
+    run = case / "run"
+    _symmetric_slip_run(run, seed=seed, scene={"e": e, "psi": psi, "wall": wall})
+    (case / "case.json").write_text(json.dumps({"e": e, "psi": psi, "psi_label": psi_label, "seed": seed,
+                                                "wall": wall}))
+    if state:
+        (run / "state.json").write_text(json.dumps({"status": "running", "phase": "transient", "step": 250_000,
+                                                    "finished": False, "cpu_seconds": 30.0}))
+        (case / "run_control.json").write_text(json.dumps({"t_max": 3000}))
+    else:
+        (run / "run.json").write_text(json.dumps({"status": status, "finished": True, "cpu_seconds": 10.0 * seed,
+                                                  "wall_seconds": 15.0}))
+    if profile:
+        write_run_profile(run, case / "profiles.h5", n_slices=20)
+    return case
+
+
+def test_partial_sweep_uses_the_finished_seed_and_names_the_others(tmp_path):
+    """A sweep cut short: seed 1 finished, seed 2 still running, seed 3's scene failed (init 'theory' without a
+    converged theory).  Strict collect refuses the group; --partial keeps seed 1's own profile and errors (not a
+    combination with nothing), names seeds 2 and 3 with their status, and the fit's replica calibration of a
+    1-seed case is its block error."""
+    s1 = _seed_case(tmp_path, 1)
+    s2 = _seed_case(tmp_path, 2, profile=False, state=True)
+    s3 = tmp_path / "e0.800_psipi5_s3"
+    (s3 / "logs").mkdir(parents=True)
+    (s3 / "case.json").write_text(json.dumps({"e": 0.8, "psi": math.pi / 5, "psi_label": "pi/5", "seed": 3}))
+    (s3 / "logs" / "scene.log").write_text("Traceback ...\nerror: parameter 'init' = 'theory' needs a converged "
+                                          "theory profile\n")
+    with pytest.raises(ValueError, match="--combined-dir"):
+        C6.collect([s1, s2, s3], tmp_path / "strict.h5")
+    cc = C6.load(C6.collect([s1, s2, s3], tmp_path / "p.h5", partial=True))["e0.800_psipi5"]
+    one = C6.load(C6.collect([s1], tmp_path / "one.h5"))["e0.800_psipi5"]
+    assert cc["seeds"] == [1] and cc["status"] == "steady" and cc["cpu_seconds"] == [10.0]
+    assert [(a["seed"], a["status"]) for a in cc["absent_seeds"]] == [(2, "running"), (3, "no scene")]
+    assert "t = 250" in cc["absent_seeds"][0]["reason"] and "converged theory" in cc["absent_seeds"][1]["reason"]
+    assert C6.scalar(cc, "u_w") == C6.scalar(one, "u_w")
+    np.testing.assert_array_equal(cc["profile"]["u_err"], one["profile"]["u_err"])
+    vals, errs, info = C6.replica_calibrated([cc], "u_w")
+    assert vals[0] == C6.scalar(one, "u_w")[0] and errs[0] == pytest.approx(C6.scalar(one, "u_w")[1], rel=1e-12)
+    assert info["dof"] == 0 and "no case with two seeds" in info["error_model"]
+    assert "seed 2 without a profile: running" in C6.status_text(cc)
+
+
+def test_partial_sweep_combines_two_finished_seeds_without_the_combined_file(tmp_path):
+    """Two finished seeds and no combine job run yet: --partial combines them with granpost.replicas itself --
+    the same numbers as `python -m granpost combine` -- and a third, running seed is left out."""
+    from granpost.replicas import main as combine_main
+    from theory.profiles import read_profile
+
+    cs = [_seed_case(tmp_path, s) for s in (1, 2)] + [_seed_case(tmp_path, 3, profile=False, state=True)]
+    cc = C6.load(C6.collect(cs, tmp_path / "p.h5", partial=True))["e0.800_psipi5"]
+    assert cc["seeds"] == [1, 2] and [a["seed"] for a in cc["absent_seeds"]] == [3]
+    assert combine_main([str(c / "profiles.h5") for c in cs[:2]] + ["-o", str(tmp_path / "comb.h5")]) == 0
+    ref = read_profile(tmp_path / "comb.h5")
+    np.testing.assert_allclose(cc["profile"]["u"], ref.fields["u"], rtol=1e-12)
+    np.testing.assert_allclose(cc["profile"]["u_err"], ref.errors["u"], rtol=1e-12)
+    assert set(cc["profile"]["replica_F"]) >= {"nu", "u", "T"}
+
+
+def test_replica_calibration_with_unequal_seed_counts():
+    """Cases of 2 seeds calibrate F; a case left with one seed gets its block error x max(1, F)."""
+    two = [_case(e, C6.PI5, R=1.0, seeds=[{"slip_ratio": (1.0 + s * 0.1, 0.1 / math.sqrt(2))} for s in (-1, 1)])
+           for e in (0.6, 0.7)]
+    single = _case(0.8, C6.PI5, R=1.2, seeds=[{"slip_ratio": (1.2, 0.03)}])
+    vals, errs, info = C6.replica_calibrated(two + [single], "slip_ratio")
+    assert info["F"] == pytest.approx(2.0, rel=1e-12) and info["dof"] == 2 and info["replicas"] == [1, 2]
+    np.testing.assert_allclose(vals, [1.0, 1.0, 1.2])
+    np.testing.assert_allclose(errs, [math.sqrt(0.005 / 2) * 2.0] * 2 + [0.03 * 2.0])
+
+
+def test_readme_section_is_spliced_between_its_markers(tmp_path):
+    """The README generator on the committed fixture: one table row per case with the shipped DEM numbers, the fit
+    line beside the thesis's (7.3, 8.6), the headline figures; splicing replaces only the marked section and is
+    idempotent, a README without markers gets the section appended."""
+    ship = tmp_path / "ship"
+    shutil.copytree(ROOT / "tests/data/chapter6_smoke", ship)
+    cases = C6.load(ship / "chapter6.h5")
+    text = C6.readme(ship, link="docs/results/thesis")
+    assert text.startswith(C6.README_BEGIN) and text.rstrip().endswith(C6.README_END)
+    rows = [ln for ln in text.splitlines() if ln.startswith("| 0.")]
+    assert len(rows) == len(cases)
+    c = cases["e0.700_psipi5"]
+    assert any(C6._pm(*C6.scalar(c, "u_w")) in r and C6._pm(*C6.scalar(c, "tau_over_sigma")) in r for r in rows)
+    assert text.count("Thesis: a = 7.3, b = 8.6") == 2 and "![fig6_7](docs/results/thesis/fig6_7.png)" in text
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# x\n\nbefore\n\n{C6.README_BEGIN}\nold table\n{C6.README_END}\n\nafter\n")
+    C6.readme(ship, splice=readme)
+    once = readme.read_text()
+    assert "old table" not in once and once.startswith("# x\n\nbefore\n\n") and once.endswith("\n\nafter\n")
+    assert "](ship/fig6_7.png)" in once  # linked relative to the README
+    C6.readme(ship, splice=readme)
+    assert readme.read_text() == once
+    bare = tmp_path / "BARE.md"
+    bare.write_text("# y\n")
+    C6.readme(ship, splice=bare)
+    assert bare.read_text().startswith("# y\n") and C6.README_END in bare.read_text()
+
+
+def test_fit_takes_the_steady_seed_of_a_mixed_group():
+    """One seed steady, the other not (still drifting at t_max): the group enters the fit with its steady seed's R
+    alone (block error x max(1, F), F from the groups of two steady seeds), never the mean with the drifting one."""
+    es = (0.6, 0.7, 0.8)
+    cases = {}
+    for e in es:
+        r = math.exp(7.3 - 8.6 * e)
+        cases[f"c{e}"] = _case(e, C6.PI5, R=r, seeds=[{"slip_ratio": (r, 0.05 * r)}, {"slip_ratio": (r, 0.05 * r)}])
+    r9 = math.exp(7.3 - 8.6 * 0.9)
+    cases["mixed"] = _case(0.9, C6.PI5, status=["not_steady", "steady"], R=5 * r9,
+                           seeds=[{"slip_ratio": (9 * r9, 0.05 * r9)}, {"slip_ratio": (r9, 0.05 * r9)}])
+    fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI5:.6f}"]
+    assert fit["n"] == 4 and fit["seeds_used"]["e0.9_psi0.628"] == [2] and fit["excluded"] == {}
+    assert fit["R"][-1] == pytest.approx(r9, rel=1e-12)
+    assert fit["a"] == pytest.approx(7.3, abs=1e-9) and fit["b"] == pytest.approx(8.6, abs=1e-9)
+
+
+def test_disordered_extra_case_is_its_own_group_in_fig6_11(tmp_path):
+    """chapter6_extra_cases: a disordered-wall run of the same e, psi and case name in another results folder is
+    collected as its own group (…_disordered), kept out of the hex fit, and drawn by Fig. 6.11 beside the hex case."""
+    hexc = _seed_case(tmp_path / "sweep", 1, e=0.7, psi_label="pi/3")
+    dis = _seed_case(tmp_path / "extra", 1, e=0.7, psi_label="pi/3", wall="disordered")
+    assert hexc.name == dis.name
+    cases = C6.load(C6.collect([hexc, dis], tmp_path / "c.h5", partial=True))
+    assert set(cases) == {"e0.700_psipi3", "e0.700_psipi3_disordered"}
+    d = C6.find(cases, 0.7, C6.PI3, "disordered")
+    assert d is not None and "profile" in d and C6.find(cases, 0.7, C6.PI3)["wall"] == "hex"
+    fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI3:.6f}"]
+    assert set(fit["cases"]) | set(fit["excluded"]) == {"e0.700_psipi3"}  # the hex group only (its R may be undefined)
+    assert C6.fig6_11(cases, tmp_path / "fig6_11.png").stat().st_size > 10_000
