@@ -23,5 +23,6 @@ dem:
   t_max: 3000
   t_production: 100
   steady_window: 500
+  steady_relaxation: none    # as configs/thesis.yaml (the window test the shipped sweep was certified with)
   ranks: 1
 theory_figures: false
