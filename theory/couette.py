@@ -454,7 +454,7 @@ def _fields(prob: Problem, sol, sigma):
 
     def half(yh):
         Yv, dY = sol.sol(yh), sol.sol(yh, 1)
-        sg = expit(np.clip(Yv[0], -ZCLIP, ZCLIP))
+        sg = expit(np.minimum(np.maximum(Yv[0], -ZCLIP), ZCLIP))
         nu = nu_s * sg
         k = prob.kin(nu) if kinetics is None else kinetics(yh, nu)
         return dict(nu=nu, dnu=nu_s * sg * (1 - sg) * dY[0], u=s * Yv[3], du=s * dY[3], q=sigma ** 1.5 * Yv[1],
@@ -514,8 +514,9 @@ def estimate_error(case: _Case, pol: Attempt, out: CouetteSolution) -> Attempt:
     if s3 is None:
         out.checks["mesh_error"] = float("inf")
         return Attempt("error_estimate", None, "polish_failed", f"doubled mesh: {msg}", 1, problem=pr)
-    o3 = _assemble(case, pr, s3, checks=False)
-    a, b = out.sample(out.y), o3.sample(out.y)
+    prob3, sol3 = _views(pr, s3)
+    b = _fields(prob3, sol3, float(prob3.sigma_of(sol3)))(out.y)  # the refined solution at out's heights
+    a = {"nu": out.nu, "u": out.u, "T": out.T}  # out's own values there
     out.checks["mesh_error"] = float(max(np.max(np.abs(a[k] - b[k])) / np.max(np.abs(b[k])) for k in ("nu", "u", "T")))
     return Attempt("error_estimate", s3, "converged", "", 1, problem=pr)
 

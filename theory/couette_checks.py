@@ -24,9 +24,20 @@ def physical_checks(sampler, y, y_interior, sigma, tau, wall: Wall, nu_bar, H) -
       q(y) = -q(H-y) on 201 points.
     Used for :func:`solve` and for the plain-``solve_bvp`` baseline of the benchmarks alike.
     """
-    d = sampler(y)
-    yi = np.concatenate([np.asarray(y_interior, float), y])
-    dd = sampler(yi)
+    y, y_interior = np.asarray(y, float), np.asarray(y_interior, float)
+    gx, gw = np.polynomial.legendre.leggauss(5)
+    a_, b_ = y[:-1], y[1:]
+    yg = (0.5 * (b_ - a_)[:, None] * gx[None, :] + 0.5 * (a_ + b_)[:, None]).ravel()
+    wg = (0.5 * (b_ - a_)[:, None] * gw[None, :]).ravel()
+    ys = np.linspace(0.0, H, 201)
+    # one evaluation of the solution and the kinetic functions at every point the checks need
+    parts = [y_interior, y, yg, ys, H - ys]
+    cuts = np.cumsum([0] + [q.size for q in parts])
+    allv = sampler(np.concatenate(parts))
+    n = cuts[-1]
+    dd = _take(allv, 0, cuts[2], n)  # interior points and nodes
+    d, G = _take(allv, cuts[1], cuts[2], n), _take(allv, cuts[2], cuts[3], n)  # nodes; Gauss points
+    A, B = _take(allv, cuts[3], cuts[4], n), _take(allv, cuts[4], cuts[5], n)  # mirror pairs
     k = dd["k"]
     T = dd["T"]
     f1, f2, f3, f4, f5, f1nu = k["f1"], k["f2"], k["f3"], k["f4"], k["f5"], k["f1nu"]
@@ -53,13 +64,7 @@ def physical_checks(sampler, y, y_interior, sigma, tau, wall: Wall, nu_bar, H) -
     bcres = {"M0": abs(d["M"][0]) / (nu_bar * H), "MH": abs(d["M"][-1] - nu_bar * H) / (nu_bar * H),
              "u0": abs(d["u"][0] - uw0), "uH": abs(d["u"][-1] - (1.0 - uwH)),
              "q0": abs(d["q"][0] - qw0) / qscale, "qH": abs(d["q"][-1] + qwH) / qscale}
-    gx, gw = np.polynomial.legendre.leggauss(5)
-    a_, b_ = y[:-1], y[1:]
-    yg = (0.5 * (b_ - a_)[:, None] * gx[None, :] + 0.5 * (a_ + b_)[:, None]).ravel()
-    wg = (0.5 * (b_ - a_)[:, None] * gw[None, :]).ravel()
-    mass = float(np.sum(wg * sampler(yg)["nu"]))
-    ys = np.linspace(0.0, H, 201)
-    A, B = sampler(ys), sampler(H - ys)
+    mass = float(np.sum(wg * G["nu"]))
     symm = max(np.max(np.abs(A["nu"] - B["nu"])) / np.max(A["nu"]),
                np.max(np.abs(A["T"] - B["T"])) / np.max(A["T"]),
                np.max(np.abs(A["u"] + B["u"] - 1.0)),
@@ -70,6 +75,19 @@ def physical_checks(sampler, y, y_interior, sigma, tau, wall: Wall, nu_bar, H) -
             "nu_min": float(min(np.min(dd["nu"]), np.min(A["nu"]))),
             "nu_max": float(max(np.max(dd["nu"]), np.max(A["nu"]))),
             "T_min": float(min(np.min(dd["T"]), np.min(A["T"])))}
+
+
+def _take(d: dict, i0: int, i1: int, n: int) -> dict:
+    """The entries of a sampler dict of n points (and of its kinetic-function dict ``k``) for points i0:i1."""
+    out = {}
+    for key, v in d.items():
+        if isinstance(v, dict):
+            out[key] = _take(v, i0, i1, n)
+        elif np.ndim(v) == 1 and np.size(v) == n:
+            out[key] = v[i0:i1]
+        else:
+            out[key] = v
+    return out
 
 
 def checks_pass(c: dict, nu_s: float) -> list:

@@ -22,6 +22,9 @@ from theory.packing import NU_FREEZE, NU_M, NU_RCP
 from theory.walls import Wall
 
 ZCLIP = 30.0  # |logit| bound: nu_s (1 - 1e-13) at most
+#: tabulated kinetic factors by (kinetics, wall, table size) -- see Problem.tabulate; bounded, oldest dropped first
+_TABLES: dict = {}
+_TABLES_MAX = 256
 #: initial-mesh size of a direct solve
 N0 = 41
 
@@ -63,6 +66,7 @@ class Problem:
         self.nfev = 0
         self.njev = 0
         self.table = None
+        self.splines = None
 
     def _breaks(self):
         """z where a nu-only factor has a derivative jump: nu_m (g0 of (4.28)-(4.29) and g~0 of L* (4.53) are
@@ -72,8 +76,26 @@ class Problem:
             nus.append(NU_FREEZE)
         return sorted(float(self.z_of(v)) for v in nus if 0.0 < v < self.nu_s)
 
+    def _table_key(self, n, zlim, spline):
+        k, w = self.kin, self.wall
+        return (k.e, k.nu_s, k.nu_m, str(k.g0).lower(), k.branch, w.model, w.e, w.psi, w.slip_a, w.slip_b,
+                int(n), float(zlim), bool(spline))
+
     def tabulate(self, n=8001, zlim=14.0, spline=False):
-        """Switch to a tabulated RHS: the nu-only factors on a uniform grid in z = logit(nu/nu_s).
+        """Switch to a tabulated RHS (see :meth:`_build_table`); a table depends only on the kinetic functions
+        and the wall model, not on nu_bar or H, so it is built once per process and key (:data:`_TABLES`)."""
+        key = self._table_key(n, zlim, spline)
+        if key not in _TABLES:
+            if len(_TABLES) >= _TABLES_MAX:
+                _TABLES.pop(next(iter(_TABLES)))
+            self.table, self.splines = None, None
+            self._build_table(n, zlim, spline)
+            _TABLES[key] = (self.table, self.splines)
+        self.table, self.splines = _TABLES[key]
+        return self
+
+    def _build_table(self, n, zlim, spline):
+        """The nu-only factors on a uniform grid in z = logit(nu/nu_s).
 
         ``spline=False``: linear interpolation (relative error ~1e-6), used only to find the solution quickly
         (direct solve and continuation).  ``spline=True``: cubic splines on each side of the derivative jumps
@@ -94,16 +116,16 @@ class Problem:
         cols = [f1 * sf1 / D, sf1 / f2, f3 / (f1 * sf1), k["Lstar"] * f1 / f2, f1]
         if not all(np.all(np.isfinite(c)) and np.all(c > 0) for c in cols[:2] + cols[3:]) or not np.all(
                 np.isfinite(cols[2]) & (cols[2] >= 0)):
-            return self  # not tabulable (e.g. D <= 0 somewhere): stay exact
+            return  # not tabulable (e.g. D <= 0 somewhere): stay exact
         with np.errstate(divide="ignore"):
             data = np.column_stack([np.log(c) for c in cols] + [self.wall.slip_coefficient(nu, f2, k["g0"])])
-        self.table = (zg, [data[:n, i] for i in range(5)], data[:n, 5])
+        self.table = (zg, data[:n])  # uniform z grid and its (log A, log B1, log B2, log X, log f1, S) rows
         self.splines = None
         if spline:
             from scipy.interpolate import CubicSpline
 
             edges = [-zlim] + brk + [zlim]
-            pieces = []
+            starts, coefs = [], []
             for j, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
                 m = (zg > lo) & (zg < hi)
                 zz, dd = [zg[m]], [data[:n][m]]
@@ -119,41 +141,66 @@ class Problem:
                 else:
                     zz.append(zg[-1:])
                     dd.append(data[n - 1:n])
-                pieces.append(CubicSpline(np.concatenate(zz), np.concatenate(dd)))
-            self.splines = (np.array(brk), pieces)
-        return self
+                cs = CubicSpline(np.concatenate(zz), np.concatenate(dd))
+                starts.append(cs.x[:-1])
+                coefs.append(cs.c)
+            # all pieces as one piecewise cubic: interval starts (a break starts the piece above it, as nu >= nu_f
+            # belongs to the dense side in (4.27)) and the (4, intervals, 6) power-basis coefficients
+            self.splines = (np.concatenate(starts), np.concatenate(coefs, axis=1))
 
-    def _interp(self, z):
-        if getattr(self, "splines", None) is None:
-            zg, logs, S = self.table
-            return [np.exp(np.interp(z, zg, c)) for c in logs], np.interp(z, zg, S)
-        brk, pieces = self.splines
+    def _interp(self, z, deriv=False):
+        """The tabulated factors at ``z``: ([A, B1, B2, X, f1], S), one vectorized lookup for all six columns;
+        ``deriv``: also d/dz of (log A, log B1, log B2, log X) (exact for the table: the spline's derivative, or
+        the slope of the linear piece)."""
         z = np.atleast_1d(z)
-        j = np.searchsorted(brk, z, side="right")  # a break belongs to the piece above it (as nu >= nu_f in (4.27))
-        out = np.empty((z.size, 6))
-        for jj in np.unique(j):
-            m = j == jj
-            out[m] = pieces[jj](z[m])
-        return [np.exp(out[:, i]) for i in range(5)], out[:, 5]
+        if self.splines is None:
+            zg, data = self.table
+            t = (z - zg[0]) * ((zg.size - 1) / (zg[-1] - zg[0]))
+            i = np.minimum(np.maximum(t.astype(np.intp), 0), zg.size - 2)
+            w = (t - i)[:, None]
+            lo, hi = data[i], data[i + 1]
+            out = lo + (hi - lo) * w
+            if deriv:
+                d = (hi[:, :4] - lo[:, :4]) * ((zg.size - 1) / (zg[-1] - zg[0]))
+        else:
+            starts, c = self.splines
+            i = np.maximum(np.searchsorted(starts, z, side="right") - 1, 0)
+            dx = (z - starts[i])[:, None]
+            c0, c1, c2 = c[0, i], c[1, i], c[2, i]
+            out = ((c0 * dx + c1) * dx + c2) * dx + c[3, i]
+            if deriv:
+                d = ((3.0 * c0[:, :4] * dx + 2.0 * c1[:, :4]) * dx + c2[:, :4])
+        ex = np.exp(out[:, :5])
+        cols = [ex[:, k] for k in range(5)]
+        if deriv:
+            return cols, out[:, 5], d
+        return cols, out[:, 5]
 
     def _tab_ok(self, z):
-        return self.table is not None and np.all(np.abs(z) <= self.table[0][-1])
+        if self.table is None:
+            return False
+        zl = self.table[0][-1]
+        return bool(np.min(z) >= -zl and np.max(z) <= zl)
 
     # -- variables
     def nu_of(self, z):
-        return self.nu_s * expit(np.clip(z, -ZCLIP, ZCLIP))
+        return self.nu_s * expit(np.minimum(np.maximum(z, -ZCLIP), ZCLIP))
 
     def z_of(self, nu):
         return np.log(nu / (self.nu_s - nu))
 
     # -- right-hand side
-    def _heavy(self, nu, r):
-        """nu-only factors of the RHS: A = f1^1.5/D, B1 = f1^0.5/f2, B2 = f3/f1^1.5, X = L* f1/f2."""
+    def _heavy(self, nu, r, z=None):
+        """nu-only factors of the RHS: A = f1^1.5/D, B1 = f1^0.5/f2, B2 = f3/f1^1.5, X = L* f1/f2 (``z``: the
+        logit of ``nu`` if known, for the table)."""
         if self.table is not None:
-            z = np.log(nu / (self.nu_s - nu))
+            z = np.log(nu / (self.nu_s - nu)) if z is None else z
             if self._tab_ok(z):
                 (A, B1, B2, X, _), _ = self._interp(z)
                 return A, B1, B2, X
+        return self._exact_factors(nu)
+
+    def _exact_factors(self, nu):
         k = self.kin(nu)
         f1, f2, f3 = k["f1"], k["f2"], k["f3"]
         sf1 = np.sqrt(f1)
@@ -161,31 +208,36 @@ class Problem:
         return f1 * sf1 / D, sf1 / f2, f3 / (f1 * sf1), k["Lstar"] * f1 / f2
 
     def _split(self, Y, p):
-        z = np.clip(Y[0], -ZCLIP, ZCLIP)
+        z = np.minimum(np.maximum(Y[0], -ZCLIP), ZCLIP)
         s = expit(z)
         return z, s, self.nu_s * s, float(np.exp(p[0]))
 
     def fun(self, y, Y, p):
         self.nfev += 1
-        _, s, nu, r = self._split(Y, p)
-        A, B1, B2, X = self._heavy(nu, r)
+        z, s, nu, r = self._split(Y, p)
+        A, B1, B2, X = self._heavy(nu, r, z)
         L = np.maximum(1.0, X * r)
         nz = self.nu_s * s * (1.0 - s)
         return np.vstack([Y[1] * A / nz, B1 * r * r - B2 / L, nu, r * B1])
 
     def fun_jac(self, y, Y, p):
-        """Jacobian: analytic in Q, r and the logit; d/dnu of the kinetic factors by a forward difference."""
+        """Jacobian: analytic in Q, r and the logit; d/dnu of the kinetic factors exact for a table (its
+        derivative), by a forward difference for the exact functions."""
         self.njev += 1
-        _, s, nu, r = self._split(Y, p)
-        dn = 1e-7 * np.minimum(nu, self.nu_s - nu)
+        z, s, nu, r = self._split(Y, p)
+        nz = self.nu_s * s * (1.0 - s)
         m = y.size
-        HH = self._heavy(np.concatenate([nu, nu + dn]), r)  # one kinetic call for value and difference
-        A, B1, B2, X = (h[:m] for h in HH)
-        A2, B12, B22, X2 = (h[m:] for h in HH)
-        An, B1n, B2n, Xn = (A2 - A) / dn, (B12 - B1) / dn, (B22 - B2) / dn, (X2 - X) / dn
+        if self._tab_ok(z):
+            (A, B1, B2, X, _), _, dlog = self._interp(z, deriv=True)
+            An, B1n, B2n, Xn = (f * dlog[:, i] / nz for i, f in enumerate((A, B1, B2, X)))
+        else:
+            dn = 1e-7 * np.minimum(nu, self.nu_s - nu)
+            HH = self._exact_factors(np.concatenate([nu, nu + dn]))  # one kinetic call for value and difference
+            A, B1, B2, X = (h[:m] for h in HH)
+            A2, B12, B22, X2 = (h[m:] for h in HH)
+            An, B1n, B2n, Xn = (A2 - A) / dn, (B12 - B1) / dn, (B22 - B2) / dn, (X2 - X) / dn
         on = X * r > 1.0
         L = np.where(on, X * r, 1.0)
-        nz = self.nu_s * s * (1.0 - s)
         Q = Y[1]
         J = np.zeros((4, 4, m))
         J[0, 0] = Q * (An - A * (1.0 - 2.0 * s) / nz)
@@ -201,7 +253,7 @@ class Problem:
     def wall_terms(self, z, r, lam):
         """(Q_w, U_w) at walls of concentration nu(z): scaled q_w / sigma^1.5 and u_w / sigma^0.5 (arrays)."""
         nu = np.atleast_1d(self.nu_of(z))
-        zz = np.atleast_1d(np.clip(z, -ZCLIP, ZCLIP))
+        zz = np.atleast_1d(np.minimum(np.maximum(z, -ZCLIP), ZCLIP))
         if self.table is not None and self._tab_ok(zz):
             (_, _, _, _, f1), S0 = self._interp(zz)
             S, th = lam * S0, 1.0 / np.sqrt(f1)
@@ -316,7 +368,8 @@ def bvp(prob, ymesh, Y, p, lam, tol, max_nodes):
 
 def kinks(prob, sol):
     """Heights where the RHS has a derivative jump: nu = nu_m (g0 of (4.29) is only C^1) and
-    L* f1 r / f2 = 1 (the max of (6.6)); located on the current solution by root bracketing + brentq."""
+    L* f1 r / f2 = 1 (the max of (6.6)); located on the current solution by root bracketing + brentq, with the
+    problem's own X = L* f1/f2 (the table where the solve used it: the kink of the RHS actually solved)."""
     from scipy.optimize import brentq
 
     r = float(np.exp(sol.p[0]))
@@ -325,10 +378,9 @@ def kinks(prob, sol):
     def g_num(x):
         return prob.nu_of(sol.sol(np.atleast_1d(x))[0]) - nu_m
 
-    def g_L(x):
-        nu = prob.nu_of(sol.sol(np.atleast_1d(x))[0])
-        k = prob.kin(nu)
-        return k["Lstar"] * k["f1"] * r / k["f2"] - 1.0
+    def g_L(x):  # with the factor X = L* f1/f2 the solve itself used (its table, if tabulated)
+        z = sol.sol(np.atleast_1d(x))[0]
+        return prob._heavy(prob.nu_of(z), r, np.minimum(np.maximum(z, -ZCLIP), ZCLIP))[3] * r - 1.0
 
     xf = np.linspace(0.0, prob.b, 801)
     out = []
