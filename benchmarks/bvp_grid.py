@@ -37,6 +37,7 @@ NU = (0.2, 0.3, 0.45, 0.55, 0.6)
 HS = (10.0, 18.0, 40.0)
 WALLS = ("richman", "corrected")
 G0S = ("thesis", "carnahan_starling", "torquato")
+PROFILE_POINTS = 11  # heights 0, H/10, ..., H where nu and T are recorded per case
 LIMITS = {"ode_residual": 1e-6, "bc_residual": 1e-6, "symmetry_error": 1e-6, "mass_error": 1e-8}
 
 
@@ -70,6 +71,8 @@ def run_case(case):
                    solves=s.iterations, n_nodes=c.get("n_nodes"), n_pieces=c.get("n_pieces"),
                    u_w=s.u_w, nu_0=s.nu_0, nu_max=float(np.max(s.nu)), mesh_error=c.get("mesh_error"),
                    ode=c["ode_residual"], bc=c["bc_residual"], mass=c["mass_error"], sym=c["symmetry_error"])
+        d = s.sample(np.linspace(0.0, H, PROFILE_POINTS))  # for --compare-solutions
+        rec.update(prof_nu=d["nu"].tolist(), prof_T=d["T"].tolist())
     else:
         rec.update(solver="refused", message=s.message, solves=s.iterations)
     c0 = time.process_time()
@@ -104,6 +107,31 @@ def compare_runs(pa, pb):
     for k in diff[:10]:
         print("   ", k, outcome(A[k]), outcome(B[k]))
     return 0 if not diff and common else 1
+
+
+def _load_records(path):
+    """Records of a --json output (a list) or of a JSON-lines file (one record per line)."""
+    with open(path) as fh:
+        text = fh.read()
+    return json.loads(text) if text.lstrip().startswith("[") else [json.loads(x) for x in text.splitlines() if x]
+
+
+def compare_solutions(pa, pb):
+    """Max change of the solutions (u_w; nu, T on PROFILE_POINTS heights, relative) between two runs, per g0."""
+    key = lambda r: (r["g0"], r["e"], r["psi"], r["nu_bar"], r["H"], r["wall"])  # noqa: E731
+    A = {key(r): r for r in _load_records(pa) if "prof_nu" in r}
+    B = {key(r): r for r in _load_records(pb) if "prof_nu" in r}
+    print(f"solutions compared: {pa} vs {pb}")
+    for g0 in G0S + ("all",):
+        ks = [k for k in B if k in A and g0 in ("all", k[0])]
+        if not ks:
+            continue
+        du = max(abs(A[k]["u_w"] - B[k]["u_w"]) for k in ks)
+        rel = lambda f: max(float(np.max(np.abs(np.array(A[k][f]) - B[k][f]) / np.max(np.abs(B[k][f]))))  # noqa: E731
+                            for k in ks)
+        print(f"   g0 = {g0:18s} {len(ks):5d} cases in both: max |u_w change| {du:.1e}, max relative change of nu "
+              f"{rel('prof_nu'):.1e}, of T {rel('prof_T'):.1e}")
+    return 0
 
 
 def table(recs):
@@ -178,7 +206,8 @@ def timing(recs):
         print(f"time per case, g0 = {g0} ({len(rr)} cases): solver median {np.median(ts) * 1e3:.0f} ms wall / "
               f"{np.median(cs) * 1e3:.0f} ms CPU, 90% {np.percentile(ts, 90) * 1e3:.0f} / "
               f"{np.percentile(cs, 90) * 1e3:.0f} ms, max {ts.max():.2f} / {cs.max():.2f} s; baseline median "
-              f"{np.median(tb) * 1e3:.0f} ms wall / {np.median(cb) * 1e3:.0f} ms CPU, max {tb.max():.2f} / {cb.max():.2f} s")
+              f"{np.median(tb) * 1e3:.0f} ms wall / {np.median(cb) * 1e3:.0f} ms CPU, 90% {np.percentile(tb, 90) * 1e3:.0f}"
+              f" / {np.percentile(cb, 90) * 1e3:.0f} ms, max {tb.max():.2f} / {cb.max():.2f} s")
 
 
 def main(argv=None):
@@ -188,9 +217,13 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="a 1-in-7 subsample of the grid")
     ap.add_argument("--json", default=None, help="write per-case records here")
     ap.add_argument("--compare", nargs=2, metavar=("A", "B"), help="compare two --json outputs and exit")
+    ap.add_argument("--compare-solutions", nargs=2, metavar=("A", "B"),
+                    help="max change of u_w, nu, T between two runs' records (--json or JSON lines) and exit")
     a = ap.parse_args(argv)
     if a.compare:
         return compare_runs(*a.compare)
+    if a.compare_solutions:
+        return compare_solutions(*a.compare_solutions)
     workers = max(1, min(2, a.workers))
     cases = list(itertools.product(tuple(a.g0 or G0S), E, PSI, NU, HS, WALLS))
     if a.quick:

@@ -87,7 +87,8 @@ NEAR_SLIP_BULK_SHEAR = 1e-2
 #: collocation solves per path (work, not seconds), the gap the H-path starts from
 _TUNE = {"e_start": 0.99, "step0_e": 0.5, "step0_lam": 0.1, "step0_H": 0.25, "tol_path": 1e-4,
          "path_nodes": 500, "direct_nodes": 300, "max_solves": 120, "H0": 40.0, "tabulate": True,
-         "table_nodes": 1001}
+         "table_nodes": 1001,
+         "polish_nodes": 100, "direct_tol": 1e-5}
 
 #: why a solve ended: status key -> message (the way scipy's _bvp.py reports TERMINATION_MESSAGES)
 TERMINATION_MESSAGES = {
@@ -303,7 +304,7 @@ def _direct_solve(pr: Problem, tol, nodes, lam=1.0):
 def direct(case: _Case) -> Attempt:
     """Direct solve from the homogeneous simple-shear guess (exact kinetics if the RHS is not tabulable)."""
     fast = case.fast
-    tol_d = max(case.tol, 1e-5) if fast.table is not None else max(case.tol, 1e-7)
+    tol_d = max(case.tol, _TUNE["direct_tol"]) if fast.table is not None else max(case.tol, 1e-7)
     nodes = _TUNE["direct_nodes"] if fast.table is not None else 1000
     sol, msg = _direct_solve(fast, tol_d, nodes)
     return Attempt("direct", sol, "converged" if sol is not None else "direct_failed", "" if sol else msg, 1,
@@ -419,7 +420,7 @@ def polish(case: _Case, found: Attempt):
                 part.tabulate(_TUNE["table_nodes"], spline=True)
         at_tol, raw = False, None
     else:
-        mesh = remesh(pr, sol, 100)
+        mesh = remesh(pr, sol, _TUNE["polish_nodes"])
     tol_k = case.tol if at_tol else max(case.tol, 1e-7)
     first = True
     while True:

@@ -145,8 +145,8 @@ class Problem:
                 starts.append(cs.x[:-1])
                 coefs.append(cs.c)
             # all pieces as one piecewise cubic: interval starts (a break starts the piece above it, as nu >= nu_f
-            # belongs to the dense side in (4.27)) and the (4, intervals, 6) power-basis coefficients
-            self.splines = (np.concatenate(starts), np.concatenate(coefs, axis=1))
+            # belongs to the dense side in (4.27)) and the (intervals, 4, 6) power-basis coefficients
+            self.splines = (np.concatenate(starts), np.ascontiguousarray(np.concatenate(coefs, axis=1).transpose(1, 0, 2)))
 
     def _interp(self, z, deriv=False):
         """The tabulated factors at ``z``: ([A, B1, B2, X, f1], S), one vectorized lookup for all six columns;
@@ -166,8 +166,9 @@ class Problem:
             starts, c = self.splines
             i = np.maximum(np.searchsorted(starts, z, side="right") - 1, 0)
             dx = (z - starts[i])[:, None]
-            c0, c1, c2 = c[0, i], c[1, i], c[2, i]
-            out = ((c0 * dx + c1) * dx + c2) * dx + c[3, i]
+            ci = c[i]  # (points, 4, 6): one gather
+            c0, c1, c2 = ci[:, 0], ci[:, 1], ci[:, 2]
+            out = ((c0 * dx + c1) * dx + c2) * dx + ci[:, 3]
             if deriv:
                 d = ((3.0 * c0[:, :4] * dx + 2.0 * c1[:, :4]) * dx + c2[:, :4])
         ex = np.exp(out[:, :5])
