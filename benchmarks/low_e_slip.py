@@ -8,13 +8,22 @@ conditions, mass), and independently here the global energy balance (tau x wall 
 both walls' dissipation); the largest growth rate of the linearized time-dependent equations (theory.stability)
 on the collocation nodes and on twice as many, with the steady residual on those grids.
 
-Usage: nice -n 10 /work/wt/wrun python benchmarks/low_e_slip.py     (output: benchmarks/results/low_e_slip.txt)
+``--dem [ROOT]``: beside the theory (both walls, slip, bulk shear, growth rate) the Chapter 6 sweep's DEM at
+e = 0.2, 0.5, 0.6, psi = pi/5 and pi/3 (ROOT/<case>/run/run.json, read only): steady (the runner's steady
+criteria met), cooling (not steady and T falling: the runner's Haff analysis finds T decaying) or not steady;
+unfinished runs are reported as pending.
+
+Usage: nice -n 10 /work/wt/wrun python benchmarks/low_e_slip.py [--dem /work/sweep/results]
+(output: benchmarks/results/low_e_slip.txt)
 """
 from __future__ import annotations
 
+import argparse
+import json
 import math
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +33,9 @@ from theory.walls import Wall
 ES = (0.2, 0.25, 0.3, 0.35, 0.4, 0.45)
 WALLS = ("richman", "corrected")
 PSI, NU_BAR, H = math.pi / 5, 0.45, 18.0
+DEM_E = (0.2, 0.5, 0.6)
+DEM_PSI = (("pi5", math.pi / 5), ("pi3", math.pi / 3))
+SWEEP_RESULTS = "/work/sweep/results"
 
 
 def energy_balance_error(s):
@@ -67,5 +79,48 @@ def main():
     print("discrete time-dependent equations on the finer grid, relative to the stress and production scales.")
 
 
+def dem_verdict(run: dict) -> str:
+    """steady / cooling (T falling) / not steady, with the runner's own numbers, from a finished run.json."""
+    if run.get("status") == "steady":
+        return "steady"
+    h = run.get("haff") or {}
+    if h.get("decaying"):
+        return (f"cooling (T falling: T_mean at {h.get('T_over_Tmax', float('nan')):.3g} of its max, log-log slope "
+                f"{h.get('slope', float('nan')):.2f} +- {h.get('slope_err', float('nan')):.2f}, {h.get('outcome', '?')})")
+    return f"not steady (T not falling; failing: {','.join(k for k, v in run.get('criteria', {}).items() if not v.get('ok'))})"
+
+
+def _theory_row(e, psi, wall):
+    s = couette.solve(e, psi, NU_BAR, H, wall, stability=True)
+    if not s.converged:
+        return f"{wall}: {s.failure_kind} failure"
+    return (f"{wall}: u_w {s.u_w:.4f}, 1-2u_w {s.bulk_shear:.2e}, growth {s.growth_rate:.2e} "
+            f"+- {s.stability.get('resolution_change', float('nan')):.1e} V/d")
+
+
+def dem_table(root):
+    """The DEM's outcome at low e beside the theory's slip and growth rate (same e, psi, nu_bar, H)."""
+    import warnings
+
+    from theory.walls import SlipFitWarning
+
+    warnings.simplefilter("ignore", SlipFitWarning)  # the corrected wall at pi/3 uses the pi/5 fit: said below
+    print(f"DEM (Chapter 6 sweep, {root}) beside the theory, nu_bar = {NU_BAR}, H = {H}; corrected wall at pi/3 "
+          "with the thesis's pi/5 slip fit")
+    for e in DEM_E:
+        for label, psi in DEM_PSI:
+            theory = "; ".join(_theory_row(e, psi, w) for w in WALLS)
+            print(f"e = {e:.2f}, psi = {label}: theory {theory}")
+            for seed in (1, 2):
+                case = f"e{e:.3f}_psi{label}_s{seed}"
+                rj = Path(root) / case / "run" / "run.json"
+                run = json.loads(rj.read_text()) if rj.exists() else {}
+                verdict = dem_verdict(run) if run.get("finished") else "pending (not finished)"
+                print(f"    DEM {case}: {verdict}")
+
+
 if __name__ == "__main__":
-    main()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dem", nargs="?", const=SWEEP_RESULTS, default=None, help="DEM sweep results root")
+    a = ap.parse_args()
+    dem_table(a.dem) if a.dem else main()

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from theory import couette, kinetic
-from theory.packing import NU_RCP
+from theory.packing import NU_M, NU_RCP
 from theory.walls import SQRT_PI_2, Wall, richman_h
 
 PI5 = math.pi / 5
@@ -363,3 +363,41 @@ def test_cli_writes_a_near_slip_solution_with_its_flags(tmp_path):
     p = read_profile(out)
     assert bool(p.attrs["near_perfect_slip"]) and 0 < float(p.attrs["bulk_shear"]) < 0.01
     assert np.isfinite(float(p.attrs["growth_rate"])) and p.attrs["status"] == "converged"
+
+
+# ------------------------------------------------------------------------------------------- tabulated RHS
+@pytest.mark.parametrize("g0", ["thesis", "torquato"])
+def test_table_jacobian_is_the_derivative_of_the_tabulated_rhs(thesis_corrected, g0):
+    """fun_jac of a tabulated problem (spline table: thesis g0; linear table: Torquato's search table) is the
+    derivative of its own fun: central differences in the logit z, in Q and in log r agree to 1e-5."""
+    from theory.couette import _Case
+
+    case = _Case(dict(thesis_corrected.parameters, g0=g0), 20000, True)
+    pr = case.fast
+    assert pr.table is not None and (pr.splines is None) == (g0 == "torquato")
+    sol = thesis_corrected._sol
+    x = np.linspace(0.0, pr.b, 37)
+    Y, p = sol.sol(x), np.asarray(sol.p, float)
+    J, Jp = pr.fun_jac(x, Y, p)
+    for j, h in ((0, 1e-6), (1, 1e-9)):
+        dY = np.zeros_like(Y)
+        dY[j] = h
+        num = (pr.fun(x, Y + dY, p) - pr.fun(x, Y - dY, p)) / (2 * h)
+        assert np.max(np.abs(num - J[:, j])) <= 1e-5 * np.max(np.abs(J[:, j])) + 1e-12, j
+    num_p = (pr.fun(x, Y, p + 1e-7) - pr.fun(x, Y, p - 1e-7)) / 2e-7
+    assert np.max(np.abs(num_p - Jp[:, 0])) <= 1e-5 * np.max(np.abs(Jp[:, 0]))
+
+
+def test_tables_are_shared_per_kinetics_and_wall_only():
+    """A table depends on e, g0 and the wall model, not on nu_bar or H: the same arrays are reused for another gap,
+    and another wall model at the same e gets its own slip column."""
+    from theory.couette import _Case
+
+    base = dict(e=0.8, psi=PI5, nu_bar=0.45, H=18.0, wall="richman", slip_a=7.3, slip_b=8.6,
+                dissipation_prefactor=SQRT_PI_2, g0="thesis", nu_s=NU_RCP, nu_m=NU_M, tol=1e-7, symmetric=True, near_slip=0.01)
+    a = _Case(dict(base), 1000, True).fast
+    b = _Case(dict(base, nu_bar=0.3, H=10.0), 1000, True).fast
+    c = _Case(dict(base, wall="corrected"), 1000, True).fast
+    assert a.splines[1] is b.splines[1]
+    assert np.allclose(a.table[1][:, :5], c.table[1][:, :5], rtol=0, atol=0)  # same kinetics
+    assert not np.allclose(a.table[1][:, 5], c.table[1][:, 5])  # different slip coefficient

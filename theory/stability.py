@@ -22,7 +22,8 @@ pressure mode), fluxes nu v, tau, q on the faces, half cells at the walls (where
 the wall rows of u and T and the y-momentum algebraic (B = 0).  The Jacobian J = dF/dX at the steady state is
 taken by central differences of the discrete F (the exact linearisation of the discrete equations, wall
 conditions included), and the spectrum from the generalized eigenvalue problem J x = lambda B x (infinite
-eigenvalues of the algebraic rows dropped).  Total mass is conserved exactly by the scheme, and a change of
+eigenvalues of the algebraic rows dropped), about the discrete steady state (Newton on the discrete equations
+from the collocation solution: the collocation solution solves the ODEs, not their discretisation).  Total mass is conserved exactly by the scheme, and a change of
 it leads to a neighbouring steady state (a neutral lambda = 0 mode that is no instability): one mass row is
 replaced by sum_i nu_i dV_i = 0, which the other rows imply for lambda != 0.
 
@@ -147,10 +148,59 @@ def _jacobian(eq, X0, h):
     return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(N, N))
 
 
-def discrete_operator(sol, refine: int = 1):
+def _hstep(eq, X):
+    """Difference steps of the Jacobian: relative in nu, T (and sqrt(T) for v), absolute in u."""
+    nu, _, T, _ = eq.split(X)
+    return 1e-6 * np.concatenate([nu, np.ones(eq.n), T, np.sqrt(0.5 * (T[1:] + T[:-1]))])
+
+
+def discrete_steady_state(eq, X0, max_steps: int = 30):
+    """Newton on the discrete steady equations F(X) = 0 (the mass row: the discrete mass of X0) from the
+    collocation solution X0, with backtracking that keeps 0 < nu < nu_s, T > 0.  The collocation solution solves
+    the ODEs, not this second-order discretisation of them; linearizing about a point that is not a steady state of
+    the discrete equations leaves O(grid error) forcing in the spectrum.  Returns (X, |F(X0)|, |F(X)|, steps)."""
+    import scipy.sparse.linalg as sla
+
+    n = eq.n
+    M0 = float(np.sum(X0[:n] * eq.dV[:, 0]))
+
+    def resid(X):
+        F = eq.F(X[:, None])[:, 0]
+        F[n // 2] -= M0
+        return F
+
+    X, r = X0.copy(), resid(X0)
+    r0, k = float(np.linalg.norm(r)), 0
+    for k in range(1, max_steps + 1):
+        dX = sla.spsolve(_jacobian(eq, X, _hstep(eq, X)).tocsc(), r)
+        a, best = 1.0, None
+        for _ in range(12):
+            Xn = X - a * dX
+            nu, _, T, _ = eq.split(Xn)
+            if np.all(nu > 0) and np.all(nu < eq.kin.nu_s) and np.all(T > 0):
+                rn = resid(Xn)
+                if np.linalg.norm(rn) < np.linalg.norm(r):
+                    best = (Xn, rn)
+                    break
+            a *= 0.5
+        if best is None:
+            break
+        X, r = best
+        if np.linalg.norm(r) <= 1e-12 * max(1.0, r0):
+            break
+    return X, r0, float(np.linalg.norm(r)), k
+
+
+def discrete_operator(sol, refine: int = 1, steady: bool = False):
+    """(J, B, y, steady residual) of :func:`_operator`."""
+    return _operator(sol, refine, steady)[:4]
+
+
+def _operator(sol, refine: int = 1, steady: bool = False):
     """(J, B, y, steady residual) of the equations linearized about the converged Couette solution ``sol``
     (sparse matrices); unknowns (nu, u, T at the nodes y; v at the faces).  The grid is the solution's own
-    collocation mesh, with ``refine - 1`` extra nodes per interval.  The steady residual is max |F| of the
+    collocation mesh, with ``refine - 1`` extra nodes per interval; ``steady``: linearize about the discrete
+    steady state (:func:`discrete_steady_state`) instead of the collocation solution.  The steady residual is max |F| of the
     steady solution on this grid relative to sigma/H (y-momentum), tau/H (x-momentum) and max(tau u' + Gamma)
     (energy): how well the grid carries the steady solution (second order in the node spacing)."""
     import scipy.sparse as sp
@@ -165,41 +215,69 @@ def discrete_operator(sol, refine: int = 1):
     n = eq.n
     f = sol.sample(eq.y)
     X0 = np.concatenate([f["nu"], f["u"], f["T"], np.zeros(n - 1)])
-    Tf = 0.5 * (f["T"][1:] + f["T"][:-1])
-    J = _jacobian(eq, X0, 1e-6 * np.concatenate([f["nu"], np.ones(n), f["T"], np.sqrt(Tf)]))
-    _, Fu, FT, Fv = eq.split(eq.F(X0[:, None])[:, 0])
+    _, Fu, FT, Fv = eq.split(eq.F(X0[:, None])[:, 0])  # the collocation solution in the discrete equations
+    if steady:
+        X0 = discrete_steady_state(eq, X0)[0]
+    J = _jacobian(eq, X0, _hstep(eq, X0))
     H, tau, sigma = float(sol.parameters["H"]), sol.tau, sol.sigma
     k = eq.kin(f["nu"])
     L = np.maximum(1.0, k["Lstar"] * np.abs(f["du_dy"]) / np.sqrt(f["T"]))
     scale_T = float(np.max(f["du_dy"] * tau + k["f3"] * f["T"] ** 1.5 / L))
     res = max(np.max(np.abs(Fv)) / (sigma / H), np.max(np.abs(Fu[1:-1])) / (tau / H),
               np.max(np.abs(FT[1:-1])) / scale_T)
-    return J, sp.diags(np.diag(eq.B(f["nu"]))).tocsc(), eq.y, float(res)
+    return J, sp.diags(np.diag(eq.B(X0[:n]))).tocsc(), eq.y, float(res), eq, X0
 
 
-def _spectrum(sol, refine, k=16):
+def _spectrum(sol, refine, k=16, steady=True):
     """The k eigenvalues of J x = lambda B x nearest the shift sigma0 = 0.02/H (shift-invert Arnoldi on
     (J - sigma0 B)^-1 B; the algebraic rows give mu = 0, i.e. infinite lambda, and drop out), rightmost first;
-    the steady residual and the number of nodes."""
+    the steady residual, the number of nodes and the translation content of the rightmost mode."""
     import scipy.sparse.linalg as sla
 
-    J, B, y, res = discrete_operator(sol, refine)
+    J, B, y, res, eq, X0 = _operator(sol, refine, steady=steady)
     s0 = 0.02 / float(sol.parameters["H"])
     lu = sla.splu((J - s0 * B).tocsc())
     op = sla.LinearOperator(J.shape, matvec=lambda x: lu.solve(B @ x), dtype=float)
-    mu = sla.eigs(op, k=min(k, J.shape[0] - 2), which="LM", return_eigenvectors=False, tol=1e-10, maxiter=5000)
-    mu = mu[np.abs(mu) > 1e-12]
-    lam = s0 + 1.0 / mu
-    return lam[np.argsort(-lam.real)], res, y.size
+    mu, V = sla.eigs(op, k=min(k, J.shape[0] - 2), which="LM", tol=1e-10, maxiter=5000)
+    keep = np.abs(mu) > 1e-12
+    lam, V = s0 + 1.0 / mu[keep], V[:, keep]
+    o = np.argsort(-lam.real)
+    return lam[o], res, y.size, translation_fraction(eq, X0, V[:, o[0]])
+
+
+def translation_fraction(eq, X0, mode):
+    """Share of a mode's x-kinetic energy (int nu du^2 dy) in a uniform velocity shift du = c: 1 for a rigid
+    translation of the flow along the walls, the mode that perfect slip makes neutral."""
+    nu0, dV = X0[:eq.n], eq.dV[:, 0]
+    du = eq.split(mode)[1]
+    du = (du * np.exp(-1j * np.angle(du[np.argmax(np.abs(du))]))).real
+    c = np.sum(nu0 * du * dV) / np.sum(nu0 * dV)
+    return float(c * c * np.sum(nu0 * dV) / max(np.sum(nu0 * du * du * dV), 1e-300))
+
+
+def translation_rate(sol) -> float:
+    """Decay rate of a rigid shift c of the flow along the walls at fixed nu, T (thesis slip law (6.15)/(6.29)):
+    the wall stresses become tau (u_w +- c)/u_w, so nu_bar H dc/dt = -2 tau c/u_w: lambda = -2 tau/(u_w nu_bar H),
+    -> 0 at perfect slip.  The thermal feedback (more slip, more slip work, hotter wall layer, easier slip) is
+    left out; the linearized equations contain it."""
+    p = sol.parameters
+    return float(-2.0 * sol.tau / (sol.u_w * p["nu_bar"] * p["H"]))
 
 
 def growth_rate(sol, k: int = 16) -> dict:
     """Largest growth rate (real part of the rightmost of the ``k`` eigenvalues nearest a small positive shift,
-    in V/d) of the linearized time-dependent equations about the steady solution ``sol``, on its collocation
-    nodes and on twice as many (the change is the discretisation error); > 0: linearly unstable."""
-    lam, res1, n1 = _spectrum(sol, 1, k)
-    lam2, res2, n2 = _spectrum(sol, 2, k)
+    in V/d) of the equations linearized about the discrete steady state next to ``sol``, on its collocation nodes
+    and on twice as many; Richardson extrapolation (second order) of the two, the error bar max(|change|,
+    |extrapolation - fine|), the verdict (stable / unstable / undetermined: |rate| within its error bar) and the
+    translation content of the leading mode with the slip-law estimate of that mode's rate."""
+    lam, res1, n1, tr1 = _spectrum(sol, 1, k)
+    lam2, res2, n2, tr2 = _spectrum(sol, 2, k)
     g, g2 = float(lam[0].real), float(lam2[0].real)
+    rich = g2 + (g2 - g) / 3.0
+    err = max(abs(g2 - g), abs(rich - g2))
+    verdict = "stable" if rich + err < 0 else ("unstable" if rich - err > 0 else "undetermined")
     return {"growth_rate": g2, "growth_rate_coarse": g, "resolution_change": abs(g2 - g), "nodes": n2,
             "nodes_coarse": n1, "frequency": float(lam2[0].imag), "leading": [complex(z) for z in lam2[:5]],
-            "steady_residual": res2, "steady_residual_coarse": res1, "stable": bool(g2 < 0)}
+            "steady_residual": res2, "steady_residual_coarse": res1, "stable": bool(g2 < 0),
+            "richardson": rich, "error": err, "verdict": verdict, "translation_fraction": tr2,
+            "translation_fraction_coarse": tr1, "translation_rate_slip_law": translation_rate(sol)}
