@@ -261,6 +261,8 @@ def translation_rate(sol) -> float:
     -> 0 at perfect slip.  The thermal feedback (more slip, more slip work, hotter wall layer, easier slip) is
     left out; the linearized equations contain it."""
     p = sol.parameters
+    if not sol.u_w > 0:  # no slip (neutral walls): the walls hold the flow, no rigid shift is possible
+        return float("-inf")
     return float(-2.0 * sol.tau / (sol.u_w * p["nu_bar"] * p["H"]))
 
 
