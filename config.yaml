@@ -2,8 +2,8 @@
 # scene: H = 18, 20 x 10 box (realized 19.98 x 10.18 after the lattice fit), nu_bar = 0.45 (3184 spheres).
 # Measured from a fresh clone of 31b7b08 (linear start, t_max 1200, window test only): 6 min 55 s wall, 577 CPU s on
 # this 2-core machine; e = 0.95 ended steady, e = 0.8, 0.9 NOT steady (README "DEM protocol"). This protocol (theory
-# start, relaxation bound, t_max 3000) is NOT yet measured end to end: estimated 250-480 LAMMPS CPU s per case
-# (certification at t ~ 1500-2500 d/V, at most 3000, at 0.13-0.19 CPU s per d/V), 13-24 CPU min in all.
+# start, relaxation bound, t_max 3000), measured from a fresh clone of 9f0827e: 14 min 37 s wall, 1313 s user CPU;
+# e = 0.9 / 0.95 steady (certified at t = 2454 / 1846), e = 0.8 not steady at 3000 (relaxation bound only).
 # Raising dem.t_max resumes the finished runs from their checkpoints (no scene is rebuilt). A narrower box was
 # tried and is NOT the default: benchmarks/box_size.py could not show
 # its profiles unchanged within errors (benchmarks/results/box_size.txt).
