@@ -38,14 +38,20 @@ DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr
             "T": "800", "seed": "1", "extend": ""}
 
 
-def parse_case(spec: str) -> dict:
-    """``key=value,...`` -> the full case (defaults filled in); an unknown key is an error naming it."""
-    c = dict(DEFAULTS)
+def parse_key_values(spec: str, defaults: dict) -> dict:
+    """``key=value,...`` -> ``defaults`` updated with the given values; an unknown key is an error naming it."""
+    c = dict(defaults)
     for part in filter(None, spec.split(",")):
         k, _, v = part.partition("=")
-        if k not in DEFAULTS:
-            raise ValueError(f"case key {k!r} unknown (allowed: {sorted(DEFAULTS)})")
+        if k not in defaults:
+            raise ValueError(f"case key {k!r} unknown (allowed: {sorted(defaults)})")
         c[k] = v
+    return c
+
+
+def parse_case(spec: str) -> dict:
+    """``key=value,...`` -> the full case (defaults filled in); an unknown key is an error naming it."""
+    c = parse_key_values(spec, DEFAULTS)
     if c["scene"] not in SCENES:
         raise ValueError(f"case key 'scene' = {c['scene']!r}: allowed {sorted(SCENES)}")
     return c

@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.dem_protocol import parse_key_values
 from granpost.blocking import reblock
 from granpost.profile import production_window, profile_run
 from lammps_inputs import runner, scene
@@ -56,12 +57,8 @@ SQRT_2_PI = math.sqrt(2.0 / math.pi)
 
 
 def parse_case(spec: str) -> dict:
-    c = dict(DEFAULTS)
-    for part in filter(None, spec.split(",")):
-        k, _, v = part.partition("=")
-        if k not in DEFAULTS:
-            raise ValueError(f"case key {k!r} unknown (allowed: {sorted(DEFAULTS)})")
-        c[k] = v
+    """``key=value,...`` -> the full case; an unknown key or psi is an error naming it."""
+    c = parse_key_values(spec, DEFAULTS)
     if c["psi"] not in PSI:
         raise ValueError(f"case key 'psi' = {c['psi']!r}: allowed {sorted(PSI)}")
     return c
