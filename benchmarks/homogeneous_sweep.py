@@ -5,12 +5,13 @@ granpost.homogeneous, prints the DEM-vs-theory table (f1, f2, L, T, p, tau/p per
 the production strain (the same runs, production windows truncated to 5, 10, 20 strain units: the baseline is the
 full window), and writes summary.csv there. Usage:
 
-    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure] [--production 20]
+    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure] [--production 20] [--jobs 2]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -61,18 +62,44 @@ def _name(pt: dict) -> str:
     return f"{pt.get('mode', 'nu')}_e{pt['e']:g}_mu{pt['mu']:g}_nu{pt['nu']:g}{seed}"
 
 
-def run_set(runs: Path, points: list[dict], common: dict, log=print) -> list[Path]:
+def _run_one(args):
+    """One point in its own process (LAMMPS in-process, one core): (dir, state, CPU s of this call)."""
     from lammps_inputs.homogeneous import run_point
 
-    dirs = []
-    for pt in points:
-        d = runs / _name(pt)
-        t0 = time.process_time()
-        st = run_point(d, dict(common, **pt), log=lambda s: None)
-        log(f"{d.name}: cpu {st['cpu_seconds']:.1f} s (this call {time.process_time() - t0:.1f} s), "
-            f"wall {st['wall_seconds']:.1f} s, strain {st['strain']:.1f}")
-        dirs.append(d)
-    return dirs
+    d, params = args
+    t0 = time.process_time()
+    st = run_point(d, params, log=lambda s: None)
+    return d, st, time.process_time() - t0
+
+
+def expected_cost(pt: dict, common: dict) -> float:
+    """Relative CPU of a point for scheduling: ~ strain x k_n^(1/2) x collision rate (grows steeply with nu)."""
+    strain = pt.get("strain_transient", common.get("strain_transient", 10.0)) + \
+        pt.get("strain_production", common.get("strain_production", 20.0))
+    return strain * (1.0 + 60.0 * pt["nu"] ** 4) / max(0.64 - pt["nu"], 0.01)
+
+
+def run_set(runs: Path, points: list[dict], common: dict, jobs: int = 1, log=print) -> list[Path]:
+    """Every point run (resumable); with jobs > 1 in a process pool, most expensive first (longest-processing-
+    time order, so the densest point does not start last). Returns the run folders in the order of `points`."""
+    work = [(runs / _name(pt), dict(common, **pt)) for pt in points]
+    order = sorted(range(len(work)), key=lambda i: -expected_cost(points[i], common)) if jobs > 1 else \
+        range(len(work))
+
+    def report(d, st, cpu):
+        log(f"{d.name}: cpu {st['cpu_seconds']:.1f} s (this call {cpu:.1f} s), wall {st['wall_seconds']:.1f} s, "
+            f"strain {st['strain']:.1f}")
+
+    if jobs <= 1:
+        for i in order:
+            report(*_run_one(work[i]))
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(jobs, maxtasksperchild=1) as pool:
+            for res in pool.imap_unordered(_run_one, [work[i] for i in order]):
+                report(*res)
+    return [d for d, _ in work]
 
 
 def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0, 40.0)) -> list[tuple]:
@@ -142,13 +169,16 @@ def main(argv=None) -> int:
     ap.add_argument("--transient", type=float, default=10.0)
     ap.add_argument("--kn-max", type=float, default=2e6)
     ap.add_argument("--no-truncation", action="store_true")
+    ap.add_argument("--jobs", type=int, default=1, help="LAMMPS processes at once (one core each; default 1)")
     ap.add_argument("--also", nargs="*", default=[], help="finished run folders measured with this set (e.g. the "
                     "seed-1 runs of the replicas)")
     a = ap.parse_args(argv)
     runs = Path(a.runs)
     common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
                   frame_strain=0.5, chunk_strain=10.0)
-    dirs = run_set(runs, SETS[a.set], common) + [Path(d) for d in a.also]
+    t_wall = time.perf_counter()
+    dirs = run_set(runs, SETS[a.set], common, jobs=a.jobs) + [Path(d) for d in a.also]
+    t_wall = time.perf_counter() - t_wall
     rows = []
     for d in dirs:
         m = measure_point(d)
@@ -166,7 +196,8 @@ def main(argv=None) -> int:
     print("\nREADME table (DEM f_r-corrected vs rigid theory, thesis g0; dev = DEM/theory - 1)")
     print(markdown_table(rows))
     tot = sum(r["cpu_seconds"] for r in rows)
-    print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points (machine shared with other jobs)")
+    print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points; this invocation {t_wall:.0f} s wall with "
+          f"--jobs {a.jobs} (os.getloadavg at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())})")
     if any(r["replicas"] == 1 for r in rows) and a.set == "replicas":
         print("\nseed replicas against block errors (same strains; seed 1 from --also)")
         print(replica_table(rows))
