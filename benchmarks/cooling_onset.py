@@ -1,6 +1,12 @@
 """Issue 14, question 3: the onset of homogeneous cooling at low e -- energy-balance detector per time window.
 
     /work/wt/wrun python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
+    /work/wt/wrun python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
+
+``--run``: a linear start of the sweep case ``CASE_JSON`` (a workflow case.json: the thesis scene, its nu_bar, box,
+fr_tol, k_n/sigma floor, theory wall; k_n chosen from that theory's profile as in the sweep) at restitution ``--e``,
+fixed length ``--T`` d/V, no steady test, chunks of 50 d/V (resumable: rerun the same command); the same run control
+as benchmarks/dem_protocol.py's cases.
 
 RUN_DIR: a lammps_inputs run folder (the sweep's e = 0.2, 0.5, 0.6 cases, theory start; benchmarks/dem_protocol.py's
 linear starts).  From the runner's series (lammps_inputs.runner.load_series) in consecutive windows of ``--window``
@@ -63,12 +69,38 @@ def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
     return out
 
 
+def run_linear(out: Path, case_json: Path, e: float, T: float) -> dict:
+    """Make (once) and run the linear start of ``--run``."""
+    from lammps_inputs import runner, scene
+
+    if not (out / "scene.json").exists():
+        c = json.loads(case_json.read_text())
+        p = {k: c[k] for k in ("H", "Lx", "Lz", "nu_bar", "N", "psi", "wall", "seed", "kn", "fr_tol",
+                               "kn_over_sigma_min", "nc", "theory_wall")}
+        p.update(e=e, init="linear", t_max=T, t_production=10.0, steady_window=100.0, steady_check=False,
+                 production_samples=2, chunk_time=50.0)
+        scene.make_scene(p, out)
+    with open(out / "runner.log", "a") as logf:
+        st = runner.run(out, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+    print(f"{out.name}: {st['status']}, {st['step']} steps, LAMMPS cpu {st['cpu_seconds']:.0f} s", flush=True)
+    return st
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("runs", nargs="*", type=Path)
+    ap.add_argument("--run", type=Path, help="make and run a linear start in this folder (module docstring)")
+    ap.add_argument("--case", type=Path, help="--run: the workflow case.json whose scene is run")
+    ap.add_argument("--e", type=float, help="--run: restitution")
+    ap.add_argument("--T", type=float, default=2000.0, help="--run: run length (d/V)")
     ap.add_argument("--window", type=float, default=500.0)
     ap.add_argument("--theory", action="store_true")
     a = ap.parse_args(argv)
+    if a.run:
+        if a.case is None or a.e is None:
+            ap.error("--run needs --case CASE_JSON and --e")
+        run_linear(a.run, a.case, a.e, a.T)
+        return
     print(f"# cooling-onset detector (lammps_inputs.steady.haff_check) per window of {a.window:g} d/V; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"{'run':34s} {'e':>5s} {'psi':>5s} {'init':>7s} {'window':>11s} {'T_mean':>9s} {'slope':>14s} "

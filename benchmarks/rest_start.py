@@ -1,10 +1,11 @@
 """Issue 14, question 5: where a rest start goes -- a second steady state or a long transient (its lifetime).
 
     /work/wt/wrun python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
-    /work/wt/wrun python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --Lx 10 --Lz 5 --T 3000]   # make + run
+    /work/wt/wrun python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --kn 1126 --Lx 10 --Lz 5 --T 3000]   # make + run
 
 ``--run``: a rest start of the thesis gap (H = 18, psi = pi/5) in a box Lx x Lz at the full thesis scene's realized
-nu_bar (benchmarks._scenes.density), k_n = 1126 (the protocol runs' soft stiffness at e = 0.9), fixed length T,
+nu_bar (benchmarks._scenes.density), k_n = ``--kn`` (default 1126: the protocol runs' soft stiffness at e = 0.9;
+713 at e = 0.7), fixed length T,
 chunks of 100 d/V (resumable: rerun the same command).
 
 REST_RUN, RUN: lammps_inputs run folders (benchmarks/dem_protocol.py; scene.json, run.json, chunks/).  From the
@@ -91,7 +92,7 @@ def table(run: Path, width: float, label: str):
     return sc, tb, B, yc, nub
 
 
-def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float) -> dict:
+def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float, kn: float = 1126.0) -> dict:
     """Make (once) and run the rest-start scene of ``--run``."""
     from benchmarks._scenes import density
     from lammps_inputs import runner, scene
@@ -99,7 +100,7 @@ def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float) -> dict:
     psi = math.pi / 5
     if not (out / "scene.json").exists():
         scale = (Lx * Lz) / 200.0
-        p = dict(e=e, H=18.0, Lx=Lx, Lz=Lz, psi=psi, init="rest", theory_wall="richman", seed=1, kn=1126.0, nc=50.0,
+        p = dict(e=e, H=18.0, Lx=Lx, Lz=Lz, psi=psi, init="rest", theory_wall="richman", seed=1, kn=kn, nc=50.0,
                  t_max=T, t_production=10.0, steady_window=100.0, steady_check=False, production_samples=2,
                  chunk_time=100.0, **density(psi, scale))
         scene.make_scene(p, out)
@@ -114,6 +115,7 @@ def main(argv=None):
     ap.add_argument("rest", type=Path, nargs="?")
     ap.add_argument("--run", type=Path, help="make and run a rest start in this folder (see the module docstring)")
     ap.add_argument("--e", type=float, default=0.9)
+    ap.add_argument("--kn", type=float, default=1126.0)
     ap.add_argument("--Lx", type=float, default=10.0)
     ap.add_argument("--Lz", type=float, default=5.0)
     ap.add_argument("--T", type=float, default=3000.0)
@@ -123,7 +125,7 @@ def main(argv=None):
     ap.add_argument("--plot", type=Path)
     a = ap.parse_args(argv)
     if a.run:
-        run_rest(a.run, a.e, a.Lx, a.Lz, a.T)
+        run_rest(a.run, a.e, a.Lx, a.Lz, a.T, a.kn)
         return
     sc, tb, B, yc, nub = table(a.rest, a.bin, "rest start")
     m = tb >= a.skip
