@@ -22,6 +22,14 @@ theory.kinetic.functions, thesis 4.46), rho_p = 1.  Per slice printed:
   the flow-flow collisional stress alone against the theory's (1-d slices only).
 The baseline is the gap centre (slices away from the walls), where the collapse holds; near-wall rows are
 compared with it.
+
+After each run, the collapse test per definition (1-d wall slices): each definition's wall-slice value over its
+own gap-centre value, minus 1 (0 = the wall slice sits on the centre's curve), with its error: Fig. 6.5's
+``s/T``, ``s/Tyy``, the gradient-averaged ``s/<f1>T`` and the flow-flow collisional ``ff`` (against the centre's
+``coll``); the Knudsen number ``Kn = lambda/d`` of the wall slice, lambda = 1/(6 sqrt2 nu g0) the Enskog mean free
+path (a Knudsen layer is a few lambda thick); and the pocket test: the wall slice's nu, T and ``s/T`` from the
+dumps (sphere-slab kernel, per frame) with all flowing spheres and with the spheres trapped in the pockets (centre
+below y = 0 / above y = H) left out.  At the end, the RMS deviation of every definition over all wall slices.
 """
 from __future__ import annotations
 
@@ -88,6 +96,86 @@ def gradient_bias(coarse: dict, fine: dict, e: float) -> np.ndarray:
     return num / (kc * Tc)
 
 
+def mean_free_path(nu: np.ndarray, e: float) -> np.ndarray:
+    """Enskog mean free path lambda = 1/(6 sqrt2 nu g0) in diameters (sqrt2 pi n d^2 g0 = 6 sqrt2 nu g0 / d)."""
+    g0 = functions(np.clip(nu, 1e-6, 0.6), e)["g0"]
+    return 1.0 / (6.0 * np.sqrt(2.0) * nu * g0)
+
+
+def slab_volume(y: np.ndarray, r: np.ndarray, a: float, b: float) -> np.ndarray:
+    """Volume of each sphere (centre y, radius r) inside the slab a <= y' <= b (exact sphere-slab integral)."""
+    lo, hi = np.clip(a - y, -r, r), np.clip(b - y, -r, r)
+    F = lambda z: np.pi * (r ** 2 * z - z ** 3 / 3.0)  # noqa: E731
+    return np.where(hi > lo, F(hi) - F(lo), 0.0)
+
+
+def pocket_test(run: Path, H: float, e: float, sigma: float) -> list:
+    """Per wall slice [0, 1], [H - 1, H]: (nu, T, s/T) with all flowing spheres and without the trapped ones
+    (centre outside [0, H]); nu from sphere-slab volumes, T the volume-weighted velocity variance about the slice
+    mean, per frame, averaged over frames."""
+    traj = CouetteTrajectory(numbered_files(run / "dump", "atoms.*"), numbered_files(run / "dump", "contacts.*"))
+    acc = {k: [] for k in ("bottom", "top")}
+    for fa, _ in traj:
+        d = fa.data[fa.data[:, 1].astype(int) == TYPE_FLOW]
+        area = (fa.box[0, 1] - fa.box[0, 0]) * (fa.box[2, 1] - fa.box[2, 0])
+        y, v, r = d[:, 3], d[:, 5:8], d[:, 8]
+        for wall, (a, b) in (("bottom", (0.0, 1.0)), ("top", (H - 1.0, H))):
+            w = slab_volume(y, r, a, b)
+            row = []
+            for keep in (np.ones(y.size, bool), (y >= 0.0) & (y <= H)):
+                ww = w * keep
+                u = (ww[:, None] * v).sum(axis=0) / ww.sum()
+                row += [ww.sum() / area, (ww * ((v - u) ** 2).sum(axis=1)).sum() / (3.0 * ww.sum())]
+            acc[wall].append(row)
+    out = []
+    for wall in ("bottom", "top"):
+        nu_a, T_a, nu_f, T_f = np.mean(acc[wall], axis=0)
+        sT = [sigma / (T * functions(np.array([nu]), e)["f1"][0]) for nu, T in ((nu_a, T_a), (nu_f, T_f))]
+        out.append(dict(wall=wall, nu_all=nu_a, T_all=T_a, sT_all=sT[0], nu_free=nu_f, T_free=T_f, sT_free=sT[1]))
+    return out
+
+
+def collapse_by_definition(res1: dict, e: float, bias, wall, wall_err, H: float) -> dict:
+    """Per definition: wall-slice value / gap-centre value - 1 at the two 1-d wall slices, with errors."""
+    F, E, R = res1["F"], res1["err"], res1["R"]
+    nu, T = F["nu"], F["T"]
+    sg = float(np.mean(F["sigma_yy"]))
+    g0 = functions(np.clip(nu, 1e-6, 0.6), e)["g0"]
+    den = 2.0 * (1.0 + e) * nu ** 2 * g0 * T
+    ff = (sg - nu * F["T_yy"] - (wall if wall is not None else 0.0)) / den
+    ff_err = np.hypot((wall_err if wall_err is not None else 0.0) / den, ff * E["T"] / T)
+    defs = {"s/T": (R["sT"], R["sT"] * E["T"] / T), "s/Tyy": (R["sTyy"], R["sTyy"] * E["T_yy"] / F["T_yy"]),
+            "ff": (ff, ff_err)}
+    if bias is not None:
+        defs["s/<f1>T"] = (R["sT"] / bias, R["sT"] * E["T"] / T / bias)
+    centre = np.abs(R["y"] - 0.5 * H) <= 2.0
+    out = {}
+    for k, (v, dv) in defs.items():
+        c = float(np.mean(v[centre]))
+        out[k] = [(v[i] / c - 1.0, dv[i] / c) for i in (0, v.size - 1)]
+    out["Kn"] = [(float(mean_free_path(nu[i:i + 1], e)[0]), 0.0) for i in (0, nu.size - 1)]
+    out["Kn_centre"] = float(np.mean(mean_free_path(nu[centre], e)))
+    return out
+
+
+def print_collapse(name: str, col: dict, pockets: list, tally: dict):
+    print(f"# collapse by definition ({name}): wall slice / gap centre - 1 (bottom, top); Kn = lambda/d "
+          f"(centre {col['Kn_centre']:.3f})")
+    for k, v in col.items():
+        if k == "Kn_centre":
+            continue
+        if k == "Kn":
+            print(f"#   {'Kn':8s} " + "   ".join(f"{x:.3f}" for x, _ in v))
+            continue
+        print(f"#   {k:8s} " + "   ".join(f"{x:+.3f} +- {dx:.3f}" for x, dx in v))
+        tally.setdefault(k, []).extend(x for x, _ in v)
+    for p in pockets:
+        print(f"#   pockets {p['wall']:6s}: all flowing spheres nu {p['nu_all']:.4f} T {p['T_all']:.4e} s/T "
+              f"{p['sT_all']:.3f}; trapped ones left out nu {p['nu_free']:.4f} T {p['T_free']:.4e} s/T "
+              f"{p['sT_free']:.3f} ({p['sT_free'] / p['sT_all'] - 1:+.3f})")
+        tally.setdefault("pocket shift of s/T", []).append(p["sT_free"] / p["sT_all"] - 1.0)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+", type=Path)
@@ -96,6 +184,7 @@ def main(argv=None):
     ap.add_argument("--plot", type=Path, help="figure of sigma/(f1 T) and nu against y per thickness (first run)")
     a = ap.parse_args(argv)
     first = None
+    tally: dict = {}
     for run in a.runs:
         sc = json.loads((run / "scene.json").read_text())
         e, H = float(sc["e"]), float(sc["H"])
@@ -140,7 +229,16 @@ def main(argv=None):
                 print(f"{th:5.2f} {R['y'][i]:6.3f} {R['nu'][i]:7.4f}+-{E['nu'][i]:.3f} {R['T'][i]:9.3e} "
                       f"{R['ax'][i]:6.3f} {R['ay'][i]:6.3f} {R['az'][i]:6.3f} {R['f1'][i]:6.3f} "
                       f"{R['sT'][i]:6.3f}+-{serr:.3f} {R['sl'][i]:5.2f}+-{slerr:4.2f} {R['sTyy'][i]:6.3f} {R['coll'][i]:6.3f} {b}")
+        if 1.0 in res:
+            col = collapse_by_definition(res[1.0], e, bias, wall, wall_err, H)
+            pk = pocket_test(run, H, e, float(np.mean(res[1.0]["F"]["sigma_yy"])))
+            print_collapse(run.parent.name if run.name == "run" else run.name, col, pk, tally)
         print()
+    if tally:
+        print("# RMS over all wall slices of all runs (0 = collapse onto the gap centre):")
+        for k, v in tally.items():
+            print(f"#   {k:20s} RMS {np.sqrt(np.mean(np.square(v))):.3f}, range {min(v):+.3f} .. {max(v):+.3f} "
+                  f"({len(v)} slices)")
     if a.plot and first:
         plot_collapse(*first, a.plot)
 
