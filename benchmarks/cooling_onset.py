@@ -3,6 +3,12 @@
     /work/wt/wrun python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
     /work/wt/wrun python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
 
+    /work/wt/wrun python benchmarks/cooling_onset.py --stability --psi 1.0472 --nu-bar 0.44 --es 0.2 0.35 0.5 0.6
+
+``--stability``: the theory's side of the onset at each e (H = 18): the steady solution's slip u_w and bulk shear
+1 - 2 u_w for both walls (theory.couette; the corrected wall with its pi/5 fit), and the largest growth rate of the
+linearized time-dependent equations (theory.stability.growth_rate: two grids, Richardson, verdict).
+
 ``--run``: a linear start of the sweep case ``CASE_JSON`` (a workflow case.json: the thesis scene, its nu_bar, box,
 fr_tol, k_n/sigma floor, theory wall; k_n chosen from that theory's profile as in the sweep) at restitution ``--e``,
 fixed length ``--T`` d/V, no steady test, chunks of 50 d/V (resumable: rerun the same command); the same run control
@@ -86,6 +92,32 @@ def run_linear(out: Path, case_json: Path, e: float, T: float) -> dict:
     return st
 
 
+def theory_onset(es, psi: float, nu_bar: float, H: float = 18.0):
+    """Per e and wall: u_w, 1 - 2 u_w and theory.stability.growth_rate's leading rate, error and verdict."""
+    import time
+    import warnings
+
+    from theory import couette
+    from theory.stability import growth_rate
+
+    print(f"# theory at psi = {psi:.4f}, nu_bar = {nu_bar:g}, H = {H:g}: slip and linear stability (V/d)")
+    print(f"{'e':>5s} {'wall':9s} {'u_w':>7s} {'1-2u_w':>8s} {'growth':>10s} {'err':>9s} {'coarse':>10s} "
+          f"{'transl':>6s} {'verdict':12s} CPU s")
+    for e in es:
+        for wall in ("corrected", "richman"):
+            c0 = time.process_time()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                s = couette.solve(e, psi, nu_bar, H, wall)
+                if not s.converged:
+                    print(f"{e:5.2f} {wall:9s} not converged: {s.message[:90]}")
+                    continue
+                g = growth_rate(s)
+            print(f"{e:5.2f} {wall:9s} {s.u_w:7.4f} {1 - 2 * s.u_w:8.2e} {g['growth_rate']:10.2e} {g['error']:9.1e} "
+                  f"{g['growth_rate_coarse']:10.2e} {g['translation_fraction']:6.3f} {g['verdict']:12s} "
+                  f"{time.process_time() - c0:.0f}", flush=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="*", type=Path)
@@ -93,9 +125,16 @@ def main(argv=None):
     ap.add_argument("--case", type=Path, help="--run: the workflow case.json whose scene is run")
     ap.add_argument("--e", type=float, help="--run: restitution")
     ap.add_argument("--T", type=float, default=2000.0, help="--run: run length (d/V)")
+    ap.add_argument("--stability", action="store_true", help="the theory's slip and linear stability per e")
+    ap.add_argument("--psi", type=float, default=math.pi / 3)
+    ap.add_argument("--nu-bar", type=float, default=0.44)
+    ap.add_argument("--es", type=float, nargs="+", default=[0.2, 0.35, 0.5, 0.6])
     ap.add_argument("--window", type=float, default=500.0)
     ap.add_argument("--theory", action="store_true")
     a = ap.parse_args(argv)
+    if a.stability:
+        theory_onset(a.es, a.psi, a.nu_bar)
+        return
     if a.run:
         if a.case is None or a.e is None:
             ap.error("--run needs --case CASE_JSON and --e")
