@@ -182,3 +182,29 @@ def test_rest_start_decay_fit_recovers_a_lifetime():
     a = -0.8 * np.exp(-(t - 200.0) / 900.0) + rng.normal(0, 0.01, t.size)
     tau, dtau, a0 = decay_fit(t, a)
     assert abs(tau - 900.0) < 4 * dtau and dtau < 100 and a0 == pytest.approx(-0.8, abs=0.05)
+
+
+def test_slab_volume_sums_to_the_sphere_and_matches_the_cap():
+    from benchmarks.near_wall_collapse import slab_volume
+
+    rng = np.random.default_rng(4)
+    y = rng.uniform(-0.4, 3.4, 50)
+    r = np.full(y.size, 0.5)
+    edges = np.linspace(-1.0, 4.0, 21)
+    tot = sum(slab_volume(y, r, a, b) for a, b in zip(edges[:-1], edges[1:]))
+    assert tot == pytest.approx(np.full(y.size, math.pi / 6.0), rel=1e-12)
+    # the part above y = 0 of a sphere centred at -0.2: the cap of height 0.3, pi h^2 (3r - h)/3
+    h = 0.3
+    assert slab_volume(np.array([-0.2]), np.array([0.5]), 0.0, 1.0)[0] == pytest.approx(
+        math.pi * h * h * (1.5 - h) / 3.0, rel=1e-12)
+
+
+def test_mean_free_path_dilute_limit():
+    from benchmarks.near_wall_collapse import mean_free_path
+
+    # dilute: g0 -> 1, lambda -> 1/(sqrt2 pi n d^2) with n = 6 nu/pi
+    nu = np.array([1e-4])
+    assert mean_free_path(nu, 0.9)[0] == pytest.approx(1.0 / (math.sqrt(2.0) * math.pi * 6.0 * nu[0] / math.pi),
+                                                       rel=1e-3)
+    lam = mean_free_path(np.array([0.2, 0.4, 0.5]), 0.9)
+    assert np.all(np.diff(lam) < 0)  # denser: shorter
