@@ -235,6 +235,15 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
     return out
 
 
+def combined_source(name: str, recs: list[dict], combined_dir=None) -> Path | None:
+    """The folder holding the group's seed-combined profiles: ``combined_dir/<group>`` when given and present,
+    else ``<results>/combined/<group>`` of the run the seed folders belong to (an extra case of another
+    configuration, e.g. the disordered-wall seeds of Fig. 6.11); None when neither exists."""
+    cands = ([Path(combined_dir) / name] if combined_dir is not None else []) + \
+        [Path(r["dir"]).parent / "combined" / name for r in recs]
+    return next((c for c in cands if (c / "profiles.h5").exists()), None)
+
+
 def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = False):
     """(seeds used, {"profile": Profile, "profile_fine": Profile}, note) of a group of seed replicas.
 
@@ -247,10 +256,10 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
 
     kinds = (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine"))
     if len(recs) == 1 or not partial:
-        if len(recs) > 1 and combined_dir is None:
+        src = recs[0]["dir"] if len(recs) == 1 else combined_source(name, recs, combined_dir)
+        if src is None:
             raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
-                             f"(python -m granpost combine)")
-        src = recs[0]["dir"] if len(recs) == 1 else Path(combined_dir) / name
+                             f"(python -m granpost combine), or <results>/combined/{name}/ beside the seed folders")
         out = {g: read_profile(src / f) for f, g in kinds if (src / f).exists()}
         if "profile" not in out and not partial:
             raise FileNotFoundError(f"group {name}: {src / 'profiles.h5'} missing (collect --partial draws such a "
@@ -266,7 +275,7 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
         return used, {g: read_profile(d / f) for f, g in kinds if (d / f).exists()}, note
     out = {}
     for f, g in kinds:
-        comb = Path(combined_dir or "/nonexistent") / name / f
+        comb = (combined_source(name, used, combined_dir) or Path("/nonexistent")) / f
         if comb.exists() and read_profile(comb).attrs.get("replicas") == len(used):
             out[g] = read_profile(comb)
         elif all((r["dir"] / f).exists() for r in used):

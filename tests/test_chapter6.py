@@ -344,6 +344,27 @@ def test_partial_sweep_combines_two_finished_seeds_without_the_combined_file(tmp
     assert set(cc["profile"]["replica_F"]) >= {"nu", "u", "T"}
 
 
+def test_extra_case_seeds_use_the_combined_folder_of_their_own_run(tmp_path):
+    """Seeds of another configuration's run (Fig. 6.11's disordered walls, passed as chapter6_extra_cases) are
+    combined in <their results>/combined/<group>/; strict collect finds them there when the sweep's --combined-dir
+    lacks the group, with the numbers of that file, and still refuses when neither holds it."""
+    from granpost.replicas import main as combine_main
+    from theory.profiles import read_profile
+
+    other = tmp_path / "disordered"
+    cs = [_seed_case(other, s, e=0.7, psi_label="pi/3", wall="disordered") for s in (1, 2)]
+    with pytest.raises(ValueError, match="combined"):
+        C6.collect(cs, tmp_path / "strict.h5", combined_dir=tmp_path / "sweep_combined")
+    comb = other / "combined" / "e0.700_psipi3_disordered"
+    comb.mkdir(parents=True)
+    assert combine_main([str(c / "profiles.h5") for c in cs] + ["-o", str(comb / "profiles.h5")]) == 0
+    cc = C6.load(C6.collect(cs, tmp_path / "p.h5", combined_dir=tmp_path / "sweep_combined"))
+    ref = read_profile(comb / "profiles.h5")
+    got = cc["e0.700_psipi3_disordered"]
+    assert got["seeds"] == [1, 2] and got["wall"] == "disordered"
+    np.testing.assert_allclose(got["profile"]["u_err"], ref.errors["u"], rtol=1e-12)
+
+
 def test_replica_calibration_with_unequal_seed_counts():
     """Cases of 2 seeds calibrate F; a case left with one seed gets its block error x max(1, F)."""
     two = [_case(e, C6.PI5, R=1.0, seeds=[{"slip_ratio": (1.0 + s * 0.1, 0.1 / math.sqrt(2))} for s in (-1, 1)])
