@@ -55,11 +55,11 @@ def test_wallpower_lines_integrate_the_dashpot_loss_of_real_collisions(tmp_path)
     LAMMPS collisions equal the normal kinetic energy each pair class lost, class by class: flowing spheres hitting
     a bottom glued sphere (D_bottom), a moving top glued sphere (D_top), each other (Gamma), the flat planes."""
     from benchmarks.wall_energy import wallpower_lines
-    from lammps_inputs import engine
-    from lammps_inputs.contact import contact_model, interaction_commands, motion_commands, property_commands
+    from collision_box import onset_gap, run_collision_box
+    from lammps_inputs.contact import contact_model, interaction_commands, motion_commands
     from lammps_inputs.deck import flat_wall_fixes
 
-    e, H, K, sp = 0.7, 6.0, 6, 3.5
+    e, H, K = 0.7, 6.0, 6
     c = contact_model(e, kn=2000.0, nc=50)
     dt, w0 = c.dt, 1.0
     m = math.pi / 6
@@ -68,7 +68,7 @@ def test_wallpower_lines_integrate_the_dashpot_loss_of_real_collisions(tmp_path)
     # the flowing sphere's own against a kinematically moved glued sphere, m/2 for a flow-flow pair)
     exps = []
     for k in range(K):
-        g = (3.0 + (k + 0.5) / K) * dt * w0
+        g = onset_gap((k + 0.5) / K, dt, w0)
         n = np.array([0.3, 1.0, -0.2]) / np.linalg.norm([0.3, 1.0, -0.2])
         gb = np.array([0.0, -0.5, 0.0])
         exps.append(("bottom", [(2, gb, np.zeros(3)), (1, gb + (1 + g) * n, -w0 * n)], n, np.zeros(3), m))
@@ -80,41 +80,11 @@ def test_wallpower_lines_integrate_the_dashpot_loss_of_real_collisions(tmp_path)
         exps.append(("flow", [(1, cc - r * nf, 0.5 * w0 * nf), (1, cc + r * nf, -0.5 * w0 * nf)], nf, None, m / 2))
         exps.append(("flat_b", [(1, np.array([0.0, -0.5 + g, 0.0]), np.array([0.2, -w0, 0.0]))],
                      np.array([0.0, 1.0, 0.0]), np.zeros(3), m))
-    ncol = int(math.ceil(math.sqrt(len(exps))))
-    L = ncol * sp
     nsteps = int(3 * math.sqrt(2.0) * c.t_c / dt) + 10
-    lmp = engine.lammps()
-    try:
-        cmd = lmp.command
-        for line in ["units lj", "atom_style sphere", "dimension 3", "boundary p f p", "newton off",
-                     f"region box block 0 {L} -1.0 {H + 1.0} 0 {L} units box", "create_box 3 box",
-                     "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes", f"variable chunk index 0"]:
-            cmd(line)
-        ids, aid = [], 0
-        for i, (_, atoms, *_rest) in enumerate(exps):
-            off = np.array([(i % ncol + 0.5) * sp, 0.0, (i // ncol + 0.5) * sp])
-            mine = []
-            for typ, pos, vel in atoms:
-                p = pos + off
-                cmd(f"create_atoms {typ} single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} units box")
-                aid += 1
-                mine.append(aid)
-            ids.append(mine)
-        for line in property_commands(c):
-            cmd(line)
-        for i, (_, atoms, *_rest) in enumerate(exps):
-            for (typ, pos, vel), a in zip(atoms, ids[i]):
-                cmd(f"set atom {a} vx {float(vel[0])!r} vy {float(vel[1])!r} vz {float(vel[2])!r}")
-        lines, _ = flat_wall_fixes(interaction_commands(c, H), H)
-        for line in lines + motion_commands(1.0):
-            cmd(line)
-        for line in wallpower_lines(True, nsteps, every=1, out=str(tmp_path / "wp")).splitlines():
-            if line.strip():
-                cmd(line)
-        cmd(f"run {nsteps}")
-        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(aid, 3)
-    finally:
-        lmp.close()
+    lines, _ = flat_wall_fixes(interaction_commands(c, H), H)
+    lines += motion_commands(1.0) + ["variable chunk index 0"]
+    lines += wallpower_lines(True, nsteps, every=1, out=str(tmp_path / "wp")).splitlines()
+    ids, v = run_collision_box(c, H, [atoms for _, atoms, *_rest in exps], lines, nsteps)
     lost = {}
     for i, (kind, atoms, n, V, meff) in enumerate(exps):
         if kind == "flow":

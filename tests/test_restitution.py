@@ -20,13 +20,11 @@ import math
 import numpy as np
 import pytest
 
-from lammps_inputs import engine
-from lammps_inputs.contact import (collision_restitution, contact_model, interaction_commands, motion_commands,
-                                   property_commands)
+from collision_box import GAP_STEPS, onset_gap, run_collision_box
+from lammps_inputs.contact import collision_restitution, contact_model, interaction_commands, motion_commands
 
 K = 12                       # onset phases per collision kind
 H = 6.0                      # small gap: walls at y = -1 and y = 7
-SPACING = 3.5                # lateral distance between experiments
 KN = 2000.0
 E_VALUES = [0.2, 0.5, 0.7, 0.92, 0.98]
 
@@ -41,14 +39,14 @@ def _run_collisions(contact, top_velocity=1.0):
     phases = (np.arange(K) + 0.5) / K
     dt = contact.dt
     w0 = 1.0                                   # normal approach speed
-    gap0 = 3.0                                 # whole steps of free flight before the onset step
+    gap0 = GAP_STEPS                           # whole steps of free flight before the onset step
     experiments = []                           # (kind, atoms [(type, pos, vel)], measure info)
     n_ff = _unit([1.0, 0.4, 0.7])              # flow-flow line of centres
     n_gb = _unit([0.3, 1.0, -0.2])             # from bottom glued centre to flowing centre
     n_gt = _unit([-0.25, -1.0, 0.35])          # from top glued centre to flowing centre
     drift = np.array([0.3, -0.1, 0.2])
     for k, ph in enumerate(phases):
-        g = (gap0 + ph) * dt * w0              # gap at t = 0 (relative approach speed w0)
+        g = onset_gap(ph, dt, w0, gap0)        # gap at t = 0 (relative approach speed w0)
         # flow-flow
         c = np.array([0.0, 0.5 * H, 0.0])
         r = 0.5 * (1.0 + g)
@@ -69,43 +67,10 @@ def _run_collisions(contact, top_velocity=1.0):
         # flow - top flat wall (y = H + 1, shearing at V)
         experiments.append(("wall_top", [(1, np.array([0.0, H + 0.5 - g, 0.0]), np.array([0.7, w0, 0.1]))],
                             {"n": np.array([0.0, -1.0, 0.0]), "V": np.zeros(3)}))
-    n_exp = len(experiments)
-    ncol = int(math.ceil(math.sqrt(n_exp)))
-    L = ncol * SPACING
-    lmp = engine.lammps()
-    try:
-        cmd = lmp.command
-        for line in ["units lj", "atom_style sphere", "dimension 3", "boundary p f p", "newton off",
-                     f"region box block 0 {L} -1.0 {H + 1.0} 0 {L} units box", "create_box 3 box",
-                     "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes"]:
-            cmd(line)
-        ids = []
-        aid = 0
-        for i, (kind, atoms, info) in enumerate(experiments):
-            off = np.array([(i % ncol + 0.5) * SPACING, 0.0, (i // ncol + 0.5) * SPACING])
-            mine = []
-            for typ, pos, vel in atoms:
-                p = pos + off
-                cmd(f"create_atoms {typ} single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} units box")
-                aid += 1
-                mine.append(aid)
-            ids.append(mine)
-        for line in property_commands(contact):
-            cmd(line)
-        for i, (kind, atoms, info) in enumerate(experiments):
-            for (typ, pos, vel), a in zip(atoms, ids[i]):
-                cmd(f"set atom {a} vx {float(vel[0])!r} vy {float(vel[1])!r} vz {float(vel[2])!r}")
-        for line in interaction_commands(contact, H, top_velocity=top_velocity):
-            cmd(line)
-        for line in motion_commands(top_velocity):
-            cmd(line)
-        # long enough for the slowest (flow-glued, sqrt(2) t_c) collision to finish
-        nsteps = int(gap0 + 2) + int(math.ceil(2.0 * math.sqrt(2.0) * contact.t_c / dt)) + 20
-        cmd(f"run {nsteps}")
-        natoms = lmp.get_natoms()
-        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(natoms, 3)   # ordered by id
-    finally:
-        lmp.close()
+    lines = interaction_commands(contact, H, top_velocity=top_velocity) + motion_commands(top_velocity)
+    # long enough for the slowest (flow-glued, sqrt(2) t_c) collision to finish
+    nsteps = int(gap0 + 2) + int(math.ceil(2.0 * math.sqrt(2.0) * contact.t_c / dt)) + 20
+    ids, v = run_collision_box(contact, H, [atoms for _, atoms, _ in experiments], lines, nsteps)
     out: dict[str, list] = {}
     for i, (kind, atoms, info) in enumerate(experiments):
         n, V = info["n"], info["V"]
@@ -218,28 +183,13 @@ def _oblique_energy_restitution(contact, vt):
     along x at first touch), K onset phases; returns the energy-based restitution
     sqrt(1 - (relative KE lost)/(normal relative KE before)), which is e for frictionless hard spheres."""
     phases = (np.arange(K) + 0.5) / K
-    lmp = engine.lammps()
-    try:
-        for line in ["units lj", "atom_style sphere", "boundary p f p", "newton off",
-                     f"region box block 0 {5.0 * K!r} -1 7 0 6 units box", "create_box 3 box", "neighbor 0.3 bin",
-                     "neigh_modify delay 0 every 1 check yes"]:
-            lmp.command(line)
-        for k, ph in enumerate(phases):
-            g = (3.0 + ph) * contact.dt
-            x0 = 5.0 * k + 2.0
-            lmp.command(f"create_atoms 1 single {x0!r} 3.0 {float(3.0 + 0.5 * vt * g)!r} units box")
-            lmp.command(f"create_atoms 1 single {float(x0 + 1.0 + g)!r} 3.0 {float(3.0 - 0.5 * vt * g)!r} units box")
-        for line in property_commands(contact):
-            lmp.command(line)
-        for k in range(K):
-            lmp.command(f"set atom {2 * k + 1} vx 0.5 vz {float(-0.5 * vt)!r}")
-            lmp.command(f"set atom {2 * k + 2} vx -0.5 vz {float(0.5 * vt)!r}")
-        for line in interaction_commands(contact, 6.0) + motion_commands():
-            lmp.command(line)
-        lmp.command(f"run {int(4 * contact.t_c / contact.dt) + 10}")
-        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
-    finally:
-        lmp.close()
+    experiments = []
+    for ph in phases:
+        g = onset_gap(ph, contact.dt, 1.0)
+        experiments.append([(1, (0.0, 3.0, 0.5 * vt * g), (0.5, 0.0, -0.5 * vt)),
+                            (1, (1.0 + g, 3.0, -0.5 * vt * g), (-0.5, 0.0, 0.5 * vt))])
+    lines = interaction_commands(contact, 6.0) + motion_commands()
+    _, v = run_collision_box(contact, 6.0, experiments, lines, int(4 * contact.t_c / contact.dt) + 10)
     dv = v[1::2] - v[0::2]
     lost = (1.0 + vt ** 2) - np.sum(dv ** 2, axis=1)
     return np.sqrt(1.0 - lost)
