@@ -49,7 +49,11 @@ PI5, PI3 = math.pi / 5, math.pi / 3
 # the thesis's choices of e for the theory lines of Figs. 6.6 and 6.9 (dashed, solid, dot-dashed)
 THEORY_E = ((0.5, "--"), (0.7, "-"), (0.92, "-."))
 # theory solution shown per figure: label of theory_<label>.h5
-FIG_THEORY = {"fig6_6": "richman", "fig6_8": "calibrated", "fig6_9": "richman", "fig6_10": "neutral_nudem"}
+# theory drawn per figure: every model solved at the DEM profile's mean concentration on [0, H] (``_nudem``), the
+# nu_bar the theory's mass constraint must use (issue 14, question 6: the pockets hold 1 % (pi/5) to 5 % (pi/3) of
+# the scene's nu_bar); the a-priori solutions at the scene's nu_bar stay in chapter6.h5 and summary.csv
+FIG_THEORY = {"fig6_6": "richman_nudem", "fig6_8": "calibrated_nudem", "fig6_9": "richman_nudem",
+              "fig6_10": "neutral_nudem"}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -563,8 +567,8 @@ def markdown(cases: dict, fits: dict) -> str:
 README_BEGIN = "<!-- chapter6:begin (generated: python -m granpost.chapter6 readme --ship DIR --splice README.md) -->"
 README_END = "<!-- chapter6:end -->"
 # wall models in the README table (all of them, also at the DEM mean nu, are in summary.csv)
-README_MODELS = (("richman", "Richman (6.15)"), ("corrected", "thesis's correction (6.29)"),
-                 ("calibrated", "our calibrated (6.29)"), ("neutral_nudem", "u_w = Q_w = 0 at DEM mean nu"))
+README_MODELS = (("richman_nudem", "Richman (6.15)"), ("corrected_nudem", "thesis's correction (6.29)"),
+                 ("calibrated_nudem", "our calibrated (6.29)"), ("neutral_nudem", "u_w = Q_w = 0"))
 HEADLINE = ("fig6_7", "fig6_8", "fig6_10", "fig6_12")
 
 
@@ -626,9 +630,11 @@ def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None)
             f"{prov.get('lammps_wall_seconds_total', float('nan')) / 3600:.2f} h wall summed over runs).", "",
             "Steady cases: " + "; ".join(f"psi = {_psi_name(p)}: {len(v)} (e = {', '.join(f'{e:g}' for e in v) or '-'})"
                                          for p, v in n_steady.items()) + ". "
-            "Per wall model: RMS of DEM - theory over the DEM slices relative to the DEM field's range (nu / u / T), "
-            "the theory's u_w and tau/sigma; DEM errors: blocked as whole ratios, seed-calibrated with two seeds. "
-            "All models and the wall scalars: summary.csv.", ""]
+            "Per wall model, solved at the DEM profile's mean concentration on [0, H] (the nu_bar the theory's mass "
+            "constraint must use: README, question 6): RMS of DEM - theory over the DEM slices relative to the DEM "
+            "field's range (nu / u / T), the theory's u_w and tau/sigma; DEM errors: blocked as whole ratios, "
+            "seed-calibrated with two seeds. All models, also at the scene's nu_bar (the a-priori prediction), and "
+            "the wall scalars: summary.csv.", ""]
     body = []
     for psi in psis:
         body += [f"**psi = {_psi_name(psi)}**", ""] + readme_table(cases, psi) + [
@@ -1024,8 +1030,8 @@ def fig6_12(cases: dict, out) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     notes = []
-    for psi, filled, col, th in ((PI5, True, "k", ("calibrated", "corrected")),
-                                 (PI3, False, "tab:orange", ("neutral_nudem", "neutral"))):
+    for psi, filled, col, th in ((PI5, True, "k", ("calibrated_nudem", "corrected_nudem")),
+                                 (PI3, False, "tab:orange", ("neutral_nudem",))):
         cs = select(cases, psi)
         _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, color=col,
                       label=f"DEM psi={_psi_name(psi)} ({'filled' if filled else 'open'}; non-steady open, labelled)")
@@ -1110,19 +1116,22 @@ def provenance(h5, config: dict | None = None) -> dict:
                 slip_definition=SLIP_DEFINITION, trapped_layer_definition=TRAPPED_DEFINITION)
 
 
-def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None, g0: str = "thesis") -> Path:
-    """The theory of one case with the slip correction (6.29) at our fitted a, b of its psi (Fig. 6.8); no fit at
+def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None, g0: str = "thesis",
+                      dem=None) -> Path:
+    """The theory of one case with the slip correction (6.29) at our fitted a, b of its psi (Fig. 6.8), at the
+    scene's nu_bar or, given the DEM profile ``dem``, at its mean concentration on [0, H] (``_nudem``); no fit at
     that psi, or no steady solution, is recorded as converged=False with the reason (never an error)."""
     sc = json.loads(Path(scene_json).read_text())
     a, b, msg = fit_parameters(json.loads(Path(fit_json).read_text()), sc["psi"])
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     if math.isfinite(a) and math.isfinite(b):
-        return C.solve_theory_case(scene_json, "corrected", out, log, slip_a=a, slip_b=b,
+        return C.solve_theory_case(scene_json, "corrected", out, log, dem=dem, slip_a=a, slip_b=b,
                                    dissipation_prefactor=dissipation_prefactor, g0=g0)
     Path(log).parent.mkdir(parents=True, exist_ok=True)
     Path(log).write_text(f"not converged: no calibrated slip correction: {msg}\n")
+    nu_bar, source = (sc["nu_bar"], "scene") if dem is None else (C.dem_mean_nu(dem, float(sc["H"])), "dem")
     return C.record_theory_failure(out, log, "granpost.chapter6 fit: no (a, b)", wall="calibrated",
-                                   nu_bar=sc["nu_bar"], nu_bar_source="scene")
+                                   nu_bar=nu_bar, nu_bar_source=source)
 
 
 def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None) -> dict:
@@ -1171,6 +1180,7 @@ def main(argv=None) -> int:
                                                  "case's psi) -> theory.h5; a missing fit or failed solve is recorded")
     t.add_argument("--fit", required=True, help="fit_slip_correction.json (python -m granpost.chapter6 fit)")
     t.add_argument("--scene", required=True)
+    t.add_argument("--dem", help="DEM profiles.h5: solve at its mean concentration on [0, H] (default: scene nu_bar)")
     t.add_argument("--dissipation-prefactor", type=float, default=None)
     t.add_argument("--g0", default="thesis")
     t.add_argument("--log", required=True)
@@ -1197,7 +1207,8 @@ def main(argv=None) -> int:
         elif args.cmd == "fit":
             C._dump(fit_from_runs(args.case_dirs, args.combined_dir, args.partial), args.output)
         elif args.cmd == "theory-calibrated":
-            theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0)
+            theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0,
+                              dem=args.dem)
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous)
         elif args.cmd == "readme":

@@ -239,7 +239,8 @@ def test_shipped_fixture_is_a_real_replica_run():
         assert np.isfinite(c["profile"]["fig65_sigma_over_T"]).all()  # Fig. 6.5 data survive the seed combination
         for ts in c["timeseries"].values():
             assert {"t", "T_mean", "T_global"} <= set(ts)
-        assert {"richman", "neutral_nudem", "calibrated"} <= set(c["theory"])
+        assert {"richman", "neutral_nudem", "calibrated", "calibrated_nudem"} <= set(c["theory"])
+        assert set(C6.FIG_THEORY.values()) | {m for m, _ in C6.README_MODELS} <= set(c["theory"])
     assert fx.stat().st_size < 1_000_000
 
 
@@ -272,6 +273,7 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     two, one = dag([1, 2]), dag([1])
     assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
     assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
+    assert two["theory_calibrated_dem"] == 8
     assert "combine_seeds" not in one and one["profiles_fine"] == 4
     # a sweep cut short (here: nothing finished): ship from the finished cases only, no LAMMPS job in the DAG
     none = dag([1, 2], chapter6_finished_only=True)

@@ -24,6 +24,10 @@ EXTRA6 = list(config.get("chapter6_extra_cases", []))  # case folders of other r
 PARTIAL6 = bool(config.get("chapter6_finished_only", False))
 
 
+# the calibrated theory at the same nu_bar sources as every other theory (theory.nu_bar_sources)
+CALIBRATED_SUFFIXES = [suf for src, suf in (("scene", ""), ("dem", "_nudem")) if src in TH["nu_bar_sources"]]
+
+
 def _finished6(c):
     try:
         return bool(_json6.loads(Path(f"{R}/{c}/run/run.json").read_text()).get("finished"))
@@ -107,8 +111,8 @@ rule slip_fit:
 
 
 rule theory_calibrated:
-    """The theory with the slip correction (6.29) at OUR fitted a, b of the case's psi (Fig. 6.8); a missing
-    fit or a failed solve is recorded (converged=False + message), never an error."""
+    """The theory with the slip correction (6.29) at OUR fitted a, b of the case's psi (Fig. 6.8), at the scene's
+    nu_bar; a missing fit or a failed solve is recorded (converged=False + message), never an error."""
     input:
         fit=f"{CH6}/fit_dem.json",
         scene=f"{R}/{{case}}/run/scene.json",
@@ -123,11 +127,28 @@ rule theory_calibrated:
         "--log {log} -o {output}"
 
 
+rule theory_calibrated_dem:
+    """The same at the DEM profile's mean concentration on [0, H] (the comparison issue 14 Q6 asks for)."""
+    input:
+        fit=f"{CH6}/fit_dem.json",
+        scene=f"{R}/{{case}}/run/scene.json",
+        dem=f"{R}/{{case}}/profiles.h5",
+    output:
+        f"{R}/{{case}}/chapter6/theory_calibrated_nudem.h5",
+    log:
+        f"{R}/{{case}}/logs/theory_calibrated_nudem.log",
+    params:
+        opts=f"--dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}",
+    shell:
+        "python -m granpost.chapter6 theory-calibrated --fit {input.fit} --scene {input.scene} --dem {input.dem} "
+        "{params.opts} --log {log} -o {output}"
+
+
 rule chapter6_collect:
     input:
         _ch6_inputs,
         expand(f"{R}/{{case}}/theory_{{label}}.h5", case=CASES6, label=THEORY_LABELS),
-        expand(f"{R}/{{case}}/chapter6/theory_calibrated.h5", case=CASES6),
+        expand(f"{R}/{{case}}/chapter6/theory_calibrated{{sfx}}.h5", case=CASES6, sfx=CALIBRATED_SUFFIXES),
         [f"{d}/profiles.h5" for d in EXTRA6],
     output:
         f"{CH6}/chapter6.h5",
