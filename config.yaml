@@ -32,8 +32,8 @@ dem:
   # the k_n/sigma floor binds (k_n = 1126 at e = 0.9): profiles within errors of the thesis protocol k_n = 2e5
   # (benchmarks/results/dem_cost.txt, D vs A, two seeds) at 1/10 of its CPU; measured max(1 - f_r) 0.045
   fr_tol: 0.05
-  # Measured (3184 flowing spheres, dt = t_c/50, k_n = 2.0e4-3.0e4 from the f_r tolerance): 2.7-2.8e7
-  # atom-steps/s per core on a free core, 480-620 LAMMPS CPU s per case. The runner stops the transient as soon as the
+  # Measured (3184 flowing spheres, dt = t_c/50, k_n = 793-2225 at the k_n/sigma floor): 397-438 LAMMPS CPU s per
+  # case of up to 3000 d/V in the default run (benchmarks/results/default_run.txt). The runner stops the transient as soon as the
   # criterion holds; t_max only caps a run that never becomes steady (then reported "not_steady", never
   # silently averaged as steady).
   # 3000 (was 1200): with the relaxation bound below a run is certified only once its history bounds the slow mode:
