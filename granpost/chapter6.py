@@ -126,8 +126,9 @@ def _seed_record(case_dir: Path) -> dict:
     scene = _json(case_dir / "run" / "scene.json")
     params = _json(case_dir / "case.json")
     status, reason = run_status(case_dir)
+    outcome = (run.get("haff") or {}).get("outcome") if status != STEADY else None
     rec = dict(case=case_dir.name, seed=int(scene.get("seed", params.get("seed", 0))),
-               status=status, reason=reason,
+               status=status, reason=reason, outcome=outcome,
                cpu_seconds=C.cpu_seconds(run), wall_seconds=float(run.get("wall_seconds", float("nan"))),
                lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={})
     ts_path = case_dir / "run" / "timeseries.csv"
@@ -306,6 +307,7 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
                    Lz=float(sc.get("Lz", np.nan)), status=status,
                    seeds=json.dumps([r["seed"] for r in recs]), statuses=json.dumps(statuses),
                    reasons=json.dumps([r["reason"] for r in recs]),
+                   decay_outcomes=json.dumps([r.get("outcome") for r in recs]),
                    cpu_seconds=json.dumps([r["cpu_seconds"] for r in recs]),
                    wall_seconds=json.dumps([r["wall_seconds"] for r in recs]),
                    lammps_version=first["lammps_version"],
@@ -341,6 +343,7 @@ def load(path) -> dict[str, dict]:
             for k in ("seeds", "statuses", "reasons", "cpu_seconds", "wall_seconds", "seed_scalars"):
                 c[k] = json.loads(c[k])
             c["absent_seeds"] = json.loads(c.get("absent_seeds", "[]"))  # format 1 files before partial sweeps
+            c["decay_outcomes"] = json.loads(c.get("decay_outcomes", "[]"))  # files before the decay outcome
             c.setdefault("seed_note", "")
             c["name"] = name
             for gname in ("profile", "profile_fine"):
@@ -472,8 +475,8 @@ def fit_parameters(fit_doc: dict, psi: float) -> tuple[float, float, str]:
 
 
 SUMMARY_COLUMNS = [
-    "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "theory", "converged", "message",
-    "nu_bar_theory", "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
+    "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "decay_outcome", "theory", "converged", "message",
+    "nu_bar_theory", "rms_nu", "rms_nu_err", "rms_u", "rms_u_err", "rms_T", "rms_T_err", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
     "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_wall_ts_dem",
     "tau_over_sigma_wall_ts_dem_err", "tau_over_sigma_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_0_dem", "T_0_dem", "nu_mean_dem", "trapped_layer_dem",
@@ -487,7 +490,7 @@ def summary_rows(cases: dict) -> list[dict]:
     for name, c in sorted(cases.items(), key=lambda kv: (kv[1]["psi"], kv[1]["wall"], kv[1]["e"])):
         p = c.get("profile", {})
         base = dict(group=name, e=c["e"], psi=c["psi"], psi_label=c["psi_label"], wall_type=c["wall"],
-                    seeds=" ".join(map(str, c["seeds"])), status=c["status"],
+                    seeds=" ".join(map(str, c["seeds"])), status=c["status"], decay_outcome=decay_text(c),
                     cpu_seconds=float(np.nansum(c["cpu_seconds"])),
                     replica_F_u=p.get("replica_F", {}).get("u", ""),
                     absent_seeds="; ".join(f"{a['seed']}: {a['status']}" for a in c.get("absent_seeds", [])))
@@ -506,6 +509,8 @@ def summary_rows(cases: dict) -> list[dict]:
             if t is not None and t["converged"] and m is not None:
                 for f in ("nu", "u", "T"):
                     r["rms_" + f] = C.rms_relative(p["y"][m], p[f][m], t["y"], t[f])
+                    if f + "_err" in p:
+                        r["rms_" + f + "_err"] = C.rms_relative_error(p["y"][m], p[f][m], p[f + "_err"][m], t["y"], t[f])
                 ts = t["tau"] / t["sigma"] if t.get("sigma") else float("nan")
                 r.update(u_w_theory=t["u_w"], tau_over_sigma_theory=ts)
             rows.append(r)
@@ -577,8 +582,9 @@ def _model_cell(r: dict) -> str:
         return "--"
     if r.get("converged") is not True or "rms_nu" not in r:
         return "no solution"
-    return (f"{r['rms_nu']:.2g} / {r['rms_u']:.2g} / {r['rms_T']:.2g}; {r['u_w_theory']:.3g}; "
-            f"{r['tau_over_sigma_theory']:.3g}")
+    rms = " / ".join(f"{r['rms_' + f]:.2g}" + (f"±{r['rms_' + f + '_err']:.1g}" if math.isfinite(
+        r.get("rms_" + f + "_err", float("nan"))) else "") for f in ("nu", "u", "T"))
+    return f"{rms}; {r['u_w_theory']:.3g}; {r['tau_over_sigma_theory']:.3g}"
 
 
 def readme_table(cases: dict, psi: float) -> list[str]:
@@ -632,7 +638,8 @@ def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None)
                                          for p, v in n_steady.items()) + ". "
             "Per wall model, solved at the DEM profile's mean concentration on [0, H] (the nu_bar the theory's mass "
             "constraint must use: README, question 6): RMS of DEM - theory over the DEM slices relative to the DEM "
-            "field's range (nu / u / T), the theory's u_w and tau/sigma; DEM errors: blocked as whole ratios, "
+            "field's range (nu / u / T; ± its statistical error from the DEM errors, first order), the theory's u_w "
+            "and tau/sigma; DEM errors: blocked as whole ratios, "
             "seed-calibrated with two seeds. All models, also at the scene's nu_bar (the a-priori prediction), and "
             "the wall scalars: summary.csv.", ""]
     body = []
@@ -698,9 +705,18 @@ def _psi_name(psi: float) -> str:
     return {round(PI5, 6): "pi/5", round(PI3, 6): "pi/3"}.get(round(psi, 6), f"{psi:.4g}")
 
 
+def decay_text(c: dict) -> str:
+    """What the energy-balance detector saw in the seeds that are not steady (lammps_inputs.steady.haff_check):
+    e.g. 'wall-fed decay' or 'wall-fed decay / not decaying'; '' when steady or not recorded."""
+    seen = [o for o in c.get("decay_outcomes", []) if o]
+    return " / ".join(dict.fromkeys(o.replace("_", " ").replace("wall fed", "wall-fed") for o in seen))
+
+
 def status_text(c: dict) -> str:
-    """The case's status with the seeds left out of it (partial sweep): 'steady; seed 2 without a profile: running'."""
-    return c["status"] + (f"; {c['seed_note']}" if c.get("seed_note") else "")
+    """The case's status with the seeds left out of it (partial sweep): 'steady; seed 2 without a profile: running';
+    a not-steady case says what the energy-balance detector saw: 'not_steady (wall-fed decay)'."""
+    dec = decay_text(c)
+    return c["status"] + (f" ({dec})" if dec else "") + (f"; {c['seed_note']}" if c.get("seed_note") else "")
 
 
 def _label(c: dict) -> str:

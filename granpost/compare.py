@@ -38,26 +38,46 @@ NUDEM_SUFFIX = "_nudem"
 # ------------------------------------------------------------------------------------------------
 # basic numerics
 # ------------------------------------------------------------------------------------------------
-def rms_relative(y_dem, f_dem, y_th, f_th) -> float:
-    """RMS of (DEM - theory) over the DEM points inside the theory's y-range, divided by the DEM range.
-
-    Returns 0 for identical profiles (also constant ones), inf if the DEM field is constant but the
-    theory differs, nan if no DEM point lies inside the theory's y-range.
-    """
+def _dem_minus_theory(y_dem, f_dem, y_th, f_th):
+    """(mask of the finite DEM points inside the theory's y-range, DEM - theory there) for the RMS measures."""
     y_dem, f_dem = np.asarray(y_dem, float), np.asarray(f_dem, float)
     y_th, f_th = np.asarray(y_th, float), np.asarray(f_th, float)
     order = np.argsort(y_th)
     y_th, f_th = y_th[order], f_th[order]
     tol = 1e-9 * max(1.0, float(np.ptp(y_th)) if y_th.size else 1.0)
     m = np.isfinite(f_dem) & (y_dem >= y_th[0] - tol) & (y_dem <= y_th[-1] + tol) if y_th.size else np.zeros_like(y_dem, bool)
+    return m, (f_dem[m] - np.interp(y_dem[m], y_th, f_th) if np.any(m) else np.zeros(0))
+
+
+def rms_relative(y_dem, f_dem, y_th, f_th) -> float:
+    """RMS of (DEM - theory) over the DEM points inside the theory's y-range, divided by the DEM range.
+
+    Returns 0 for identical profiles (also constant ones), inf if the DEM field is constant but the
+    theory differs, nan if no DEM point lies inside the theory's y-range.
+    """
+    m, d = _dem_minus_theory(y_dem, f_dem, y_th, f_th)
     if not np.any(m):
         return float("nan")
-    d = f_dem[m] - np.interp(y_dem[m], y_th, f_th)
     rms = float(np.sqrt(np.mean(d**2)))
-    rng = float(np.ptp(f_dem[m]))
+    rng = float(np.ptp(np.asarray(f_dem, float)[m]))
     if rms == 0.0:
         return 0.0
     return rms / rng if rng > 0 else float("inf")
+
+
+def rms_relative_error(y_dem, f_dem, f_err, y_th, f_th) -> float:
+    """Statistical error of :func:`rms_relative` from the DEM slice errors, to first order (delta method,
+    the theory exact, the range held fixed): sqrt(sum d_i^2 err_i^2) / (n rms range^2).  Where the RMS is
+    itself of the size of the errors (DEM within errors of the theory) it is a lower bound."""
+    m, d = _dem_minus_theory(y_dem, f_dem, y_th, f_th)
+    if not np.any(m):
+        return float("nan")
+    err = np.asarray(f_err, float)[m]
+    rng = float(np.ptp(np.asarray(f_dem, float)[m]))
+    rms = float(np.sqrt(np.mean(d**2)))
+    if rms == 0.0 or rng <= 0.0:
+        return float(np.sqrt(np.mean(err**2))) / rng if rng > 0 else float("nan")
+    return float(np.sqrt(np.sum(d**2 * err**2)) / (d.size * rms * rng))
 
 
 def fit_exp_linear(e, R, R_err=None) -> dict:

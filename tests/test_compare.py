@@ -252,3 +252,20 @@ def test_collapse_prefers_coarse_grained_ratios():
     p.extra["fig65"] = f65
     d = P.local_f1_f2(p, H)
     assert np.array_equal(d["f1"], [1.0, 2.0]) and np.array_equal(d["f2_err"], [0.2, 0.3])
+
+
+def test_rms_relative_error_matches_the_scatter_of_noisy_profiles():
+    """The first-order error of the RMS measure against Monte-Carlo: a DEM profile that parts from the theory by a
+    smooth offset (well above its errors) plus Gaussian slice noise of known sigma; the spread of rms_relative over
+    realizations equals rms_relative_error within 10 %."""
+    from granpost.compare import rms_relative, rms_relative_error
+
+    rng = np.random.default_rng(7)
+    y = np.linspace(0.5, 17.5, 20)
+    th = 0.1 + 0.3 * y / 18
+    base = th + 0.02 * np.sin(np.pi * y / 18)
+    err = np.full(y.size, 0.002)
+    vals = [rms_relative(y, base + err * rng.standard_normal(y.size), y, th) for _ in range(4000)]
+    pred = rms_relative_error(y, base, err, y, th)
+    assert np.std(vals) == pytest.approx(pred, rel=0.1)
+    assert rms_relative_error(y, th, err, y, th) > 0  # identical profiles: the noise level, not zero
