@@ -24,15 +24,14 @@ dem:
   # t_production (at W/P = 5 a stationary series passes 98 % of evaluations and one whose drift biases the
   # production by 1.5 errors passes none, benchmarks/results/steady_equivalence.txt), and a start from the corrected-wall theory's profile (scene.init
   # below), which is ~500 d/V ahead of the linear start at e = 0.9, pi/5 and reaches the same state there.
-  # A case costs 2 x steady_window + t_production = 1100 d/V at least (~3 CPU min), t_max (~8 CPU min) at most.
-  t_max: 3000
+  # A case costs 2 x steady_window + t_production = 1100 d/V at least (~3 CPU min), t_max (~10-25 CPU min) at most.
+  # The relaxation bound (config.yaml's default, issue 15) certifies a run only once its history bounds the slow
+  # mode (~1500-3500 d/V here), hence t_max 4500.  The first ship (window test alone, t_max 3000) was replayed under
+  # the bound and none of its steady runs passed (e0.920_psipi5_s1 bound 3.67 at t = 2000, e0.980_psipi3_s2 2.56 at
+  # 1129, e0.980_psipi5_s1 2.95 at 1255: half-gap momentum; benchmarks/results/dem_protocol.txt); the shipped sweep
+  # (docs/results/thesis/) is the same 28 runs resumed under this file (their finished chunks kept).
+  t_max: 4500
   t_production: 100
   steady_window: 500
-  # The shipped sweep (docs/results/thesis/) was run and certified with the window test alone; the relaxation
-  # bound (config.yaml's default, issue 15) came after it. Replayed on the sweep's finished runs the bound
-  # certifies none of its steady ones (e0.920_psipi5_s1 bound 3.67 at t = 2000, e0.980_psipi3_s2 2.56 at 1129,
-  # e0.980_psipi5_s1 2.95 at 1255: half-gap momentum; benchmarks/results/dem_protocol.txt), and at P/W 100/500 it
-  # needs more history than t_max = 3000 gives. Kept `none` so that this file reproduces the shipped statuses;
-  # remove the line to reopen every run under the bound (the steady ones then run on towards t_max).
-  steady_relaxation: none
+  steady_relaxation: upper
   ranks: 2
