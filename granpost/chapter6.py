@@ -49,7 +49,11 @@ PI5, PI3 = math.pi / 5, math.pi / 3
 # the thesis's choices of e for the theory lines of Figs. 6.6 and 6.9 (dashed, solid, dot-dashed)
 THEORY_E = ((0.5, "--"), (0.7, "-"), (0.92, "-."))
 # theory solution shown per figure: label of theory_<label>.h5
-FIG_THEORY = {"fig6_6": "richman", "fig6_8": "calibrated", "fig6_9": "richman", "fig6_10": "neutral_nudem"}
+# theory drawn per figure: every model solved at the DEM profile's mean concentration on [0, H] (``_nudem``), the
+# nu_bar the theory's mass constraint must use (issue 14, question 6: the pockets hold 1 % (pi/5) to 5 % (pi/3) of
+# the scene's nu_bar); the a-priori solutions at the scene's nu_bar stay in chapter6.h5 and summary.csv
+FIG_THEORY = {"fig6_6": "richman_nudem", "fig6_8": "calibrated_nudem", "fig6_9": "richman_nudem",
+              "fig6_10": "neutral_nudem"}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -122,8 +126,9 @@ def _seed_record(case_dir: Path) -> dict:
     scene = _json(case_dir / "run" / "scene.json")
     params = _json(case_dir / "case.json")
     status, reason = run_status(case_dir)
+    outcome = (run.get("haff") or {}).get("outcome") if status != STEADY else None
     rec = dict(case=case_dir.name, seed=int(scene.get("seed", params.get("seed", 0))),
-               status=status, reason=reason,
+               status=status, reason=reason, outcome=outcome,
                cpu_seconds=C.cpu_seconds(run), wall_seconds=float(run.get("wall_seconds", float("nan"))),
                lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={})
     ts_path = case_dir / "run" / "timeseries.csv"
@@ -235,6 +240,15 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
     return out
 
 
+def combined_source(name: str, recs: list[dict], combined_dir=None) -> Path | None:
+    """The folder holding the group's seed-combined profiles: ``combined_dir/<group>`` when given and present,
+    else ``<results>/combined/<group>`` of the run the seed folders belong to (an extra case of another
+    configuration, e.g. the disordered-wall seeds of Fig. 6.11); None when neither exists."""
+    cands = ([Path(combined_dir) / name] if combined_dir is not None else []) + \
+        [Path(r["dir"]).parent / "combined" / name for r in recs]
+    return next((c for c in cands if (c / "profiles.h5").exists()), None)
+
+
 def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = False):
     """(seeds used, {"profile": Profile, "profile_fine": Profile}, note) of a group of seed replicas.
 
@@ -247,10 +261,10 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
 
     kinds = (("profiles.h5", "profile"), ("profiles_fine.h5", "profile_fine"))
     if len(recs) == 1 or not partial:
-        if len(recs) > 1 and combined_dir is None:
+        src = recs[0]["dir"] if len(recs) == 1 else combined_source(name, recs, combined_dir)
+        if src is None:
             raise ValueError(f"group {name}: {len(recs)} seeds need --combined-dir with {name}/profiles.h5 "
-                             f"(python -m granpost combine)")
-        src = recs[0]["dir"] if len(recs) == 1 else Path(combined_dir) / name
+                             f"(python -m granpost combine), or <results>/combined/{name}/ beside the seed folders")
         out = {g: read_profile(src / f) for f, g in kinds if (src / f).exists()}
         if "profile" not in out and not partial:
             raise FileNotFoundError(f"group {name}: {src / 'profiles.h5'} missing (collect --partial draws such a "
@@ -266,7 +280,7 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
         return used, {g: read_profile(d / f) for f, g in kinds if (d / f).exists()}, note
     out = {}
     for f, g in kinds:
-        comb = Path(combined_dir or "/nonexistent") / name / f
+        comb = (combined_source(name, used, combined_dir) or Path("/nonexistent")) / f
         if comb.exists() and read_profile(comb).attrs.get("replicas") == len(used):
             out[g] = read_profile(comb)
         elif all((r["dir"] / f).exists() for r in used):
@@ -293,6 +307,7 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
                    Lz=float(sc.get("Lz", np.nan)), status=status,
                    seeds=json.dumps([r["seed"] for r in recs]), statuses=json.dumps(statuses),
                    reasons=json.dumps([r["reason"] for r in recs]),
+                   decay_outcomes=json.dumps([r.get("outcome") for r in recs]),
                    cpu_seconds=json.dumps([r["cpu_seconds"] for r in recs]),
                    wall_seconds=json.dumps([r["wall_seconds"] for r in recs]),
                    lammps_version=first["lammps_version"],
@@ -328,6 +343,7 @@ def load(path) -> dict[str, dict]:
             for k in ("seeds", "statuses", "reasons", "cpu_seconds", "wall_seconds", "seed_scalars"):
                 c[k] = json.loads(c[k])
             c["absent_seeds"] = json.loads(c.get("absent_seeds", "[]"))  # format 1 files before partial sweeps
+            c["decay_outcomes"] = json.loads(c.get("decay_outcomes", "[]"))  # files before the decay outcome
             c.setdefault("seed_note", "")
             c["name"] = name
             for gname in ("profile", "profile_fine"):
@@ -459,8 +475,8 @@ def fit_parameters(fit_doc: dict, psi: float) -> tuple[float, float, str]:
 
 
 SUMMARY_COLUMNS = [
-    "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "theory", "converged", "message",
-    "nu_bar_theory", "rms_nu", "rms_u", "rms_T", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
+    "group", "e", "psi", "psi_label", "wall_type", "seeds", "status", "decay_outcome", "theory", "converged", "message",
+    "nu_bar_theory", "rms_nu", "rms_nu_err", "rms_u", "rms_u_err", "rms_T", "rms_T_err", "u_w_dem", "u_w_dem_err", "u_w_fine_dem", "u_w_fine_dem_err",
     "u_w_slice_dem", "u_w_theory", "tau_over_sigma_dem", "tau_over_sigma_dem_err", "tau_over_sigma_wall_ts_dem",
     "tau_over_sigma_wall_ts_dem_err", "tau_over_sigma_theory",
     "slip_ratio_dem", "slip_ratio_dem_err", "nu_0_dem", "T_0_dem", "nu_mean_dem", "trapped_layer_dem",
@@ -474,7 +490,7 @@ def summary_rows(cases: dict) -> list[dict]:
     for name, c in sorted(cases.items(), key=lambda kv: (kv[1]["psi"], kv[1]["wall"], kv[1]["e"])):
         p = c.get("profile", {})
         base = dict(group=name, e=c["e"], psi=c["psi"], psi_label=c["psi_label"], wall_type=c["wall"],
-                    seeds=" ".join(map(str, c["seeds"])), status=c["status"],
+                    seeds=" ".join(map(str, c["seeds"])), status=c["status"], decay_outcome=decay_text(c),
                     cpu_seconds=float(np.nansum(c["cpu_seconds"])),
                     replica_F_u=p.get("replica_F", {}).get("u", ""),
                     absent_seeds="; ".join(f"{a['seed']}: {a['status']}" for a in c.get("absent_seeds", [])))
@@ -493,6 +509,8 @@ def summary_rows(cases: dict) -> list[dict]:
             if t is not None and t["converged"] and m is not None:
                 for f in ("nu", "u", "T"):
                     r["rms_" + f] = C.rms_relative(p["y"][m], p[f][m], t["y"], t[f])
+                    if f + "_err" in p:
+                        r["rms_" + f + "_err"] = C.rms_relative_error(p["y"][m], p[f][m], p[f + "_err"][m], t["y"], t[f])
                 ts = t["tau"] / t["sigma"] if t.get("sigma") else float("nan")
                 r.update(u_w_theory=t["u_w"], tau_over_sigma_theory=ts)
             rows.append(r)
@@ -554,8 +572,8 @@ def markdown(cases: dict, fits: dict) -> str:
 README_BEGIN = "<!-- chapter6:begin (generated: python -m granpost.chapter6 readme --ship DIR --splice README.md) -->"
 README_END = "<!-- chapter6:end -->"
 # wall models in the README table (all of them, also at the DEM mean nu, are in summary.csv)
-README_MODELS = (("richman", "Richman (6.15)"), ("corrected", "thesis's correction (6.29)"),
-                 ("calibrated", "our calibrated (6.29)"), ("neutral_nudem", "u_w = Q_w = 0 at DEM mean nu"))
+README_MODELS = (("richman_nudem", "Richman (6.15)"), ("corrected_nudem", "thesis's correction (6.29)"),
+                 ("calibrated_nudem", "our calibrated (6.29)"), ("neutral_nudem", "u_w = Q_w = 0"))
 HEADLINE = ("fig6_7", "fig6_8", "fig6_10", "fig6_12")
 
 
@@ -564,8 +582,9 @@ def _model_cell(r: dict) -> str:
         return "--"
     if r.get("converged") is not True or "rms_nu" not in r:
         return "no solution"
-    return (f"{r['rms_nu']:.2g} / {r['rms_u']:.2g} / {r['rms_T']:.2g}; {r['u_w_theory']:.3g}; "
-            f"{r['tau_over_sigma_theory']:.3g}")
+    rms = " / ".join(f"{r['rms_' + f]:.2g}" + (f"±{r['rms_' + f + '_err']:.1g}" if math.isfinite(
+        r.get("rms_" + f + "_err", float("nan"))) else "") for f in ("nu", "u", "T"))
+    return f"{rms}; {r['u_w_theory']:.3g}; {r['tau_over_sigma_theory']:.3g}"
 
 
 def readme_table(cases: dict, psi: float) -> list[str]:
@@ -617,9 +636,12 @@ def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None)
             f"{prov.get('lammps_wall_seconds_total', float('nan')) / 3600:.2f} h wall summed over runs).", "",
             "Steady cases: " + "; ".join(f"psi = {_psi_name(p)}: {len(v)} (e = {', '.join(f'{e:g}' for e in v) or '-'})"
                                          for p, v in n_steady.items()) + ". "
-            "Per wall model: RMS of DEM - theory over the DEM slices relative to the DEM field's range (nu / u / T), "
-            "the theory's u_w and tau/sigma; DEM errors: blocked as whole ratios, seed-calibrated with two seeds. "
-            "All models and the wall scalars: summary.csv.", ""]
+            "Per wall model, solved at the DEM profile's mean concentration on [0, H] (the nu_bar the theory's mass "
+            "constraint must use: README, question 6): RMS of DEM - theory over the DEM slices relative to the DEM "
+            "field's range (nu / u / T; ± its statistical error from the DEM errors, first order), the theory's u_w "
+            "and tau/sigma; DEM errors: blocked as whole ratios, "
+            "seed-calibrated with two seeds. All models, also at the scene's nu_bar (the a-priori prediction), and "
+            "the wall scalars: summary.csv.", ""]
     body = []
     for psi in psis:
         body += [f"**psi = {_psi_name(psi)}**", ""] + readme_table(cases, psi) + [
@@ -683,9 +705,18 @@ def _psi_name(psi: float) -> str:
     return {round(PI5, 6): "pi/5", round(PI3, 6): "pi/3"}.get(round(psi, 6), f"{psi:.4g}")
 
 
+def decay_text(c: dict) -> str:
+    """What the energy-balance detector saw in the seeds that are not steady (lammps_inputs.steady.haff_check):
+    e.g. 'wall-fed decay' or 'wall-fed decay / not decaying'; '' when steady or not recorded."""
+    seen = [o for o in c.get("decay_outcomes", []) if o]
+    return " / ".join(dict.fromkeys(o.replace("_", " ").replace("wall fed", "wall-fed") for o in seen))
+
+
 def status_text(c: dict) -> str:
-    """The case's status with the seeds left out of it (partial sweep): 'steady; seed 2 without a profile: running'."""
-    return c["status"] + (f"; {c['seed_note']}" if c.get("seed_note") else "")
+    """The case's status with the seeds left out of it (partial sweep): 'steady; seed 2 without a profile: running';
+    a not-steady case says what the energy-balance detector saw: 'not_steady (wall-fed decay)'."""
+    dec = decay_text(c)
+    return c["status"] + (f" ({dec})" if dec else "") + (f"; {c['seed_note']}" if c.get("seed_note") else "")
 
 
 def _label(c: dict) -> str:
@@ -1015,8 +1046,8 @@ def fig6_12(cases: dict, out) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     notes = []
-    for psi, filled, col, th in ((PI5, True, "k", ("calibrated", "corrected")),
-                                 (PI3, False, "tab:orange", ("neutral_nudem", "neutral"))):
+    for psi, filled, col, th in ((PI5, True, "k", ("calibrated_nudem", "corrected_nudem")),
+                                 (PI3, False, "tab:orange", ("neutral_nudem",))):
         cs = select(cases, psi)
         _scatter_vs_e(ax, cs, "tau_over_sigma", filled=filled, color=col,
                       label=f"DEM psi={_psi_name(psi)} ({'filled' if filled else 'open'}; non-steady open, labelled)")
@@ -1101,19 +1132,22 @@ def provenance(h5, config: dict | None = None) -> dict:
                 slip_definition=SLIP_DEFINITION, trapped_layer_definition=TRAPPED_DEFINITION)
 
 
-def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None, g0: str = "thesis") -> Path:
-    """The theory of one case with the slip correction (6.29) at our fitted a, b of its psi (Fig. 6.8); no fit at
+def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None, g0: str = "thesis",
+                      dem=None) -> Path:
+    """The theory of one case with the slip correction (6.29) at our fitted a, b of its psi (Fig. 6.8), at the
+    scene's nu_bar or, given the DEM profile ``dem``, at its mean concentration on [0, H] (``_nudem``); no fit at
     that psi, or no steady solution, is recorded as converged=False with the reason (never an error)."""
     sc = json.loads(Path(scene_json).read_text())
     a, b, msg = fit_parameters(json.loads(Path(fit_json).read_text()), sc["psi"])
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     if math.isfinite(a) and math.isfinite(b):
-        return C.solve_theory_case(scene_json, "corrected", out, log, slip_a=a, slip_b=b,
+        return C.solve_theory_case(scene_json, "corrected", out, log, dem=dem, slip_a=a, slip_b=b,
                                    dissipation_prefactor=dissipation_prefactor, g0=g0)
     Path(log).parent.mkdir(parents=True, exist_ok=True)
     Path(log).write_text(f"not converged: no calibrated slip correction: {msg}\n")
+    nu_bar, source = (sc["nu_bar"], "scene") if dem is None else (C.dem_mean_nu(dem, float(sc["H"])), "dem")
     return C.record_theory_failure(out, log, "granpost.chapter6 fit: no (a, b)", wall="calibrated",
-                                   nu_bar=sc["nu_bar"], nu_bar_source="scene")
+                                   nu_bar=nu_bar, nu_bar_source=source)
 
 
 def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None) -> dict:
@@ -1162,6 +1196,7 @@ def main(argv=None) -> int:
                                                  "case's psi) -> theory.h5; a missing fit or failed solve is recorded")
     t.add_argument("--fit", required=True, help="fit_slip_correction.json (python -m granpost.chapter6 fit)")
     t.add_argument("--scene", required=True)
+    t.add_argument("--dem", help="DEM profiles.h5: solve at its mean concentration on [0, H] (default: scene nu_bar)")
     t.add_argument("--dissipation-prefactor", type=float, default=None)
     t.add_argument("--g0", default="thesis")
     t.add_argument("--log", required=True)
@@ -1188,7 +1223,8 @@ def main(argv=None) -> int:
         elif args.cmd == "fit":
             C._dump(fit_from_runs(args.case_dirs, args.combined_dir, args.partial), args.output)
         elif args.cmd == "theory-calibrated":
-            theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0)
+            theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0,
+                              dem=args.dem)
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous)
         elif args.cmd == "readme":
