@@ -21,7 +21,10 @@ T_mean(t) (Haff cooling: -2; steady: 0), the walls' power P = tau_top V against 
 (P/D = 1: the walls feed the whole dissipation, a sheared state; P/D -> 0: walls idle, free cooling), and the
 outcome (not_decaying / wall_fed_decay / free_cooling_not_haff / haff_cooling).  Also per window: T_mean, the
 first-slice slip u_1 = (u_b + 1 - u_t)/2 and the mid-gap velocity (1/2 for a plug moving with the mean of the two
-walls).  ``--theory``: the corrected-wall (6.29) and Richman theory's wall slip u_w at each (e, psi) with the
+walls), and the shape of the flow: the core shear rate ``g_c`` (slope of u over |y - H/2| <= 4.5; 1/H = uniform
+shear, 0 = plug), the mean-flow kinetic energy per mass ``<u^2>`` (1/3 uniform shear, 1/4 plug: its change is a part
+of dE/dt, so P/D < 1 in a window can be the mean flow slowing, not idle walls), the first slice's ``nu_1`` and the
+mid-gap slice's ``T_c``.  ``--theory``: the corrected-wall (6.29) and Richman theory's wall slip u_w at each (e, psi) with the
 scene's nu_bar, H (theory.couette; the workflow's defaults), for the "slip -> 1/2" comparison.
 """
 from __future__ import annotations
@@ -36,7 +39,7 @@ import numpy as np
 
 from lammps_inputs.runner import load_series
 from lammps_inputs.steady import haff_check
-from lammps_inputs.formats import TOP_WALL_VELOCITY
+from lammps_inputs.formats import SPHERE_VOLUME, TOP_WALL_VELOCITY
 
 
 def windows(run: Path, width: float):
@@ -49,6 +52,12 @@ def windows(run: Path, width: float):
     u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
     umid = vx[:, ns // 2]
     P = np.asarray(S["tau_top"]) * TOP_WALL_VELOCITY
+    H = float(sc["H"])
+    lo, hi = float(sc["deck"]["slice_lo"]), float(sc["deck"]["slice_hi"])
+    yc = lo + (np.arange(ns) + 0.5) * (hi - lo) / ns
+    core = np.abs(yc - 0.5 * H) <= 4.5
+    nu = c * SPHERE_VOLUME / (float(sc["wall_area"]) * (hi - lo) / ns)
+    Ts = np.asarray(S["T_slice"], float)
     rows = []
     t0 = 0.0
     while t0 + 0.9 * width <= t[-1]:  # the last window may be up to 10 % short
@@ -56,8 +65,11 @@ def windows(run: Path, width: float):
         if m.sum() >= 20:
             h = haff_check(t[m], np.asarray(S["T_mean"])[m], np.asarray(S["E_flow"])[m], P[m], t_min=0.0,
                            fit_from=0.0)
+            u, cm = vx[m].mean(axis=0), c[m].mean(axis=0)
             rows.append(dict(t0=t0, t1=t0 + width, T=float(np.mean(np.asarray(S["T_mean"])[m])),
-                             u1=float(u1[m].mean()), umid=float(umid[m].mean()), h=h))
+                             u1=float(u1[m].mean()), umid=float(umid[m].mean()), h=h,
+                             g_c=float(np.polyfit(yc[core], u[core], 1)[0]), u2=float((cm * u * u).sum() / cm.sum()),
+                             nu1=float(nu[m, 0].mean()), Tc=float(Ts[m, ns // 2].mean())))
         t0 += width
     return sc, st, rows
 
@@ -143,7 +155,7 @@ def main(argv=None):
     print(f"# cooling-onset detector (lammps_inputs.steady.haff_check) per window of {a.window:g} d/V; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"{'run':34s} {'e':>5s} {'psi':>5s} {'init':>7s} {'window':>11s} {'T_mean':>9s} {'slope':>14s} "
-          f"{'P/D':>13s} {'u_1':>6s} {'u_mid':>6s} outcome")
+          f"{'P/D':>13s} {'u_1':>6s} {'u_mid':>6s} {'g_c':>7s} {'<u^2>':>6s} {'nu_1':>6s} {'T_c':>8s} outcome")
     for run in a.runs:
         sc, st, rows = windows(run, a.window)
         name = run.parent.name if run.name == "run" else run.name
@@ -153,7 +165,7 @@ def main(argv=None):
             ferr = h.get("wall_power_fraction_err", math.nan)
             print(f"{name[:34]:34s} {sc['e']:5.2f} {sc['psi']:5.3f} {sc['init']:>7s} {r['t0']:5.0f}-{r['t1']:5.0f} "
                   f"{r['T']:9.3e} {h['slope']:6.2f}+-{h['slope_err']:5.2f} {frac:6.3f}+-{ferr:5.3f} {r['u1']:6.3f} "
-                  f"{r['umid']:6.3f} {h['outcome']}")
+                  f"{r['umid']:6.3f} {r['g_c']:7.4f} {r['u2']:6.4f} {r['nu1']:6.3f} {r['Tc']:8.2e} {h['outcome']}")
         if a.theory:
             th = theory_slip(float(sc["e"]), float(sc["psi"]), float(sc["nu_bar"]), float(sc["H"]))
             print(f"#   theory u_w at e = {sc['e']:g}, psi = {sc['psi']:.4f}, nu_bar = {sc['nu_bar']:.4f}, H = "
