@@ -1,12 +1,13 @@
-# Fig. 6.11 (a-c): the thesis's disordered-wall run, e = 0.7, psi = pi/3 (Section 6.2.4), two seeds, with the
+# Fig. 6.11 (a-c): the thesis's disordered-wall run, e = 0.7, psi = pi/3 (Section 6.2.4), one seed (a second is
+# `seeds: [1, 2]`; not run yet), with the
 # protocol of configs/thesis.yaml (same scene, stiffness, steady test and start), results in their own folder.
 #   ./run snakemake --cores 2 --configfile configs/thesis_disordered.yaml \
-#       results/thesis_disordered/combined/e0.700_psipi3_disordered/profiles.h5 \
-#       results/thesis_disordered/combined/e0.700_psipi3_disordered/profiles_fine.h5
+#       results/thesis_disordered/e0.700_psipi3_s1/profiles.h5 results/thesis_disordered/e0.700_psipi3_s1/profiles_fine.h5
+# (with two seeds: results/thesis_disordered/combined/e0.700_psipi3_disordered/profiles{,_fine}.h5)
 # Its seed folders are then handed to the thesis sweep's chapter 6 (Fig. 6.11 overlays ordered and disordered walls;
-# the seeds' combination is read from results/thesis_disordered/combined/):
+# several seeds' combination is read from results/thesis_disordered/combined/):
 #   ./run snakemake --cores 2 --configfile configs/thesis.yaml --config \
-#     'chapter6_extra_cases=["results/thesis_disordered/e0.700_psipi3_s1","results/thesis_disordered/e0.700_psipi3_s2"]' ship
+#     'chapter6_extra_cases=["results/thesis_disordered/e0.700_psipi3_s1"]' ship
 # Merged on top of config.yaml, so every key config.yaml and configs/thesis.yaml set is restated here.
 results: results/thesis_disordered
 e: [0.7]
@@ -18,7 +19,7 @@ scene:
   N: null
   nu_bar: 0.44
   wall: disordered
-  seeds: [1, 2]
+  seeds: [1]
   init: theory
   theory_wall: corrected
 dem:
