@@ -168,8 +168,10 @@ def _ch6_render_outputs(d):
     return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json", f"{d}/results.md"]
 
 
-# Fig. 6.5 draws the homogeneous-shear points beside the slices when the config has a homogeneous: section
-_HOMOG65 = [f"{HR}/summary.csv"] if HPOINTS else []
+# Fig. 6.5 draws the homogeneous-shear points beside the slices: those of chapter6_homogeneous (a summary.csv of
+# another run), else this config's homogeneous: section when it has points
+_HOMOG65 = [config["chapter6_homogeneous"]] if config.get("chapter6_homogeneous") else \
+    [f"{HR}/summary.csv"] if HPOINTS else []
 _HOMOG65_OPT = f"--homogeneous {_HOMOG65[0]}" if _HOMOG65 else ""
 
 
