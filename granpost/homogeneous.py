@@ -26,6 +26,15 @@ Errors: ratios are formed after time averaging and their errors come from rebloc
   time ``N/(2 rate) - duration`` (ratio to compare with ``1/f_r - 1``, the f_r check);
 * Steinhardt Q6 (global, bonds within 1.35 d) and the ten Wolde solid-like fraction (d6 > 0.7, >= 7 bonds), so
   that ordered states are flagged (``status = "ordered"``) rather than averaged silently.
+
+Replica-calibrated errors (``summary``): block and frame-scatter errors miss the slow collective modes of the
+periodic box, so seed replicas of a point disagree by more than them (measured: up to 2.7x at nu >= 0.4). For
+every quantity q in CALIBRATED, the replicas' chi2 against their own errors (granpost.replicas.replica_factor,
+R - 1 dof per point) is pooled per nu band (CALIBRATION_BANDS), F = (chi2/dof)^1/2 with a 68 % interval from the
+chi2 distribution; each point's ``q_err`` is its block error (combined over its seeds) x max(1, F), and the
+block error stays in ``q_err_block`` (:func:`calibrate_errors`). Bands, not single points, because R = 2-3
+seeds give F to +-40-70 % per point; a band's F is applied to every e, mu and mode, although the replicas are
+at e = 0.7, mu = 0, fixed nu (the shipped file REPLICA_SEEDS_FILE, or the run's own seeds).
 """
 from __future__ import annotations
 
@@ -38,19 +47,30 @@ import numpy as np
 
 from .blocking import StreamingBlocker
 
-__all__ = ["SUMMARY_COLUMNS", "ORDER_Q6", "BOND_CUTOFF", "series", "blocked_scalars", "q6_order",
-           "velocity_profile", "dissipation_rate", "contact_times", "theory_point", "measure_point",
-           "write_point_h5", "read_point_h5", "write_summary"]
+__all__ = ["SUMMARY_COLUMNS", "CALIBRATED", "CALIBRATION_BANDS", "REPLICA_SEEDS_FILE", "ORDER_Q6", "BOND_CUTOFF",
+           "series", "blocked_scalars", "q6_order", "velocity_profile", "dissipation_rate", "contact_times",
+           "theory_point", "measure_point", "write_point_h5", "read_point_h5", "replica_calibration",
+           "calibrate_errors", "calibration_table", "read_summary", "write_summary", "summarize"]
 
+#: quantities whose ``<q>_err`` column is calibrated on the seed-replica scatter (see :func:`calibrate_errors`);
+#: the uncalibrated (block or frame-scatter) error is kept as ``<q>_err_block``
+CALIBRATED = ("nu", "T", "p", "sigma_yy", "sigma_xy", "tau_over_p", "f1", "f2", "L", "D_over_tau_gd", "u_slope")
+#: nu bands (edges) over which the replica chi2 is pooled: dilute-moderate, dense (replicas measured at e = 0.7, mu = 0)
+CALIBRATION_BANDS = (0.0, 0.25, 0.66)
+#: per-seed summary rows of the shipped seed replicas (written by ``summary --seeds-out``), the default calibration
+REPLICA_SEEDS_FILE = Path(__file__).resolve().parent / "data" / "homogeneous_replica_seeds.csv"
 #: columns of <results>/homogeneous/summary.csv (defined once here)
 SUMMARY_COLUMNS = ("mode", "e", "mu", "e_eff", "kn", "N", "nu", "nu_err", "gamma_dot", "T", "T_err", "T_xx",
                    "T_yy", "T_zz", "p", "p_err", "sigma_xx", "sigma_yy", "sigma_yy_err", "sigma_zz", "sigma_xy",
                    "sigma_xy_err", "tau_over_p", "tau_over_p_err", "f_r", "f1", "f1_err", "f2", "f2_err",
                    "L", "L_err", "f1_raw", "f2_raw", "L_raw", "Z", "q6", "solid_fraction", "D_over_tau_gd",
                    "D_over_tau_gd_err", "duration_over_flight", "theory_duration_over_flight",
-                   "duration_over_tc", "u_peculiar_max", "u_peculiar_rms_z", "occupancy_rms_z", "u_slope", "u_slope_err", "stress_asym", "strain_production",
+                   "duration_over_tc", "u_peculiar_max", "u_peculiar_rms_z", "occupancy_rms_z", "u_slope",
+                   "u_slope_err", "stress_asym", "strain_production",
                    "cpu_seconds", "T_th", "p_th", "tau_over_p_th", "f1_th", "f2_th", "L_th", "sigma_dK", "I",
-                   "tau_over_sigma_yy", "replicas", "status")
+                   "tau_over_sigma_yy", "replicas", "status") + tuple(q + "_err_block" for q in CALIBRATED) + (
+                   "err_calibration",)
+_TEXT_COLUMNS = ("mode", "status", "err_calibration")
 ORDER_Q6 = 0.15          # global Q6 above max(this, 4/sqrt(bonds)): ordered (random: 1/sqrt(bonds); fcc 0.575)
 BOND_CUTOFF = 1.35       # bond length for Q6 (d), as the Couette core check (LAMMPS_NOTES)
 _SAMPLE_IDX = dict(strain=0, pxx=1, pyy=2, pzz=3, pxy=4, pxz=5, pyz=6, kxx=7, kyy=8, kzz=9, kxy=10,
@@ -323,6 +343,7 @@ def summary_row(m: dict) -> dict:
                tau_over_p_th=th["ratio"], f1_th=th["f1"], f2_th=th["f2"], L_th=th["L"],
                sigma_dK=v("sigma_yy") / pt["kn"], I=math.sqrt(v("nu") / v("sigma_yy")),       # Eq. 5.14, gd = d = 1
                tau_over_sigma_yy=v("sigma_xy") / v("sigma_yy"), replicas=1, status=m["status"])
+    row.update({q + "_err_block": row[q + "_err"] for q in CALIBRATED}, err_calibration="block")
     return {k: row[k] for k in SUMMARY_COLUMNS}
 
 
@@ -357,41 +378,148 @@ def read_point_h5(path) -> dict:
     import h5py
 
     with h5py.File(path, "r") as h:
-        return {k: (h.attrs[k].decode() if isinstance(h.attrs[k], bytes) else h.attrs[k]) for k in SUMMARY_COLUMNS}
+        row = {k: (h.attrs[k].decode() if isinstance(h.attrs[k], bytes) else h.attrs[k])
+               for k in SUMMARY_COLUMNS if k in h.attrs}
+    # files written before the calibration columns existed: their errors are the raw block errors
+    row.update({q + "_err_block": row[q + "_err"] for q in CALIBRATED if q + "_err_block" not in row})
+    row.setdefault("err_calibration", "block")
+    missing = [k for k in SUMMARY_COLUMNS if k not in row]
+    if missing:
+        raise ValueError(f"{path}: summary attributes {missing} missing (not a granpost.homogeneous point file?)")
+    return row
+
+
+def _point_key(r: dict) -> tuple:
+    """Seed replicas of one point share mode, e, mu, nu (fixed nu) or sigma_dK (fixed pressure) and k_n."""
+    return (str(r["mode"]), float(r["e"]), float(r["mu"]), round(float(r["nu"]), 2) if r["mode"] == "nu"
+            else round(float(r["sigma_dK"]), 12), float(r["kn"]))
+
+
+def _band(nu: float) -> int:
+    """Index of the CALIBRATION_BANDS interval holding nu."""
+    edges = CALIBRATION_BANDS
+    if not edges[0] <= nu < edges[-1]:
+        raise ValueError(f"nu = {nu} outside the calibration bands [{edges[0]}, {edges[-1]})")
+    return int(np.searchsorted(edges, nu, side="right") - 1)
+
+
+def _groups(rows: list[dict]) -> dict:
+    """{point key: [rows]} with exact duplicates (the same run listed twice) dropped."""
+    groups: dict = {}
+    for r in rows:
+        g = groups.setdefault(_point_key(r), [])
+        if not any(all(float(r[k]) == float(o[k]) for k in ("T", "p", "sigma_xy", "cpu_seconds")) for o in g):
+            g.append(r)
+    return groups
+
+
+def replica_calibration(rows: list[dict]) -> dict:
+    """Replica factors pooled per nu band: {band: {q: dict(F, F_lo, F_hi, chi2, dof, groups)}} (module docstring).
+
+    Only points with >= 2 seeds, all steady, calibrate (a drifting point's scatter measures the drift). Per
+    quantity q and point, granpost.replicas.replica_factor gives chi2 and dof = R - 1 of the seeds against their
+    uncalibrated errors; chi2 and dof are summed over the band's points, F = (chi2/dof)^1/2, and [F_lo, F_hi] is
+    its 68 % interval from the chi2 distribution with that dof (few replicas: wide)."""
+    from scipy.stats import chi2 as chi2_dist
+
+    from .replicas import replica_factor
+
+    pool: dict = {}
+    for g in _groups(rows).values():
+        if len(g) < 2 or any(r["status"] != "steady" for r in g):
+            continue
+        band = pool.setdefault(_band(float(g[0]["nu"])), {})
+        for q in CALIBRATED:
+            x = np.array([[float(r[q])] for r in g])
+            e = np.array([[float(r[q + "_err_block"])] for r in g])
+            _, c2, dof = replica_factor(x, e)
+            if dof > 0:
+                acc = band.setdefault(q, dict(chi2=0.0, dof=0, groups=0))
+                acc.update(chi2=acc["chi2"] + c2, dof=acc["dof"] + dof, groups=acc["groups"] + 1)
+    for band in pool.values():
+        for acc in band.values():
+            c2, k = acc["chi2"], acc["dof"]
+            acc.update(F=math.sqrt(c2 / k), F_lo=math.sqrt(c2 / chi2_dist.ppf(0.84, k)),
+                       F_hi=math.sqrt(c2 / chi2_dist.ppf(0.16, k)))
+    return pool
+
+
+def _factor(cal: dict, nu: float, q: str) -> tuple[float, str]:
+    """max(1, F) of quantity q in nu's band; a quantity without replica data (nu_err at fixed nu) takes the band's
+    largest F; a band without replicas: 1 and 'none'."""
+    band = cal.get(_band(nu), {})
+    if not band:
+        return 1.0, "none"
+    if q in band:
+        return max(1.0, band[q]["F"]), "F"
+    return max(1.0, max(a["F"] for a in band.values())), "band max F"
+
+
+def calibrate_errors(rows: list[dict], calibration: dict | None = None) -> list[dict]:
+    """Summary rows with honest errors: seed replicas combined, every <q>_err (q in CALIBRATED) scaled by the
+    nu band's replica factor; the uncalibrated error kept as <q>_err_block.
+
+    A point with R seeds: means of every numeric column, <q>_err_block = (mean e^2 / R)^1/2 and <q>_err =
+    <q>_err_block max(1, F) with the band's pooled F (:func:`replica_calibration`), or the point's own F
+    (R - 1 dof, granpost.replicas) when its band has no calibration; status the worst of the seeds (ordered >
+    not_steady > steady). A single seed: <q>_err = block error x max(1, F) of its band (F < 1 never shrinks an
+    error). ``calibration`` defaults to :func:`replica_calibration` of ``rows``; ``err_calibration`` says which."""
+    from .replicas import replica_factor
+
+    cal = replica_calibration(rows) if calibration is None else calibration
+    rank = {"steady": 0, "not_steady": 1, "ordered": 2}
+    out = []
+    for g in _groups(rows).values():
+        c = dict(g[0])
+        R = len(g)
+        if R > 1:
+            for k in SUMMARY_COLUMNS:
+                if k not in _TEXT_COLUMNS and not k.endswith("_err"):
+                    c[k] = float(np.mean([float(r[k]) for r in g]))
+            c["status"] = max((r["status"] for r in g), key=lambda s: rank.get(s, 1))
+        c["replicas"] = R
+        lo, hi = CALIBRATION_BANDS[_band(float(c["nu"]))], CALIBRATION_BANDS[_band(float(c["nu"])) + 1]
+        how = set()
+        for q in CALIBRATED:
+            e = np.array([float(r[q + "_err_block"]) for r in g])
+            block = float(np.sqrt(np.mean(e ** 2) / R))
+            f, src = _factor(cal, float(c["nu"]), q)
+            if src == "none" and R > 1 and np.all(e > 0):
+                own = replica_factor(np.array([[float(r[q])] for r in g]), e[:, None])[0]
+                f, src = max(1.0, own), "own seeds' F"
+            c[q + "_err_block"], c[q + "_err"] = block, block * f
+            if block > 0:                    # (nu_err = 0 at fixed nu: nothing to calibrate)
+                how.add(src)
+        c["err_calibration"] = (f"{R} seeds; " if R > 1 else "") + (
+            "block errors (no replicas in nu band)" if how <= {"none"} else
+            f"x max(1, F) of nu band [{lo:g}, {hi:g}) ({'; '.join(sorted(how))})")
+        out.append(c)
+    return out
 
 
 def combine_seeds(rows: list[dict]) -> list[dict]:
-    """Seed replicas of one point (same mode, e, mu, nu or sigma_dK, k_n) -> one row: means; errors of every
-    ``X_err`` column = sqrt(mean err^2 / R) max(1, F), F from the replica scatter (granpost.replicas, R - 1 dof);
-    status: the worst of the replicas (ordered > not_steady > steady)."""
-    from .replicas import replica_factor
+    """Seed replicas combined, errors calibrated on their own scatter: :func:`calibrate_errors` of rows alone."""
+    return calibrate_errors(rows)
 
-    key = lambda r: (str(r["mode"]), float(r["e"]), float(r["mu"]), round(float(r["nu"]), 2) if r["mode"] == "nu"
-                     else round(float(r["sigma_dK"]), 12), float(r["kn"]))
-    groups: dict = {}
-    for r in rows:
-        groups.setdefault(key(r), []).append(r)
-    out = []
-    rank = {"steady": 0, "not_steady": 1, "ordered": 2}
-    for g in groups.values():
-        if len(g) == 1:
-            out.append(g[0])
-            continue
-        c = dict(g[0])
-        for k in SUMMARY_COLUMNS:
-            if k in ("mode", "status") or not isinstance(g[0][k], (int, float, np.integer, np.floating)):
-                continue
-            c[k] = float(np.mean([float(r[k]) for r in g]))
-        for k in SUMMARY_COLUMNS:
-            if k.endswith("_err") and k[:-4] in c:
-                x = np.array([[float(r[k[:-4]])] for r in g])
-                e = np.array([[float(r[k])] for r in g])
-                F = replica_factor(x, e)[0] if np.all(e > 0) else float("nan")
-                c[k] = float(np.sqrt(np.mean(e ** 2) / len(g)) * max(1.0, F if np.isfinite(F) else 1.0))
-        c["replicas"] = len(g)
-        c["status"] = max((r["status"] for r in g), key=lambda s: rank.get(s, 1))
-        out.append(c)
-    return out
+
+def calibration_table(cal: dict) -> str:
+    """Printed replica calibration: per band and quantity F with its 68 % interval, chi2 dof and points."""
+    lines = ["nu band | quantity: F [68 % interval] (dof, points)"]
+    for b in sorted(cal):
+        lo, hi = CALIBRATION_BANDS[b], CALIBRATION_BANDS[b + 1]
+        cells = [f"{q} {a['F']:.2f} [{a['F_lo']:.2f}, {a['F_hi']:.2f}] ({a['dof']}, {a['groups']})"
+                 for q, a in cal[b].items()]
+        lines.append(f"[{lo:g}, {hi:g}) | " + "; ".join(cells))
+    return "\n".join(lines)
+
+
+def read_summary(path) -> list[dict]:
+    """Rows of a summary.csv (SUMMARY_COLUMNS; numbers as float, text columns as str)."""
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if rows and set(SUMMARY_COLUMNS) - set(rows[0]):
+        raise ValueError(f"{path}: columns {sorted(set(SUMMARY_COLUMNS) - set(rows[0]))} missing")
+    return [{k: (r[k] if k in _TEXT_COLUMNS else float(r[k])) for k in SUMMARY_COLUMNS} for r in rows]
 
 
 def write_summary(rows: list[dict], path) -> None:
@@ -405,8 +533,28 @@ def write_summary(rows: list[dict], path) -> None:
                         for k in SUMMARY_COLUMNS})
 
 
+def summarize(points, out, calibration=REPLICA_SEEDS_FILE, seeds_out=None, log=print) -> list[dict]:
+    """Per-point files -> summary.csv with calibrated errors (:func:`calibrate_errors`); the calibration pools the
+    seed replicas among ``points`` with those of the per-seed CSV ``calibration`` (None: the points' own only).
+    ``seeds_out``: the uncombined rows of the points that have several seeds (a calibration file)."""
+    rows = [read_point_h5(p) for p in points]
+    extra = []
+    if calibration is not None:
+        if not Path(calibration).is_file():
+            raise FileNotFoundError(f"replica calibration file {calibration} not found (--calibration none: "
+                                    f"calibrate on the points' own seeds only)")
+        extra = read_summary(calibration)
+    cal = replica_calibration(rows + extra)
+    write_summary(calibrate_errors(rows, cal), out)
+    if seeds_out:
+        write_summary([r for g in _groups(rows).values() if len(g) > 1 for r in g], seeds_out)
+    log(f"{out}: {len(rows)} point files; replica calibration from "
+        f"{'the points and ' + str(calibration) if calibration else 'the points alone'}:\n" + calibration_table(cal))
+    return rows
+
+
 def main(argv=None) -> int:
-    """python -m granpost.homogeneous point RUN -o point.h5 | summary P1.h5 ... -o summary.csv"""
+    """python -m granpost.homogeneous point RUN -o point.h5 | summary P1.h5 ... -o summary.csv [--calibration F]"""
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m granpost.homogeneous")
@@ -414,14 +562,22 @@ def main(argv=None) -> int:
     a = sub.add_parser("point")
     a.add_argument("rundir")
     a.add_argument("-o", required=True)
-    b = sub.add_parser("summary")
+    b = sub.add_parser("summary", help="point files -> summary.csv, seeds combined, errors replica-calibrated")
     b.add_argument("points", nargs="+")
     b.add_argument("-o", required=True)
+    b.add_argument("--calibration", default=str(REPLICA_SEEDS_FILE),
+                   help="per-seed summary CSV of seed replicas pooled into the calibration (default: the shipped "
+                        "granpost/data/homogeneous_replica_seeds.csv; 'none': the points' own seeds only)")
+    b.add_argument("--seeds-out", default=None, help="write the uncombined rows of multi-seed points here")
     args = ap.parse_args(argv)
     if args.cmd == "point":
         write_point_h5(measure_point(args.rundir), args.o)
-    else:
-        write_summary(combine_seeds([read_point_h5(p) for p in args.points]), args.o)
+        return 0
+    try:
+        summarize(args.points, args.o, None if args.calibration == "none" else args.calibration, args.seeds_out)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"granpost.homogeneous summary: error: {exc}")
+        return 2
     return 0
 
 

@@ -230,19 +230,84 @@ def test_bad_point_named():
         points_from_config({"mode": "pressure", "sigma_dK": [-1.0]})
 
 
-def test_combine_seeds_scales_errors_by_replica_scatter():
-    """Two seeds of one point: mean value; error sqrt(mean err^2/R) x max(1, F) with F from their scatter."""
-    from granpost.homogeneous import SUMMARY_COLUMNS, combine_seeds
+def _row(**kw):
+    """A summary row: every column 1.0 except the given ones; X_err given -> X_err_block the same raw error."""
+    from granpost.homogeneous import SUMMARY_COLUMNS
 
-    base = {k: 1.0 for k in SUMMARY_COLUMNS}
-    base.update(mode="nu", status="steady", e=0.7, mu=0.0, nu=0.3, kn=1e4, replicas=1)
-    a = dict(base, T=1.0, T_err=0.01)
-    b = dict(base, T=1.1, T_err=0.01, status="not_steady")
+    r = {k: 1.0 for k in SUMMARY_COLUMNS}
+    r.update(mode="nu", status="steady", e=0.7, mu=0.0, nu=0.3, kn=1e4, replicas=1, err_calibration="block")
+    r.update(kw)
+    r.update({k + "_block": v for k, v in kw.items() if k.endswith("_err")})
+    return r
+
+
+def test_combine_seeds_scales_errors_by_replica_scatter():
+    """Two seeds of one point, one drifting (so it does not calibrate its band): mean value; error
+    sqrt(mean err^2/R) x max(1, F) with F from their own scatter; the block error kept in T_err_block."""
+    from granpost.homogeneous import combine_seeds
+
+    a = _row(T=1.0, T_err=0.01, cpu_seconds=10.0)
+    b = _row(T=1.1, T_err=0.01, status="not_steady", cpu_seconds=11.0)
     (c,) = combine_seeds([a, b])
     F = math.sqrt(((0.05 / 0.01) ** 2 * 2) / 1)      # chi2 = 2 (0.05/0.01)^2, dof = 1
     assert c["replicas"] == 2 and c["status"] == "not_steady"
     assert math.isclose(c["T"], 1.05) and math.isclose(c["T_err"], 0.01 / math.sqrt(2) * F)
+    assert math.isclose(c["T_err_block"], 0.01 / math.sqrt(2))
     assert len(combine_seeds([a, dict(b, nu=0.4)])) == 2
+
+
+def test_replica_factor_pooled_per_band_calibrates_single_seeds():
+    """Dense band: seeds at nu = 0.4 (T 1.00, 1.02, 0.98; chi2 8, 2 dof) and 0.5 (1.000, 1.030; chi2 4.5, 1 dof),
+    errors 0.01 -> F_T = (12.5/3)^1/2 = 2.04 inflates a single seed at nu = 0.45 and the combined points; p scatters
+    less than its errors (F < 1) and is not shrunk; a dilute single seed (no replicas in its band) keeps its block
+    error; the same run listed twice is not a replica."""
+    from granpost.homogeneous import calibrate_errors, replica_calibration
+
+    seeds = [_row(nu=0.4, T=t, T_err=0.01, p=1.0 + 0.001 * i, p_err=0.01, cpu_seconds=float(i))
+             for i, t in enumerate((1.00, 1.02, 0.98))]
+    seeds += [_row(nu=0.5, T=t, T_err=0.01, p=1.0, p_err=0.01, cpu_seconds=float(i))
+              for i, t in enumerate((1.0, 1.03))]
+    single = _row(nu=0.45, T=2.0, T_err=0.02, p=3.0, p_err=0.03)
+    dilute = _row(nu=0.1, T=5.0, T_err=0.05)
+    cal = replica_calibration(seeds + [single, dilute, dict(dilute)])
+    assert set(cal) == {1}                                   # the duplicated dilute run calibrates nothing
+    FT = cal[1]["T"]
+    assert math.isclose(FT["F"], math.sqrt(12.5 / 3)) and FT["dof"] == 3 and FT["groups"] == 2
+    assert FT["F_lo"] < FT["F"] < FT["F_hi"] and FT["F_hi"] / FT["F_lo"] > 1.8     # 3 dof: a wide interval
+    assert cal[1]["p"]["F"] < 1
+    rows = {round(r["nu"], 2): r for r in calibrate_errors(seeds + [single, dilute], cal)}
+    assert math.isclose(rows[0.45]["T_err"], 0.02 * FT["F"]) and rows[0.45]["T_err_block"] == 0.02
+    assert rows[0.45]["p_err"] == 0.03 and rows[0.45]["replicas"] == 1
+    assert math.isclose(rows[0.4]["T_err"], 0.01 / math.sqrt(3) * FT["F"]) and rows[0.4]["replicas"] == 3
+    assert math.isclose(rows[0.4]["T"], 1.0)
+    assert rows[0.1]["T_err"] == 0.05 and "no replicas" in rows[0.1]["err_calibration"]
+    assert "[0.25, 0.66)" in rows[0.45]["err_calibration"]
+
+
+def test_shipped_summary_errors_carry_the_shipped_replica_calibration():
+    """The shipped per-seed replicas (real DEM, e = 0.7, mu = 0) find F_T > 1.3 in the dense band, and every
+    single-seed steady point of the shipped summary carries exactly its band's max(1, F) on T and f1; no error is
+    below its block error."""
+    from pathlib import Path
+
+    from granpost.homogeneous import (CALIBRATION_BANDS, REPLICA_SEEDS_FILE, _band, read_summary,
+                                      replica_calibration)
+
+    seeds = read_summary(REPLICA_SEEDS_FILE)
+    summary = read_summary(Path(__file__).resolve().parents[1] / "benchmarks" / "results" /
+                           "homogeneous_summary.csv")
+    cal = replica_calibration(seeds + summary)
+    assert len(CALIBRATION_BANDS) - 1 == len(cal) and cal[1]["T"]["F"] > 1.3
+    checked = 0
+    for r in summary:
+        for q in ("T", "p", "f1", "f2", "L", "sigma_xy"):
+            assert r[q + "_err"] >= r[q + "_err_block"] * (1 - 1e-5)
+        if r["replicas"] == 1 and r["T_err_block"] > 0:
+            for q in ("T", "f1"):
+                want = max(1.0, cal[_band(r["nu"])][q]["F"])
+                assert math.isclose(r[q + "_err"] / r[q + "_err_block"], want, rel_tol=1e-4), (r["nu"], q)
+            checked += 1
+    assert checked >= 30
 
 
 def test_fig6_5_draws_the_homogeneous_points_beside_the_couette_slices(tmp_path):
