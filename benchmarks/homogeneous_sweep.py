@@ -47,6 +47,9 @@ SETS = {
     # seed replicas of three e = 0.7 points with the sweep's own strains (seed 1 is the sweep's run)
     "replicas": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu, seeds in ((0.2, (2, 3)), (0.4, (2, 3)), (0.53, (2,)))
                  for s in seeds],
+    # more seeds for the per-band replica calibration (granpost.homogeneous.replica_calibration): dilute and dense
+    "replicas2": [dict(e=0.7, mu=0.0, nu=nu, seed=s) for nu, seeds in ((0.05, (2, 3)), (0.1, (2, 3)), (0.3, (2, 3)),
+                                                                       (0.45, (2, 3)), (0.5, (2,))) for s in seeds],
     # Fig. 5.25 at mu = 0.1: collisional to soft at three nu below nu_s = 0.613
     "soft_mu0.1": [dict(e=0.7, mu=0.1, nu=nu, kn=kn, strain_transient=8.0, strain_production=12.0)
                    for nu in (0.5, 0.58) for kn in (3e2, 3e3, 3e4)],
@@ -119,19 +122,20 @@ def truncated_errors(d: Path, windows=(5.0, 10.0, 20.0, 40.0)) -> list[tuple]:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """nu | f1 | f2 | L | T | p | tau/p: DEM +- error, theory, deviation in % (and in errors); Q6, status, CPU."""
+    """nu | f1 | f2 | L | T | p | tau/p: DEM +- error, theory, deviation in % (and in errors); Q6, status, seeds R,
+    CPU (per seed: the mean over seeds)."""
     def cell(r, k, th):
         v, e, t = r[k], r[k + "_err"], r[th]
         dev = 100 * (v / t - 1)
         return f"{v:.4g} ± {e:.2g} / {t:.4g} ({dev:+.1f} %, {(v - t) / e:+.0f}σ)"
     head = ("| nu | k_n | f_r | f1 DEM / th | f2 DEM / th | L DEM / th | T DEM / th | p DEM / th | tau/p DEM / th "
-            "| Q6 | status | CPU s |\n|" + "---|" * 12)
+            "| Q6 | status | R | CPU s |\n|" + "---|" * 13)
     lines = [head]
     for r in rows:
         lines.append(f"| {r['nu']:.2f} | {r['kn']:.3g} | {r['f_r']:.3f} | {cell(r, 'f1', 'f1_th')} | "
                      f"{cell(r, 'f2', 'f2_th')} | {cell(r, 'L', 'L_th')} | {cell(r, 'T', 'T_th')} | "
                      f"{cell(r, 'p', 'p_th')} | {cell(r, 'tau_over_p', 'tau_over_p_th')} | {r['q6']:.3f} | "
-                     f"{r['status']} | {r['cpu_seconds']:.0f} |")
+                     f"{r['status']} | {int(r['replicas'])} | {r['cpu_seconds']:.0f} |")
     return "\n".join(lines)
 
 
@@ -160,7 +164,10 @@ def replica_table(rows: list[dict], keys=("T", "p", "tau_over_p", "f1", "f2", "L
 
 
 def main(argv=None) -> int:
-    from granpost.homogeneous import measure_point, summary_row, write_point_h5, write_summary
+    from benchmarks.homogeneous_summary import error_ranges
+    from granpost.homogeneous import (REPLICA_SEEDS_FILE, calibrate_errors, calibration_table, measure_point,
+                                      read_summary, replica_calibration, summary_row, write_point_h5,
+                                      write_summary)
 
     ap = argparse.ArgumentParser()
     ap.add_argument("runs")
@@ -184,7 +191,9 @@ def main(argv=None) -> int:
         m = measure_point(d)
         write_point_h5(m, d / "point.h5")
         rows.append(summary_row(m))
-    write_summary(rows, runs / f"summary_{a.set}.csv")
+    cal = replica_calibration(rows + read_summary(REPLICA_SEEDS_FILE))
+    calibrated = calibrate_errors(rows, cal)
+    write_summary(calibrated, runs / f"summary_{a.set}.csv")
     print(f"\nset {a.set}: e, mu, nu, kn, f_r(DEM T), T (+-), T_th, p (+-), p_th, tau/p, th | f1, f1_th | f2, f2_th |"
           " L, L_th | Q6 | D/(tau gd) | status | CPU s")
     for r in rows:
@@ -198,7 +207,10 @@ def main(argv=None) -> int:
     tot = sum(r["cpu_seconds"] for r in rows)
     print(f"total LAMMPS+driver CPU {tot:.0f} s for {len(rows)} points; this invocation {t_wall:.0f} s wall with "
           f"--jobs {a.jobs} (os.getloadavg at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())})")
-    if any(r["replicas"] == 1 for r in rows) and a.set == "replicas":
+    print("\nerrors as printed above are block errors; replica-calibrated (granpost.homogeneous.calibrate_errors, "
+          f"seeds combined, calibration from the set and {REPLICA_SEEDS_FILE.name}):\n" + calibration_table(cal)
+          + "\n" + error_ranges(calibrated))
+    if any(r["replicas"] == 1 for r in rows) and a.set.startswith("replicas"):
         print("\nseed replicas against block errors (same strains; seed 1 from --also)")
         print(replica_table(rows))
     print("\nspeed against error: production strain window -> relative error of T, p (block errors)")

@@ -391,8 +391,9 @@ def read_point_h5(path) -> dict:
 
 def _point_key(r: dict) -> tuple:
     """Seed replicas of one point share mode, e, mu, nu (fixed nu) or sigma_dK (fixed pressure) and k_n."""
+    sig = lambda x, n: float(f"{float(x):.{n}g}")     # (sigma_dK is measured at fixed pressure; k_n printed to 6)
     return (str(r["mode"]), float(r["e"]), float(r["mu"]), round(float(r["nu"]), 2) if r["mode"] == "nu"
-            else round(float(r["sigma_dK"]), 12), float(r["kn"]))
+            else sig(r["sigma_dK"], 2), sig(r["kn"], 5))
 
 
 def _band(nu: float) -> int:
@@ -408,7 +409,9 @@ def _groups(rows: list[dict]) -> dict:
     groups: dict = {}
     for r in rows:
         g = groups.setdefault(_point_key(r), [])
-        if not any(all(float(r[k]) == float(o[k]) for k in ("T", "p", "sigma_xy", "cpu_seconds")) for o in g):
+        # (to the 6 digits of summary.csv: a run read from its point file and from a CSV is one run)
+        if not any(all(math.isclose(float(r[k]), float(o[k]), rel_tol=1e-5, abs_tol=1e-12)
+                       for k in ("T", "p", "sigma_xy", "cpu_seconds")) for o in g):
             g.append(r)
     return groups
 
@@ -474,8 +477,11 @@ def calibrate_errors(rows: list[dict], calibration: dict | None = None) -> list[
         R = len(g)
         if R > 1:
             for k in SUMMARY_COLUMNS:
-                if k not in _TEXT_COLUMNS and not k.endswith("_err"):
-                    c[k] = float(np.mean([float(r[k]) for r in g]))
+                if k in _TEXT_COLUMNS or k.endswith("_err"):
+                    continue
+                vals = [float(r[k]) for r in g]
+                if len(set(vals)) > 1:
+                    c[k] = float(np.mean(vals))          # (a column the seeds share, e.g. e, keeps its value)
             c["status"] = max((r["status"] for r in g), key=lambda s: rank.get(s, 1))
         c["replicas"] = R
         lo, hi = CALIBRATION_BANDS[_band(float(c["nu"]))], CALIBRATION_BANDS[_band(float(c["nu"])) + 1]
