@@ -405,13 +405,14 @@ def _band(nu: float) -> int:
 
 
 def _groups(rows: list[dict]) -> dict:
-    """{point key: [rows]} with exact duplicates (the same run listed twice) dropped."""
+    """{point key: [rows]} with duplicates dropped: the same run listed twice, or rerun with the same seed (equal
+    T, p, sigma_xy, sigma_yy; its CPU time may differ), is not a replica."""
     groups: dict = {}
     for r in rows:
         g = groups.setdefault(_point_key(r), [])
         # (to the 6 digits of summary.csv: a run read from its point file and from a CSV is one run)
         if not any(all(math.isclose(float(r[k]), float(o[k]), rel_tol=1e-5, abs_tol=1e-12)
-                       for k in ("T", "p", "sigma_xy", "cpu_seconds")) for o in g):
+                       for k in ("T", "p", "sigma_xy", "sigma_yy")) for o in g):
             g.append(r)
     return groups
 

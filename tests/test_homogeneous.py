@@ -152,6 +152,17 @@ def test_homogeneous_box_checks(tmp_path):
     # resume: a finished run is not rerun
     st = run_point(tmp_path / "pt", None, log=lambda s: None)
     assert st["finished"]
+    # summary CLI on the real point: a single seed at nu = 0.3 carries the shipped dense-band replica factor
+    from granpost.homogeneous import (REPLICA_SEEDS_FILE, main, read_summary, replica_calibration,
+                                      write_point_h5)
+
+    write_point_h5(m, tmp_path / "pt.h5")
+    assert main(["summary", str(tmp_path / "pt.h5"), "-o", str(tmp_path / "s.csv")]) == 0
+    (row,) = read_summary(tmp_path / "s.csv")
+    F = replica_calibration(read_summary(REPLICA_SEEDS_FILE))[1]
+    assert math.isclose(row["T_err_block"], sc["T"][1], rel_tol=1e-5)
+    assert math.isclose(row["T_err"], sc["T"][1] * max(1.0, F["T"]["F"]), rel_tol=1e-5)
+    assert "[0.25, 0.66)" in row["err_calibration"] and row["replicas"] == 1
 
 
 def test_frictional_box_symmetric_stress_and_energy(tmp_path):
@@ -218,6 +229,27 @@ def test_contact_history_survives_box_flip(tmp_path):
     assert np.median(jump) < 2 * np.median(base) + 0.01
 
 
+def test_q6_flags_fcc_not_a_sheared_gas():
+    """Steinhardt Q6 through the periodic images of a tilted box: an fcc crystal (nearest neighbours at d, box
+    tilted by one lattice vector) gives the fcc value 0.5745 and solid fraction 1, far above the ordered flag;
+    random positions at nu = 0.5 give Q6 ~ 1/sqrt(bonds) and no solid-like sphere."""
+    from granpost.homogeneous import ORDER_Q6, q6_order
+
+    a, n = math.sqrt(2.0), 4                                         # fcc cube edge for nearest neighbours at d = 1
+    cell = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    grid = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)], float)
+    x = ((grid[:, None, :] + cell[None]) * a).reshape(-1, 3)
+    L = n * a
+    fcc = q6_order(dict(x=x, boxlo=np.zeros(3), boxhi=np.full(3, L), xy=a, xz=0.0, yz=0.0))
+    assert abs(fcc["Q6"] - 0.5745) < 0.002 and fcc["solid_fraction"] == 1.0 and fcc["n_bonds"] == 12 * len(x)
+    rng = np.random.default_rng(3)
+    N = len(x)
+    Lg = (N * math.pi / 6 / 0.5) ** (1 / 3)
+    gas = q6_order(dict(x=rng.uniform(0, Lg, (N, 3)), boxlo=np.zeros(3), boxhi=np.full(3, Lg), xy=0.0, xz=0.0,
+                        yz=0.0))
+    assert gas["Q6"] < 3 / math.sqrt(gas["n_bonds"]) < ORDER_Q6 and gas["solid_fraction"] < 0.05
+
+
 def test_bad_point_named():
     """Bad input names the field and its range."""
     from lammps_inputs.homogeneous import points_from_config
@@ -260,7 +292,7 @@ def test_replica_factor_pooled_per_band_calibrates_single_seeds():
     """Dense band: seeds at nu = 0.4 (T 1.00, 1.02, 0.98; chi2 8, 2 dof) and 0.5 (1.000, 1.030; chi2 4.5, 1 dof),
     errors 0.01 -> F_T = (12.5/3)^1/2 = 2.04 inflates a single seed at nu = 0.45 and the combined points; p scatters
     less than its errors (F < 1) and is not shrunk; a dilute single seed (no replicas in its band) keeps its block
-    error; the same run listed twice is not a replica."""
+    error; the same run listed twice (or rerun: other CPU time) is not a replica."""
     from granpost.homogeneous import calibrate_errors, replica_calibration
 
     seeds = [_row(nu=0.4, T=t, T_err=0.01, p=1.0 + 0.001 * i, p_err=0.01, cpu_seconds=float(i))
@@ -269,7 +301,7 @@ def test_replica_factor_pooled_per_band_calibrates_single_seeds():
               for i, t in enumerate((1.0, 1.03))]
     single = _row(nu=0.45, T=2.0, T_err=0.02, p=3.0, p_err=0.03)
     dilute = _row(nu=0.1, T=5.0, T_err=0.05)
-    cal = replica_calibration(seeds + [single, dilute, dict(dilute)])
+    cal = replica_calibration(seeds + [single, dilute, dict(dilute, cpu_seconds=2.0)])
     assert set(cal) == {1}                                   # the duplicated dilute run calibrates nothing
     FT = cal[1]["T"]
     assert math.isclose(FT["F"], math.sqrt(12.5 / 3)) and FT["dof"] == 3 and FT["groups"] == 2
