@@ -6,7 +6,8 @@ shipped per-seed file (``granpost.homogeneous.REPLICA_SEEDS_FILE``) into the per
 seeds and calibrates every error (``granpost.homogeneous.calibrate_errors``), writes summary.csv and the figures,
 and prints: the calibration (F per band and quantity with its 68 % interval), the e = 0.7, mu = 0 table with the
 calibrated errors (deviations in calibrated errors) beside the same table with the raw block errors as the
-baseline, and per set the largest relative T and p errors, calibrated and raw. No LAMMPS. Usage:
+baseline, and per set the largest relative T and p errors, calibrated and raw, and the ordered-state (Q6) table.
+No LAMMPS. Usage:
 
     python -m benchmarks.homogeneous_summary P1.h5 ... -o SUMMARY.csv [--figures DIR] [--seeds-out SEEDS.csv]
 """
@@ -42,6 +43,26 @@ def error_ranges(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
+def order_table(rows: list[dict]) -> str:
+    """Ordered states: per (mode, e, mu) the Q6 range, the largest Q6 and solid-like fraction with their nu, and
+    the points flagged 'ordered' (global Q6 > max(ORDER_Q6, 4/sqrt(bonds)); fcc 0.575, random ~1/sqrt(bonds))."""
+    from granpost.homogeneous import ORDER_Q6
+
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["mode"], r["e"], r["mu"]), []).append(r)
+    out = [f"mode e mu (points; nu range): Q6 range | max Q6 at nu | max solid-like fraction at nu | flagged "
+           f"(Q6 > {ORDER_Q6:g} or 4/sqrt(bonds))"]
+    for (mode, e, mu), g in sorted(groups.items()):
+        q = max(g, key=lambda r: r["q6"])
+        s = max(g, key=lambda r: r["solid_fraction"])
+        flagged = [f"{r['nu']:.3f}" for r in g if r["status"] == "ordered"]
+        out.append(f"{mode} {e:g} {mu:g} ({len(g)}; {min(r['nu'] for r in g):.3f}-{max(r['nu'] for r in g):.3f}): "
+                   f"{min(r['q6'] for r in g):.3f}-{q['q6']:.3f} | {q['q6']:.3f} at {q['nu']:.3f} | "
+                   f"{s['solid_fraction']:.4f} at {s['nu']:.3f} | {', '.join(flagged) or 'none'}")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     from benchmarks.homogeneous_sweep import markdown_table
     from granpost.homogeneous import (REPLICA_SEEDS_FILE, calibrate_errors, calibration_table, read_point_h5,
@@ -68,6 +89,7 @@ def main(argv=None) -> int:
           + ("" if a.calibration == "none" else f" and {a.calibration}"))
     print("\nreplica calibration (granpost.homogeneous.replica_calibration)\n" + calibration_table(cal))
     print("\n" + error_ranges(out))
+    print("\nordered states (Steinhardt Q6, granpost.homogeneous.q6_order)\n" + order_table(out))
     e07 = sorted((r for r in out if r["mode"] == "nu" and np.isclose(r["e"], 0.7) and r["mu"] == 0),
                  key=lambda r: r["nu"])
     print("\nREADME table, e = 0.7, mu = 0, calibrated errors (deviations in calibrated errors; 'R' = seeds)")

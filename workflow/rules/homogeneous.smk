@@ -4,6 +4,7 @@
 import json as _hjson
 import shlex as _hshlex
 
+from granpost.homogeneous import REPLICA_SEEDS_FILE as _HOMOG_SEEDS
 from lammps_inputs.homogeneous import points_from_config as _homog_points
 
 HR = f"{config['results']}/homogeneous"
@@ -54,12 +55,15 @@ rule homogeneous_measure:
 
 
 rule homogeneous_summary:
+    """Seeds combined; every error x max(1, F) of its nu band, F from the seed replicas (the run's own and the
+    shipped per-seed file granpost.homogeneous.REPLICA_SEEDS_FILE); raw errors in <q>_err_block."""
     input:
-        expand(f"{HR}/{{hpoint}}/point.h5", hpoint=HPOINTS),
+        points=expand(f"{HR}/{{hpoint}}/point.h5", hpoint=HPOINTS),
+        calibration=str(_HOMOG_SEEDS),
     output:
         f"{HR}/summary.csv",
     shell:
-        "python -m granpost.homogeneous summary {input} -o {output}"
+        "python -m granpost.homogeneous summary {input.points} -o {output} --calibration {input.calibration}"
 
 
 rule homogeneous_figures:
