@@ -239,7 +239,8 @@ def test_shipped_fixture_is_a_real_replica_run():
         assert np.isfinite(c["profile"]["fig65_sigma_over_T"]).all()  # Fig. 6.5 data survive the seed combination
         for ts in c["timeseries"].values():
             assert {"t", "T_mean", "T_global"} <= set(ts)
-        assert {"richman", "neutral_nudem", "calibrated"} <= set(c["theory"])
+        assert {"richman", "neutral_nudem", "calibrated", "calibrated_nudem"} <= set(c["theory"])
+        assert set(C6.FIG_THEORY.values()) | {m for m, _ in C6.README_MODELS} <= set(c["theory"])
     assert fx.stat().st_size < 1_000_000
 
 
@@ -272,6 +273,7 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     two, one = dag([1, 2]), dag([1])
     assert two["combine_seeds"] == 2 * 2 * 2  # 4 groups x (profiles, profiles_fine)
     assert two["profiles_fine"] == 8 and two["theory_calibrated"] == 8 and two["ship"] == 1
+    assert two["theory_calibrated_dem"] == 8
     assert "combine_seeds" not in one and one["profiles_fine"] == 4
     # a sweep cut short (here: nothing finished): ship from the finished cases only, no LAMMPS job in the DAG
     none = dag([1, 2], chapter6_finished_only=True)
@@ -342,6 +344,27 @@ def test_partial_sweep_combines_two_finished_seeds_without_the_combined_file(tmp
     np.testing.assert_allclose(cc["profile"]["u"], ref.fields["u"], rtol=1e-12)
     np.testing.assert_allclose(cc["profile"]["u_err"], ref.errors["u"], rtol=1e-12)
     assert set(cc["profile"]["replica_F"]) >= {"nu", "u", "T"}
+
+
+def test_extra_case_seeds_use_the_combined_folder_of_their_own_run(tmp_path):
+    """Seeds of another configuration's run (Fig. 6.11's disordered walls, passed as chapter6_extra_cases) are
+    combined in <their results>/combined/<group>/; strict collect finds them there when the sweep's --combined-dir
+    lacks the group, with the numbers of that file, and still refuses when neither holds it."""
+    from granpost.replicas import main as combine_main
+    from theory.profiles import read_profile
+
+    other = tmp_path / "disordered"
+    cs = [_seed_case(other, s, e=0.7, psi_label="pi/3", wall="disordered") for s in (1, 2)]
+    with pytest.raises(ValueError, match="combined"):
+        C6.collect(cs, tmp_path / "strict.h5", combined_dir=tmp_path / "sweep_combined")
+    comb = other / "combined" / "e0.700_psipi3_disordered"
+    comb.mkdir(parents=True)
+    assert combine_main([str(c / "profiles.h5") for c in cs] + ["-o", str(comb / "profiles.h5")]) == 0
+    cc = C6.load(C6.collect(cs, tmp_path / "p.h5", combined_dir=tmp_path / "sweep_combined"))
+    ref = read_profile(comb / "profiles.h5")
+    got = cc["e0.700_psipi3_disordered"]
+    assert got["seeds"] == [1, 2] and got["wall"] == "disordered"
+    np.testing.assert_allclose(got["profile"]["u_err"], ref.errors["u"], rtol=1e-12)
 
 
 def test_replica_calibration_with_unequal_seed_counts():
