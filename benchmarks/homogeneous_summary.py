@@ -84,7 +84,7 @@ def main(argv=None) -> int:
     if a.seeds_out:
         from granpost.homogeneous import _groups
 
-        write_summary([r for g in _groups(rows).values() if len(g) > 1 for r in g], a.seeds_out)
+        write_summary([r for g in _groups(rows) if len(g) > 1 for r in g], a.seeds_out)
     print(f"{len(rows)} point files -> {len(out)} points in {a.o}; calibration: the points' seeds"
           + ("" if a.calibration == "none" else f" and {a.calibration}"))
     print("\nreplica calibration (granpost.homogeneous.replica_calibration)\n" + calibration_table(cal))

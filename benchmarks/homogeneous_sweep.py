@@ -5,7 +5,8 @@ granpost.homogeneous, prints the DEM-vs-theory table (f1, f2, L, T, p, tau/p per
 the production strain (the same runs, production windows truncated to 5, 10, 20 strain units: the baseline is the
 full window), and writes summary.csv there. Usage:
 
-    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure] [--production 20] [--jobs 2]
+    python -m benchmarks.homogeneous_sweep RUNS [--set nu|mu0.1|mu0.5|pressure|...] [--production 20] [--jobs 2]
+        [--no-run] [--also FINISHED_DIR ...]
 """
 from __future__ import annotations
 
@@ -177,6 +178,8 @@ def main(argv=None) -> int:
     ap.add_argument("--kn-max", type=float, default=2e6)
     ap.add_argument("--no-truncation", action="store_true")
     ap.add_argument("--jobs", type=int, default=1, help="LAMMPS processes at once (one core each; default 1)")
+    ap.add_argument("--no-run", action="store_true", help="no LAMMPS: measure the set's finished folders only "
+                    "(an interrupted set)")
     ap.add_argument("--also", nargs="*", default=[], help="finished run folders measured with this set (e.g. the "
                     "seed-1 runs of the replicas)")
     a = ap.parse_args(argv)
@@ -184,7 +187,13 @@ def main(argv=None) -> int:
     common = dict(strain_transient=a.transient, strain_production=a.production, kn_max=a.kn_max,
                   frame_strain=0.5, chunk_strain=10.0)
     t_wall = time.perf_counter()
-    dirs = run_set(runs, SETS[a.set], common, jobs=a.jobs) + [Path(d) for d in a.also]
+    if a.no_run:
+        done = lambda d: (d / "state.json").is_file() and json.loads((d / "state.json").read_text()).get("finished")
+        todo = [runs / _name(pt) for pt in SETS[a.set]]
+        print("not finished (left out): " + (", ".join(d.name for d in todo if not done(d)) or "none"))
+        dirs = [d for d in todo if done(d)] + [Path(d) for d in a.also]
+    else:
+        dirs = run_set(runs, SETS[a.set], common, jobs=a.jobs) + [Path(d) for d in a.also]
     t_wall = time.perf_counter() - t_wall
     rows = []
     for d in dirs:

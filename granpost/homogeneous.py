@@ -389,11 +389,16 @@ def read_point_h5(path) -> dict:
     return row
 
 
-def _point_key(r: dict) -> tuple:
-    """Seed replicas of one point share mode, e, mu, nu (fixed nu) or sigma_dK (fixed pressure) and k_n."""
-    sig = lambda x, n: float(f"{float(x):.{n}g}")     # (sigma_dK is measured at fixed pressure; k_n printed to 6)
-    return (str(r["mode"]), float(r["e"]), float(r["mu"]), round(float(r["nu"]), 2) if r["mode"] == "nu"
-            else sig(r["sigma_dK"], 2), sig(r["kn"], 5))
+def _same_point(r: dict, o: dict) -> bool:
+    """Seed replicas of one point share mode, e, mu, k_n and nu (fixed nu) or sigma_dK (fixed pressure; measured,
+    so within 5 %); compared with tolerances, as values read back from summary.csv carry 6 digits."""
+    if (str(r["mode"]), float(r["e"]), float(r["mu"])) != (str(o["mode"]), float(o["e"]), float(o["mu"])):
+        return False
+    if not math.isclose(float(r["kn"]), float(o["kn"]), rel_tol=1e-4):
+        return False
+    if r["mode"] == "nu":
+        return abs(float(r["nu"]) - float(o["nu"])) < 5e-3
+    return math.isclose(float(r["sigma_dK"]), float(o["sigma_dK"]), rel_tol=0.05)
 
 
 def _band(nu: float) -> int:
@@ -404,15 +409,16 @@ def _band(nu: float) -> int:
     return int(np.searchsorted(edges, nu, side="right") - 1)
 
 
-def _groups(rows: list[dict]) -> dict:
-    """{point key: [rows]} with duplicates dropped: the same run listed twice, or rerun with the same seed (equal
-    T, p, sigma_xy, sigma_yy; its CPU time may differ), is not a replica."""
-    groups: dict = {}
+def _groups(rows: list[dict]) -> list[list[dict]]:
+    """Rows grouped by point (:func:`_same_point`), duplicates dropped: the same run listed twice, or rerun with
+    the same seed (equal T, p, sigma_xy, sigma_yy; its CPU time may differ), is not a replica."""
+    groups: list[list[dict]] = []
     for r in rows:
-        g = groups.setdefault(_point_key(r), [])
-        # (to the 6 digits of summary.csv: a run read from its point file and from a CSV is one run)
-        if not any(all(math.isclose(float(r[k]), float(o[k]), rel_tol=1e-5, abs_tol=1e-12)
-                       for k in ("T", "p", "sigma_xy", "sigma_yy")) for o in g):
+        g = next((g for g in groups if _same_point(g[0], r)), None)
+        if g is None:
+            groups.append([r])
+        elif not any(all(math.isclose(float(r[k]), float(o[k]), rel_tol=1e-5, abs_tol=1e-12)
+                         for k in ("T", "p", "sigma_xy", "sigma_yy")) for o in g):
             g.append(r)
     return groups
 
@@ -420,7 +426,9 @@ def _groups(rows: list[dict]) -> dict:
 def replica_calibration(rows: list[dict]) -> dict:
     """Replica factors pooled per nu band: {band: {q: dict(F, F_lo, F_hi, chi2, dof, groups)}} (module docstring).
 
-    Only points with >= 2 seeds, all steady, calibrate (a drifting point's scatter measures the drift). Per
+    Points with >= 2 seeds and no ordered seed calibrate, drifting ('not_steady') seeds included: the drifts are
+    the slow modes the block errors miss and are themselves seed-dependent (measured at e = 0.7: one of three
+    seeds drifts by 5-6 % at nu = 0.05, two of three by 4-9 % at nu = 0.3, over 20 strain units). Per
     quantity q and point, granpost.replicas.replica_factor gives chi2 and dof = R - 1 of the seeds against their
     uncalibrated errors; chi2 and dof are summed over the band's points, F = (chi2/dof)^1/2, and [F_lo, F_hi] is
     its 68 % interval from the chi2 distribution with that dof (few replicas: wide)."""
@@ -429,8 +437,8 @@ def replica_calibration(rows: list[dict]) -> dict:
     from .replicas import replica_factor
 
     pool: dict = {}
-    for g in _groups(rows).values():
-        if len(g) < 2 or any(r["status"] != "steady" for r in g):
+    for g in _groups(rows):
+        if len(g) < 2 or any(r["status"] == "ordered" for r in g):
             continue
         band = pool.setdefault(_band(float(g[0]["nu"])), {})
         for q in CALIBRATED:
@@ -473,7 +481,7 @@ def calibrate_errors(rows: list[dict], calibration: dict | None = None) -> list[
     cal = replica_calibration(rows) if calibration is None else calibration
     rank = {"steady": 0, "not_steady": 1, "ordered": 2}
     out = []
-    for g in _groups(rows).values():
+    for g in _groups(rows):
         c = dict(g[0])
         R = len(g)
         if R > 1:
@@ -554,7 +562,7 @@ def summarize(points, out, calibration=REPLICA_SEEDS_FILE, seeds_out=None, log=p
     cal = replica_calibration(rows + extra)
     write_summary(calibrate_errors(rows, cal), out)
     if seeds_out:
-        write_summary([r for g in _groups(rows).values() if len(g) > 1 for r in g], seeds_out)
+        write_summary([r for g in _groups(rows) if len(g) > 1 for r in g], seeds_out)
     log(f"{out}: {len(rows)} point files; replica calibration from "
         f"{'the points and ' + str(calibration) if calibration else 'the points alone'}:\n" + calibration_table(cal))
     return rows

@@ -274,8 +274,9 @@ def _row(**kw):
 
 
 def test_combine_seeds_scales_errors_by_replica_scatter():
-    """Two seeds of one point, one drifting (so it does not calibrate its band): mean value; error
-    sqrt(mean err^2/R) x max(1, F) with F from their own scatter; the block error kept in T_err_block."""
+    """Two seeds of one point, one drifting (status not_steady, the worst, wins): mean value; error
+    sqrt(mean err^2/R) x max(1, F) with F from their scatter (the only replicas of the band); the block error kept
+    in T_err_block. An ordered seed keeps its point out of the calibration: then the point's own F is used."""
     from granpost.homogeneous import combine_seeds
 
     a = _row(T=1.0, T_err=0.01, cpu_seconds=10.0)
@@ -286,6 +287,8 @@ def test_combine_seeds_scales_errors_by_replica_scatter():
     assert math.isclose(c["T"], 1.05) and math.isclose(c["T_err"], 0.01 / math.sqrt(2) * F)
     assert math.isclose(c["T_err_block"], 0.01 / math.sqrt(2))
     assert len(combine_seeds([a, dict(b, nu=0.4)])) == 2
+    (o,) = combine_seeds([a, dict(b, status="ordered")])
+    assert o["status"] == "ordered" and math.isclose(o["T_err"], c["T_err"]) and "own seeds" in o["err_calibration"]
 
 
 def test_replica_factor_pooled_per_band_calibrates_single_seeds():
@@ -301,7 +304,9 @@ def test_replica_factor_pooled_per_band_calibrates_single_seeds():
               for i, t in enumerate((1.0, 1.03))]
     single = _row(nu=0.45, T=2.0, T_err=0.02, p=3.0, p_err=0.03)
     dilute = _row(nu=0.1, T=5.0, T_err=0.05)
-    cal = replica_calibration(seeds + [single, dilute, dict(dilute, cpu_seconds=2.0)])
+    # a seed read back from summary.csv (6 digits: k_n 14253.478 -> 14253.5 breaks a rounded key) is the same run
+    reread = dict(seeds[0], kn=1e4 * (1 + 3e-5), T=seeds[0]["T"] * (1 + 4e-7))
+    cal = replica_calibration(seeds + [reread, single, dilute, dict(dilute, cpu_seconds=2.0)])
     assert set(cal) == {1}                                   # the duplicated dilute run calibrates nothing
     FT = cal[1]["T"]
     assert math.isclose(FT["F"], math.sqrt(12.5 / 3)) and FT["dof"] == 3 and FT["groups"] == 2
