@@ -28,7 +28,8 @@ Errors: ratios are formed after time averaging and their errors come from rebloc
   that ordered states are flagged (``status = "ordered"``) rather than averaged silently.
 
 Replica-calibrated errors (``summary``): block and frame-scatter errors miss the slow collective modes of the
-periodic box, so seed replicas of a point disagree by more than them (measured: up to 2.7x at nu >= 0.4). For
+periodic box, so seed replicas of a point disagree by more than them (measured at e = 0.7: F = 2.0-2.4 on T, 1.4-2.5
+on p, 20 seeds at seven nu). For
 every quantity q in CALIBRATED, the replicas' chi2 against their own errors (granpost.replicas.replica_factor,
 R - 1 dof per point) is pooled per nu band (CALIBRATION_BANDS), F = (chi2/dof)^1/2 with a 68 % interval from the
 chi2 distribution; each point's ``q_err`` is its block error (combined over its seeds) x max(1, F), and the
