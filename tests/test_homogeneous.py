@@ -333,7 +333,7 @@ def test_shipped_summary_errors_carry_the_shipped_replica_calibration():
     seeds = read_summary(REPLICA_SEEDS_FILE)
     summary = read_summary(Path(__file__).resolve().parents[1] / "benchmarks" / "results" /
                            "homogeneous_summary.csv")
-    cal = replica_calibration(seeds + summary)
+    cal = replica_calibration(seeds)               # (the summary's rows are combined: not seeds)
     assert len(CALIBRATION_BANDS) - 1 == len(cal) and cal[1]["T"]["F"] > 1.3
     checked = 0
     for r in summary:
