@@ -24,6 +24,7 @@ properties:
     description: "case folders of other runs added to chapter6.h5 (e.g. a scene.wall = disordered run at e = 0.7, pi/3 for Fig. 6.11); each needs profiles.h5 and run/"
   chapter6_homogeneous:
     type: string
+    pattern: "^$|[.]csv$"
     default: ""
     description: "a homogeneous-shear summary.csv of another run drawn in Fig. 6.5 (e.g. benchmarks/results/homogeneous_summary.csv); empty: this run's own homogeneous points, if any"
   chapter6_finished_only:
