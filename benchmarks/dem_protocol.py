@@ -1,11 +1,13 @@
 """DEM protocol: CPU to a certified steady profile (+ production) against its error, one axis at a time.
 
     python benchmarks/dem_protocol.py run   CASE [CASE ...]  [-o DIR]     # run (or resume) cases, one at a time
+    python benchmarks/dem_protocol.py front -o DIR --base RUN --reference RUN --variants "RUN=label;..." [--settle R --front-production P --plot F]
+    python benchmarks/dem_protocol.py restitution    # two-body collisions per step (restitution recalibrated per t_c/dt)
     python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME --equal-window A0,A1 [--plot F]] [--production 50] [--window 250] [--late 500]
 
 A CASE is ``key=value`` pairs joined by commas, e.g. ``scene=pi5,e=0.9,init=theory,wall=corrected,fr=0.04,nc=50,
 T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, H = 18, box 20 x 10, psi = pi/5 or
-pi/3), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
+pi/3; ``pi5r``: the same gap and psi = pi/5 in a 10 x 5 box at the full scene's realized nu_bar), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
 stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``kn`` (a fixed k_n: the hard
 reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
 ``T`` (run length in d/V), ``seed``; ``init=cont:RUN`` starts from the last dump of the finished run ``RUN``
@@ -33,7 +35,8 @@ from pathlib import Path
 
 from lammps_inputs import runner, scene
 
-SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132}}
+SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132},
+          "pi5r": {"psi": math.pi / 5, "Lx": 10.0, "Lz": 5.0}}   # reduced box, the full scene's realized nu_bar
 DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",
             "T": "800", "seed": "1", "extend": ""}
 
@@ -65,9 +68,19 @@ def case_name(c: dict) -> str:
     return f"{c['scene']}_e{float(c['e']):g}_{init}_{stiff}_nc{float(c['nc']):g}_T{float(c['T']):g}_s{c['seed']}"
 
 
+def scene_geometry(name: str) -> dict:
+    """psi, box and N or nu_bar of a named scene (a reduced box keeps the full scene's realized nu_bar)."""
+    from benchmarks._scenes import density
+
+    g = {"Lx": 20.0, "Lz": 10.0, **SCENES[name]}
+    if "N" not in g:
+        g.update(density(g["psi"], g["Lx"] * g["Lz"] / 200.0))
+    return g
+
+
 def scene_params(c: dict) -> dict:
     T = float(c["T"])
-    return dict(e=float(c["e"]), H=18.0, Lx=20.0, Lz=10.0, **SCENES[c["scene"]],
+    return dict(e=float(c["e"]), H=18.0, **scene_geometry(c["scene"]),
                 init="linear" if c["init"].startswith("cont:") else c["init"],
                 theory_wall=c["wall"], seed=int(c["seed"]), kn=float(c["kn"]) if c["kn"] else None,
                 fr_tol=float(c["fr"]), nc=float(c["nc"]), t_max=T, t_production=10.0, steady_window=100.0,
@@ -145,9 +158,31 @@ def run_case(c: dict, out: Path) -> dict:
     return st
 
 
+def restitution_per_step(e_values=(0.9, 0.7), ncs=(50, 30, 20, 15), kn=935.6):
+    """The step axis's restitution: real LAMMPS two-body collisions (tests/test_restitution.py's experiments, 12
+    onset phases per kind) with the dashpots recalibrated for each t_c/dt, and without the calibration."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+    from test_restitution import _run_collisions
+
+    from lammps_inputs.contact import contact_model
+
+    print(f"# restitution per step (k_n = {kn:g}; scale-free in k_n): phase-averaged e (12 phases) per collision kind, "
+          f"calibrated / uncalibrated dashpot, and the phase scatter (sd) of the calibrated one")
+    print("| e | t_c/dt | flow-flow | flow-glued still | flow-glued moving | flow-flat wall | phase sd |")
+    print("|---|---|---|---|---|---|---|")
+    for e in e_values:
+        for nc in ncs:
+            m, _ = _run_collisions(contact_model(e, kn=kn, nc=nc))
+            r, _ = _run_collisions(contact_model(e, kn=kn, nc=nc, calibrate=False))
+            cells = [f"{m[k].mean():.5f} / {r[k].mean():.5f}" for k in ("flow", "glued", "glued_moving", "wall")]
+            print(f"| {e:g} | {nc:g} | " + " | ".join(cells) + f" | {max(v.std() for v in m.values()):.4f} |")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("cmd", choices=["run", "table"])
+    ap.add_argument("cmd", choices=["run", "table", "front", "restitution"])
     ap.add_argument("cases", nargs="*")
     ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/runs")
     ap.add_argument("--reference", default=None)
@@ -159,12 +194,29 @@ def main(argv=None):
     ap.add_argument("--pairs", default=None, help="RUN:a0:a1=RUN:a0:a1;...: windows of two runs compared")
     ap.add_argument("--trace", action="store_true", help="the slow mode per 100 d/V of every run")
     ap.add_argument("--validate-only", action="store_true", help="only the validation of the steady test (both tests)")
+    ap.add_argument("--base", default=None, help="front: the run every variant was continued from")
+    ap.add_argument("--variants", default="", help="front: RUN=label;... (the first: today's default, continued)")
+    ap.add_argument("--settle", type=float, default=50.0, help="front: re-relaxation R after the switch (d/V)")
+    ap.add_argument("--front-production", type=float, default=350.0, help="front: production P after R (d/V)")
+    ap.add_argument("--tau-from", default="500,1000", help="front: the base's stationary window for tau_int")
+    ap.add_argument("--t-steady", type=float, default=2475.0,
+                    help="front: first certification of the default protocol (long e = 0.9 run, d/V)")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
     if a.cmd == "run":
         for spec in a.cases:
             run_case(parse_case(spec), out)
+    elif a.cmd == "front":
+        from benchmarks import _protocol_front
+
+        var = [v.split("=", 1) for v in filter(None, a.variants.split(";"))]
+        labels = dict(var) | {a.reference: "reference k_n = 2e5, t_c/50"}
+        _protocol_front.front(out, a.base, a.reference, [v[0] for v in var], a.settle, a.front_production,
+                              tuple(float(x) for x in a.tau_from.split(",")), a.t_steady, a.production,
+                              default=var[0][0] if var else None, plot=a.plot, labels=labels)
+    elif a.cmd == "restitution":
+        restitution_per_step()
     else:
         from benchmarks import _protocol_table
 

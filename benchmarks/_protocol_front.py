@@ -1,0 +1,225 @@
+"""Speed against error of the DEM protocol's stiffness and step (issue 15): variants continued from one state.
+
+Every variant (and the hard reference, k_n = 2e5 at t_c/50) is a run of benchmarks/dem_protocol.py started from
+the last dump of the same finished run (``init=cont:BASE``), so each needs only a re-relaxation ``R`` after the
+switch of k_n or dt plus a production window: all are compared on the same window [R, R + P] after the switch.
+
+* Re-settling (``settle_time``): per ``bin`` d/V after the switch, T_mean, tau/sigma, the mean wall slip u_w and the
+  central-half mass fraction X (core compaction); settled from the first bin after which every bin mean stays
+  within 3 errors (stationary sd and tau_int of the production window) of the production mean.
+* Errors (``window_stats``): per slice, sd sqrt(2 tau_int / L) with sd from the run's own window and tau_int from a
+  long stationary window of the base run (``tau_from``; a 120 d/V window cannot resolve tau_int ~ 50 d/V);
+  scalars likewise, tau/sigma through its linearised residual series (a - r b)/<b>.
+* Cost: CPU s per d/V of each run (LAMMPS CPU over its length, this box); CPU to a certified steady profile plus
+  production = that rate x (t_s + P_protocol), t_s the first certification of the default protocol measured on the
+  long runs (the variants do not change the physical slow mode that sets t_s; stated, not measured per variant).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from benchmarks._protocol_table import FIELDS, load
+from lammps_inputs import deck as _deck, runner, steady
+from lammps_inputs.formats import SPHERE_VOLUME
+
+SCALARS = ("T_mean", "tau_over_sigma", "u_w")
+
+
+def _series(s: dict, sc: dict, sel: np.ndarray) -> dict:
+    """Per-sample fields (nu, u, T per slice) and scalar series on the samples ``sel``."""
+    d = sc["deck"]
+    vol = sc["wall_area"] * (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
+    occ = np.nonzero(np.asarray(s["count"]).mean(axis=0) >= 1.0)[0]
+    c = np.asarray(s["count"], float)[sel]
+    U = np.nan_to_num(np.asarray(s["ux"], float)[sel])
+    a = np.asarray(s["tau_bottom"])[sel] + np.asarray(s["tau_top"])[sel]
+    b = np.asarray(s["sigma_bottom"])[sel] + np.asarray(s["sigma_top"])[sel]
+    ns = c.shape[1]
+    q = ns // 4
+    return {"nu": c * SPHERE_VOLUME / vol, "u": U, "T": np.nan_to_num(np.asarray(s["T_slice"], float)[sel]),
+            "count": c, "occ": occ, "T_mean": np.asarray(s["T_mean"])[sel], "u_w": 0.5 * (U[:, occ[0]] + 1.0 - U[:, occ[-1]]),
+            "tau_sum": a, "sigma_sum": b, "X": c[:, q:ns - q].sum(axis=1) / np.maximum(c.sum(axis=1), 1)}
+
+
+def _sel(s: dict, t0: float, t1: float) -> np.ndarray:
+    t = np.asarray(s["t"])
+    return (t > t0 + 1e-12) & (t <= t1 + 1e-12)
+
+
+def _ratio_residual(a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
+    """r = <a>/<b> and the linearised residual (a - r b)/<b> whose mean's error is the error of r."""
+    r = float(a.mean() / b.mean())
+    return r, (a - r * b) / b.mean()
+
+
+def autocorr_times(s: dict, sc: dict, t0: float, t1: float) -> dict:
+    """tau_int per slice (nu, u, T) and of the scalar series on the stationary window (t0, t1]."""
+    sel = _sel(s, t0, t1)
+    dts = float(np.mean(np.diff(np.asarray(s["t"])[sel])))
+    x = _series(s, sc, sel)
+    out = {k: np.array([steady.autocorr_time(x[k][:, j], dts) if x[k][:, j].std() > 0 else dts
+                        for j in range(x[k].shape[1])]) for k in FIELDS}
+    out["T_mean"] = steady.autocorr_time(x["T_mean"], dts)
+    out["u_w"] = steady.autocorr_time(x["u_w"], dts)
+    out["tau_over_sigma"] = steady.autocorr_time(_ratio_residual(x["tau_sum"], x["sigma_sum"])[1], dts)
+    out["X"] = steady.autocorr_time(x["X"], dts)
+    return out
+
+
+def window_stats(s: dict, sc: dict, t0: float, t1: float, tau: dict) -> dict:
+    """Mean profile (nu, u, T: count-weighted) and scalars on (t0, t1] with errors sd sqrt(2 tau_int / L)."""
+    sel = _sel(s, t0, t1)
+    L = t1 - t0
+    x = _series(s, sc, sel)
+    c = x["count"]
+    n = c.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fields = {"nu": x["nu"].mean(axis=0), "u": (c * x["u"]).sum(0) / n, "T": (c * x["T"]).sum(0) / n}
+    errors = {k: x[k].std(axis=0) * np.sqrt(2.0 * tau[k] / L) for k in FIELDS}
+    r, res = _ratio_residual(x["tau_sum"], x["sigma_sum"])
+    scal = {"T_mean": (float(x["T_mean"].mean()), float(x["T_mean"].std() * math.sqrt(2 * tau["T_mean"] / L))),
+            "u_w": (float(x["u_w"].mean()), float(x["u_w"].std() * math.sqrt(2 * tau["u_w"] / L))),
+            "tau_over_sigma": (r, float(res.std() * math.sqrt(2 * tau["tau_over_sigma"] / L)))}
+    sig = {"sigma_bottom": float(np.mean(np.asarray(s["sigma_bottom"])[sel])),
+           "sigma_top": float(np.mean(np.asarray(s["sigma_top"])[sel]))}
+    return {"fields": fields, "errors": errors, "scalars": scal, "occ": x["occ"], "sigma": sig}
+
+
+def compare(a: dict, b: dict) -> dict:
+    """chi^2/slice and max|z| of a against b per field (occupied slices); scalars: (rel. diff, its error, z)."""
+    out = {}
+    occ = a["occ"]
+    for k in FIELDS:
+        z = (a["fields"][k] - b["fields"][k])[occ] / np.hypot(a["errors"][k], b["errors"][k])[occ]
+        z = z[np.isfinite(z)]
+        out[k] = (float(np.mean(z * z)), float(np.max(np.abs(z))))
+    for k in SCALARS:
+        (m, e), (mb, eb) = a["scalars"][k], b["scalars"][k]
+        out[k] = ((m - mb) / mb, math.hypot(e, eb) / abs(mb), (m - mb) / math.hypot(e, eb))
+    return out
+
+
+def settle_time(s: dict, sc: dict, R_max: float, t_end: float, tau: dict, width: float = 10.0) -> tuple[float, dict]:
+    """First bin start after which every ``width``-bin mean of T_mean, tau/sigma, u_w and X stays within 3 errors
+    of the mean over [R_max, t_end] (errors of a bin: sd sqrt(2 tau_int / width), tau_int at least width/2 is
+    not assumed: the bin error is capped below by the sd/sqrt(samples)); and the bin table."""
+    ref = _series(s, sc, _sel(s, R_max, t_end))
+    edges = np.arange(0.0, t_end - width + 1e-9, width)
+    rows = {k: [] for k in ("T_mean", "tau_over_sigma", "u_w", "X")}
+    bad_until = 0.0
+    for a0 in edges:
+        x = _series(s, sc, _sel(s, a0, a0 + width))
+        vals = {"T_mean": x["T_mean"].mean(), "u_w": x["u_w"].mean(), "X": x["X"].mean(),
+                "tau_over_sigma": x["tau_sum"].mean() / x["sigma_sum"].mean()}
+        for k, v in vals.items():
+            if k == "tau_over_sigma":
+                m, res = _ratio_residual(ref["tau_sum"], ref["sigma_sum"])
+                sd = res.std()
+            else:
+                m, sd = ref[k].mean(), ref[k].std()
+            err = sd * math.sqrt(2.0 * max(tau[k], 0.1) / width)
+            rows[k].append((float(v), float((v - m) / err)))
+            if abs((v - m) / err) > 3.0:
+                bad_until = a0 + width
+    return bad_until, {"t": edges, **rows}
+
+
+def cpu_per_unit(st: dict, s: dict) -> float:
+    """LAMMPS CPU s per d/V of the run."""
+    return float(st["cpu_seconds"]) / float(np.asarray(s["t"])[-1])
+
+
+def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: float, tau_from: tuple[float, float],
+          t_s: float, P_protocol: float, default: str | None = None, plot=None, labels=None) -> list[dict]:
+    """The table of the module docstring (printed) and, with ``plot``, CPU against error; costs relative to the
+    run ``default`` (today's defaults continued the same way)."""
+    bst, bsc, bs = load(out / base)
+    tau = autocorr_times(bs, bsc, *tau_from)
+    runs = {}
+    for name in [ref] + variants:
+        st, sc, s = load(out / name)
+        if float(np.asarray(s["t"])[-1]) < R + P - 0.5:
+            print(f"# {name}: run to t = {float(np.asarray(s['t'])[-1]):.0f} only (< R + P = {R + P:g}): left out")
+            continue
+        runs[name] = (st, sc, s)
+    if ref not in runs:
+        print(f"# reference {ref} not finished: no front")
+        return []
+    w = {n: window_stats(s, sc, R, R + P, tau) for n, (st, sc, s) in runs.items()}
+    cpu0 = None
+    rows = []
+    for n, (st, sc, s) in runs.items():
+        cpu = cpu_per_unit(st, s)
+        y = _deck.slice_centres(sc["H"], sc["deck"]["n_slices"])
+        stiff = runner.stiffness_check(dict(w[n]["fields"], y=y), w[n]["sigma"], None, sc["kn"], 0.05, 1e5)
+        tset, trace = settle_time(s, sc, R, float(np.asarray(s["t"])[-1]), tau)
+        row = {"name": n, "label": (labels or {}).get(n, n), "kn": sc["kn"], "nc": sc["contact"]["nc"], "dt": sc["dt"],
+               "cpu_per": cpu, "cpu_to": cpu * (t_s + P_protocol), "settle": tset, "trace": trace,
+               "fr": stiff["max_1_minus_fr"], "kos": stiff["min_kn_over_sigma"], "e_mean": sc["contact"].get("e_mean"),
+               "vs_ref": compare(w[n], w[ref]) if n != ref else None, "stats": w[n]}
+        rows.append(row)
+        if n == default:
+            cpu0 = cpu
+    _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0)
+    if plot:
+        _plot_front(rows, ref, plot, t_s, P_protocol)
+    return rows
+
+
+def _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0):
+    print(f"# every run continued from the same state; window [R, R + P] = [{R:g}, {R + P:g}] d/V after the switch; "
+          f"errors sd sqrt(2 tau_int / P), tau_int from the base run's t = {tau_from[0]:g}-{tau_from[1]:g}; chi2/slice / "
+          f"max|z| against the reference {ref}; scalars: relative difference +- error (z)")
+    print(f"# CPU to certified + production = CPU s per d/V x (t_s + P) = x ({t_s:g} + {P_protocol:g}) d/V (t_s: the default "
+          f"protocol's first certification on the long e = 0.9 run, the same for every variant); 'settle' = re-settling "
+          f"time after the switch (T_mean, tau/sigma, u_w, core X bins of 10 d/V within 3 errors)")
+    print("| variant | k_n | t_c/dt | CPU s per d/V | x default | CPU to certified + P | settle (d/V) | max(1-f_r) | "
+          "min k_n/sigma | nu | u | T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        c = r["vs_ref"]
+        cmp_ = (" | ".join(f"{c[k][0]:.2f} / {c[k][1]:.1f}" for k in FIELDS) + " | "
+                + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} % ({c[k][2]:+.1f})" for k in SCALARS)) if c else \
+            " | ".join(["(reference)"] * 3) + " | " + " | ".join(
+                f"{r['stats']['scalars'][k][0]:.4g} +- {100 * r['stats']['scalars'][k][1] / abs(r['stats']['scalars'][k][0]):.1f} %"
+                for k in SCALARS)
+        rel = f"{r['cpu_per'] / cpu0:.2f}" if cpu0 else "-"
+        print(f"| {r['label']} | {r['kn']:.4g} | {r['nc']:g} | {r['cpu_per']:.3f} | {rel} | {r['cpu_to']:.0f} | "
+              f"{r['settle']:.0f} | {r['fr']:.3f} | {r['kos']:.3g} | {cmp_} |")
+
+
+def _plot_front(rows, ref, path, t_s, P_protocol):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from benchmarks._figures import save_figure
+
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    for r in rows:
+        c = r["vs_ref"]
+        if c is None:
+            for ax in axs:
+                ax.axvline(r["cpu_to"], color="k", ls=":", lw=1)
+                ax.annotate("reference", (r["cpu_to"], 0), fontsize=7, rotation=90)
+            continue
+        mk = "s" if r["nc"] != 50 else "o"
+        axs[0].scatter(r["cpu_to"], max(c[k][0] for k in FIELDS), marker=mk, label=r["label"])
+        axs[1].errorbar([r["cpu_to"]] * 3, [100 * abs(c[k][0]) for k in SCALARS], yerr=[100 * c[k][1] for k in SCALARS],
+                        fmt="none", ecolor="0.7")
+        for k, m in zip(SCALARS, ("o", "^", "v")):
+            axs[1].scatter(r["cpu_to"], 100 * abs(c[k][0]), marker=m, s=18,
+                           color=axs[0].collections[-1].get_facecolor()[0])
+    axs[0].axhline(1.0, color="0.6", lw=0.8)
+    axs[0].set_ylabel("max chi^2/slice of nu, u, T against the reference")
+    axs[1].set_ylabel("|rel. diff.| (%) of T_mean (o), tau/sigma (^), u_w (v)")
+    for ax in axs:
+        ax.set_xscale("log")
+        ax.set_xlabel(f"CPU s (this box) to certified + production: rate x ({t_s:g} + {P_protocol:g}) d/V")
+    axs[0].legend(fontsize=7)
+    fig.suptitle(f"stiffness and step against the hard reference ({ref}); shared 2-core machine, LAMMPS CPU s")
+    save_figure(fig, path)
