@@ -102,12 +102,13 @@ def compare(a: dict, b: dict) -> dict:
     return out
 
 
-def settle_time(s: dict, sc: dict, R_max: float, t_end: float, tau: dict, width: float = 10.0) -> tuple[float, dict]:
+def settle_time(s: dict, sc: dict, R_max: float, t_end: float, tau: dict, width: float = 10.0,
+                t0: float = 0.0) -> tuple[float, dict]:
     """First bin start after which every ``width``-bin mean of T_mean, tau/sigma, u_w and X stays within 3 errors
     of the mean over [R_max, t_end] (errors of a bin: sd sqrt(2 tau_int / width), tau_int at least width/2 is
-    not assumed: the bin error is capped below by the sd/sqrt(samples)); and the bin table."""
-    ref = _series(s, sc, _sel(s, R_max, t_end))
-    edges = np.arange(0.0, t_end - width + 1e-9, width)
+    not assumed); times from the switch at ``t0``; and the bin table."""
+    ref = _series(s, sc, _sel(s, t0 + R_max, t_end))
+    edges = np.arange(t0, t_end - width + 1e-9, width)
     rows = {k: [] for k in ("T_mean", "tau_over_sigma", "u_w", "X")}
     bad_until = 0.0
     for a0 in edges:
@@ -123,8 +124,8 @@ def settle_time(s: dict, sc: dict, R_max: float, t_end: float, tau: dict, width:
             err = sd * math.sqrt(2.0 * max(tau[k], 0.1) / width)
             rows[k].append((float(v), float((v - m) / err)))
             if abs((v - m) / err) > 3.0:
-                bad_until = a0 + width
-    return bad_until, {"t": edges, **rows}
+                bad_until = a0 + width - t0
+    return bad_until, {"t": edges - t0, **rows}
 
 
 def cpu_per_unit(st: dict, s: dict) -> float:
@@ -138,32 +139,37 @@ def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: floa
     run ``default`` (today's defaults continued the same way)."""
     bst, bsc, bs = load(out / base)
     tau = autocorr_times(bs, bsc, *tau_from)
-    runs = {}
-    for name in [ref] + variants:
+    runs, t0 = {}, {}
+    for spec in [ref] + list(variants):
+        name, _, off = spec.partition("@")     # RUN@t0: a run whose switch (continuation) happened at t = t0
+        t0[name] = float(off or 0.0)
         st, sc, s = load(out / name)
-        if float(np.asarray(s["t"])[-1]) < R + P - 0.5:
+        if float(np.asarray(s["t"])[-1]) < t0[name] + R + P - 0.5:
             print(f"# {name}: run to t = {float(np.asarray(s['t'])[-1]):.0f} only (< R + P = {R + P:g}): left out")
             continue
         runs[name] = (st, sc, s)
+    ref = ref.partition("@")[0]
     if ref not in runs:
         print(f"# reference {ref} not finished: no front")
         return []
-    w = {n: window_stats(s, sc, R, R + P, tau) for n, (st, sc, s) in runs.items()}
+    w = {n: window_stats(s, sc, t0[n] + R, t0[n] + R + P, tau) for n, (st, sc, s) in runs.items()}
     cpu0 = None
     rows = []
     for n, (st, sc, s) in runs.items():
         cpu = cpu_per_unit(st, s)
         y = _deck.slice_centres(sc["H"], sc["deck"]["n_slices"])
         stiff = runner.stiffness_check(dict(w[n]["fields"], y=y), w[n]["sigma"], None, sc["kn"], 0.05, 1e5)
-        tset, trace = settle_time(s, sc, R, float(np.asarray(s["t"])[-1]), tau)
+        tset, trace = settle_time(s, sc, R, float(np.asarray(s["t"])[-1]), tau, t0=t0[n])
         row = {"name": n, "label": (labels or {}).get(n, n), "kn": sc["kn"], "nc": sc["contact"]["nc"], "dt": sc["dt"],
                "cpu_per": cpu, "cpu_to": cpu * (t_s + P_protocol), "settle": tset, "trace": trace,
                "fr": stiff["max_1_minus_fr"], "kos": stiff["min_kn_over_sigma"], "e_mean": sc["contact"].get("e_mean"),
                "vs_ref": compare(w[n], w[ref]) if n != ref else None, "stats": w[n]}
         rows.append(row)
-        if n == default:
+        if n == default.partition("@")[0]:
             cpu0 = cpu
     _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0)
+    print(f"# null (base run, default parameters): {null_pairs(bs, bsc, tau_from[0], tau_from[1], P, tau)}")
+    _print_settle(rows)
     if plot:
         _plot_front(rows, ref, plot, t_s, P_protocol)
     return rows
@@ -189,6 +195,32 @@ def _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0):
         rel = f"{r['cpu_per'] / cpu0:.2f}" if cpu0 else "-"
         print(f"| {r['label']} | {r['kn']:.4g} | {r['nc']:g} | {r['cpu_per']:.3f} | {rel} | {r['cpu_to']:.0f} | "
               f"{r['settle']:.0f} | {r['fr']:.3f} | {r['kos']:.3g} | {cmp_} |")
+
+
+def null_pairs(s: dict, sc: dict, t0: float, t1: float, P: float, tau: dict) -> str:
+    """The criterion's noise floor: every pair of non-overlapping P-windows of one run's (t0, t1] compared with the
+    same errors (independent-window statistics; the slow drift of the run included): median / max per field."""
+    wins = [window_stats(s, sc, a, a + P, tau) for a in np.arange(t0, t1 - P + 1e-9, P)]
+    cs = [compare(a, b) for i, a in enumerate(wins) for b in wins[i + 1:]]
+    if not cs:
+        return "(too short)"
+    parts = [f"{k} {np.median([c[k][0] for c in cs]):.2f} / {np.max([c[k][0] for c in cs]):.2f}" for k in FIELDS]
+    parts += [f"{k} |z| {np.median([abs(c[k][2]) for c in cs]):.1f} / {np.max([abs(c[k][2]) for c in cs]):.1f}"
+              for k in SCALARS]
+    return f"{len(wins)} windows of {P:g} d/V in t = {t0:g}-{t1:g}, {len(cs)} pairs: chi2/slice " + ", ".join(parts[:3]) + \
+        "; " + ", ".join(parts[3:]) + " (median / max)"
+
+
+def _print_settle(rows, n_bins: int = 8):
+    """The first bins after the switch: bin mean and its z against the production mean."""
+    print("\n# re-settling after the switch: per 10 d/V bin, T_mean (1e-3), tau/sigma, u_w, core X: value (z against "
+          "the production mean, errors from tau_int)")
+    for r in rows:
+        tr = r["trace"]
+        cells = [f"{tr['t'][i]:.0f}: " + ", ".join(
+            f"{(1e3 if k == 'T_mean' else 1) * tr[k][i][0]:.4g} ({tr[k][i][1]:+.1f})" for k in ("T_mean", "tau_over_sigma", "u_w", "X"))
+            for i in range(min(n_bins, len(tr["t"])))]
+        print(f"{r['label']}: " + "; ".join(cells))
 
 
 def _plot_front(rows, ref, path, t_s, P_protocol):

@@ -195,7 +195,7 @@ def main(argv=None):
     ap.add_argument("--trace", action="store_true", help="the slow mode per 100 d/V of every run")
     ap.add_argument("--validate-only", action="store_true", help="only the validation of the steady test (both tests)")
     ap.add_argument("--base", default=None, help="front: the run every variant was continued from")
-    ap.add_argument("--variants", default="", help="front: RUN=label;... (the first: today's default, continued)")
+    ap.add_argument("--variants", default="", help="front: RUN[@t0]=label;... (the first: today's default, continued; @t0: switched at t = t0)")
     ap.add_argument("--settle", type=float, default=50.0, help="front: re-relaxation R after the switch (d/V)")
     ap.add_argument("--front-production", type=float, default=350.0, help="front: production P after R (d/V)")
     ap.add_argument("--tau-from", default="500,1000", help="front: the base's stationary window for tau_int")
@@ -211,7 +211,7 @@ def main(argv=None):
         from benchmarks import _protocol_front
 
         var = [v.split("=", 1) for v in filter(None, a.variants.split(";"))]
-        labels = dict(var) | {a.reference: "reference k_n = 2e5, t_c/50"}
+        labels = {k.partition("@")[0]: v for k, v in var} | {a.reference: "reference k_n = 2e5, t_c/50"}
         _protocol_front.front(out, a.base, a.reference, [v[0] for v in var], a.settle, a.front_production,
                               tuple(float(x) for x in a.tau_from.split(",")), a.t_steady, a.production,
                               default=var[0][0] if var else None, plot=a.plot, labels=labels)

@@ -28,3 +28,41 @@ def test_restitution_recalibrated_per_step(e, nc):
     if e < 0.8:   # the calibration does something at this step
         raw, _ = _run_collisions(contact_model(e, kn=935.6, nc=nc, calibrate=False))
         assert abs(raw["flow"].mean() - e) > 2e-3
+
+
+def _ar1_run(rng, n=4000, ns=20, rho=0.95, shift_u=0.0):
+    """A synthetic stationary run (runner series layout) with AR(1) noise of correlation time ~ 1/(1 - rho) samples."""
+    from scipy.signal import lfilter
+
+    def ar1(shape, sd):
+        w = rng.normal(0, sd * np.sqrt(1 - rho ** 2), shape)
+        w[0] = rng.normal(0, sd, shape[1:])
+        return lfilter([1.0], [1.0, -rho], w, axis=0)
+    y = (np.arange(ns) + 0.5) / ns
+    s = {"t": 0.2 * np.arange(1, n + 1), "count": 50.0 + ar1((n, ns), 3.0), "ux": y + shift_u + ar1((n, ns), 0.02),
+         "T_slice": 2e-3 + ar1((n, ns), 2e-4), "T_mean": 2e-3 + ar1((n, 1), 5e-5)[:, 0]}
+    for k in ("tau_bottom", "tau_top"):
+        s[k] = 1e-3 + ar1((n, 1), 2e-4)[:, 0]
+    for k in ("sigma_bottom", "sigma_top"):
+        s[k] = 4e-3 + ar1((n, 1), 4e-4)[:, 0]
+    sc = {"deck": {"slice_lo": 0.0, "slice_hi": float(ns), "n_slices": ns}, "wall_area": 50.0}
+    return s, sc
+
+
+def test_front_errors_from_tau_int_calibrated_on_stationary_runs():
+    from benchmarks import _protocol_front as F
+
+    rng = np.random.default_rng(3)
+    chis = []
+    for rep in range(6):
+        (a, sc), (b, _) = _ar1_run(rng), _ar1_run(rng)
+        tau = F.autocorr_times(a, sc, 0.0, 800.0)
+        assert 2.0 < np.median(tau["u"]) < 8.0          # 1/(1 - rho) samples of 0.2 -> tau_int ~ 3.9 d/V
+        c = F.compare(F.window_stats(a, sc, 0.0, 800.0, tau), F.window_stats(b, sc, 0.0, 800.0, tau))
+        chis += [c[k][0] for k in F.FIELDS]
+        assert all(abs(c[k][2]) < 4.0 for k in F.SCALARS)
+    assert 0.6 < np.mean(chis) < 1.5, chis               # honest errors: chi^2/slice ~ 1 between replicas
+    (a, sc), (b, _) = _ar1_run(rng), _ar1_run(rng, shift_u=0.01)   # u shifted by ~ 5 errors of a slice
+    tau = F.autocorr_times(a, sc, 0.0, 800.0)
+    c = F.compare(F.window_stats(b, sc, 0.0, 800.0, tau), F.window_stats(a, sc, 0.0, 800.0, tau))
+    assert c["u"][0] > 10.0 and c["nu"][0] < 3.0
