@@ -12,7 +12,8 @@ stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``k
 reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
 ``T`` (run length in d/V), ``seed``; ``init=cont:RUN`` starts from the last dump of the finished run ``RUN``
 (a directory name under the output folder; same scene and seed, another e: continuation in e);
-``extend=RUN,T=...`` runs a copy of the finished run ``RUN`` on to ``T``.  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
+``extend=RUN,T=...`` runs a copy of the finished run ``RUN`` on to ``T``; ``tag`` (optional) is appended to the
+initial-state part of the name (two continuations of one e from different runs).  The axes of the issue: the stiffness ladder (``fr`` 0.005 ... 0.08 and the
 ``k_n/sigma`` floor, ``fr=0.5``), the step (``nc`` 50, 30, 20, 15), the initial state (``init``/``wall``).
 
 Every case runs with a FIXED length ``T`` (``steady_check`` false, no dumps but two at the end): the protocol is
@@ -38,7 +39,7 @@ from lammps_inputs import runner, scene
 SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132},
           "pi5r": {"psi": math.pi / 5, "Lx": 10.0, "Lz": 5.0}}   # reduced box, the full scene's realized nu_bar
 DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",
-            "T": "800", "seed": "1", "extend": ""}
+            "T": "800", "seed": "1", "extend": "", "tag": ""}
 
 
 def parse_key_values(spec: str, defaults: dict) -> dict:
@@ -65,7 +66,8 @@ def case_name(c: dict) -> str:
     init = c["init"] + (f"-{c['wall']}" if c["init"] == "theory" else "")
     if c["init"].startswith("cont:"):
         init = "cont-e" + c["init"][5:].split("_e")[1].split("_")[0]
-    return f"{c['scene']}_e{float(c['e']):g}_{init}_{stiff}_nc{float(c['nc']):g}_T{float(c['T']):g}_s{c['seed']}"
+    tag = f"-{c['tag']}" if c["tag"] else ""
+    return f"{c['scene']}_e{float(c['e']):g}_{init}{tag}_{stiff}_nc{float(c['nc']):g}_T{float(c['T']):g}_s{c['seed']}"
 
 
 def scene_geometry(name: str) -> dict:
