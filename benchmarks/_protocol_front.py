@@ -143,6 +143,9 @@ def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: floa
     for spec in [ref] + list(variants):
         name, _, off = spec.partition("@")     # RUN@t0: a run whose switch (continuation) happened at t = t0
         t0[name] = float(off or 0.0)
+        if not (out / name / "run.json").exists() or not (out / name / "chunks" / "data.0.npz").exists():
+            print(f"# {name}: not run (CPU budget / deadline)")
+            continue
         st, sc, s = load(out / name)
         if float(np.asarray(s["t"])[-1]) < t0[name] + R + P - 0.5:
             print(f"# {name}: run to t = {float(np.asarray(s['t'])[-1]):.0f} only (< R + P = {R + P:g}): left out")

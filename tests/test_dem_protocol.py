@@ -66,3 +66,16 @@ def test_front_errors_from_tau_int_calibrated_on_stationary_runs():
     tau = F.autocorr_times(a, sc, 0.0, 800.0)
     c = F.compare(F.window_stats(b, sc, 0.0, 800.0, tau), F.window_stats(a, sc, 0.0, 800.0, tau))
     assert c["u"][0] > 10.0 and c["nu"][0] < 3.0
+
+
+def test_reduced_scene_keeps_the_full_scenes_concentration_and_names_continuations():
+    from benchmarks import dem_protocol as D
+    from lammps_inputs.geometry import build_geometry
+
+    g = D.scene_geometry("pi5r")
+    full = build_geometry(D.SCENES["pi5"]["psi"], 18.0, 20.0, 10.0, N=3132)
+    assert (g["Lx"], g["Lz"]) == (10.0, 5.0) and abs(g["nu_bar"] - float(full.nu_bar)) < 1e-12
+    c = "scene=pi5r,init=cont:pi5r_e0.9_cont-e0.9_kn200000_nc50_T120_s1,fr=0.05,T=120"
+    assert D.case_name(D.parse_case(c)) != D.case_name(D.parse_case(c + ",tag=of-kn2e5"))
+    with pytest.raises(ValueError, match="'colour'"):
+        D.parse_case("colour=red")
