@@ -172,6 +172,8 @@ def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: floa
             cpu0 = cpu
     _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0)
     print(f"# null (base run, default parameters): {null_pairs(bs, bsc, tau_from[0], tau_from[1], P, tau)}")
+    if default and default.partition("@")[0] in w:
+        _print_against(rows, w, default.partition("@")[0])
     _print_settle(rows)
     if plot:
         _plot_front(rows, ref, plot, t_s, P_protocol)
@@ -212,6 +214,20 @@ def null_pairs(s: dict, sc: dict, t0: float, t1: float, P: float, tau: dict) -> 
               for k in SCALARS]
     return f"{len(wins)} windows of {P:g} d/V in t = {t0:g}-{t1:g}, {len(cs)} pairs: chi2/slice " + ", ".join(parts[:3]) + \
         "; " + ", ".join(parts[3:]) + " (median / max)"
+
+
+def _print_against(rows, w, default):
+    """Every run against today's default continued the same way: the step's (or stiffness's) own effect."""
+    print(f"\n# against the default run ({default}) on the same window: chi2/slice / max|z| of nu, u, T; scalars "
+          f"relative difference +- error (z)")
+    print("| variant | nu | u | T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        if r["name"] == default:
+            continue
+        c = compare(w[r["name"]], w[default])
+        print(f"| {r['label']} | " + " | ".join(f"{c[k][0]:.2f} / {c[k][1]:.1f}" for k in FIELDS) + " | "
+              + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} % ({c[k][2]:+.1f})" for k in SCALARS) + " |")
 
 
 def _print_settle(rows, n_bins: int = 8):

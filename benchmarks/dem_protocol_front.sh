@@ -8,7 +8,7 @@ REF=${C}_kn200000_nc50_T120_s1
 VAR="${C}_fr0.05_nc50_T120_s1=default: floor k_n 936, t_c/50;${BASE}_to1000@500=default, exact restart (no dump rewrite);${C}-of-kn2e5_fr0.05_nc50_T120_s1=default continued from the reference's state"
 VAR="$VAR;${C}_fr0.05_nc30_T120_s1=t_c/30;${C}_fr0.05_nc20_T120_s1=t_c/20;${C}_fr0.05_nc15_T120_s1=t_c/15"
 VAR="$VAR;${C}_kn59386_nc50_T120_s1=fr_tol 0.5 %: k_n 59386;${C}_kn14697.7_nc50_T120_s1=fr_tol 1 %: k_n 14698;${C}_kn3600.56_nc50_T120_s1=fr_tol 2 %: k_n 3601"
-VAR="$VAR;${C}_kn541.359_nc50_T120_s1=fr_tol 5 % without the floor: k_n 541;${C}_kn198.323_nc50_T120_s1=fr_tol 8 % without the floor: k_n 198"
+VAR="$VAR;${C}_kn3600.56_nc20_T120_s1=combination: k_n 3601 (fr_tol 2 %) at t_c/20;${C}_kn541.359_nc50_T120_s1=fr_tol 5 % without the floor: k_n 541;${C}_kn198.323_nc50_T120_s1=fr_tol 8 % without the floor: k_n 198"
 {
 cat benchmarks/results/dem_protocol_front.header
 echo
