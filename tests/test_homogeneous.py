@@ -152,6 +152,17 @@ def test_homogeneous_box_checks(tmp_path):
     # resume: a finished run is not rerun
     st = run_point(tmp_path / "pt", None, log=lambda s: None)
     assert st["finished"]
+    # summary CLI on the real point: a single seed at nu = 0.3 carries the shipped dense-band replica factor
+    from granpost.homogeneous import (REPLICA_SEEDS_FILE, main, read_summary, replica_calibration,
+                                      write_point_h5)
+
+    write_point_h5(m, tmp_path / "pt.h5")
+    assert main(["summary", str(tmp_path / "pt.h5"), "-o", str(tmp_path / "s.csv")]) == 0
+    (row,) = read_summary(tmp_path / "s.csv")
+    F = replica_calibration(read_summary(REPLICA_SEEDS_FILE))[1]
+    assert math.isclose(row["T_err_block"], sc["T"][1], rel_tol=1e-5)
+    assert math.isclose(row["T_err"], sc["T"][1] * max(1.0, F["T"]["F"]), rel_tol=1e-5)
+    assert "[0.25, 0.66)" in row["err_calibration"] and row["replicas"] == 1
 
 
 def test_frictional_box_symmetric_stress_and_energy(tmp_path):
@@ -218,6 +229,27 @@ def test_contact_history_survives_box_flip(tmp_path):
     assert np.median(jump) < 2 * np.median(base) + 0.01
 
 
+def test_q6_flags_fcc_not_a_sheared_gas():
+    """Steinhardt Q6 through the periodic images of a tilted box: an fcc crystal (nearest neighbours at d, box
+    tilted by one lattice vector) gives the fcc value 0.5745 and solid fraction 1, far above the ordered flag;
+    random positions at nu = 0.5 give Q6 ~ 1/sqrt(bonds) and no solid-like sphere."""
+    from granpost.homogeneous import ORDER_Q6, q6_order
+
+    a, n = math.sqrt(2.0), 4                                         # fcc cube edge for nearest neighbours at d = 1
+    cell = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    grid = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)], float)
+    x = ((grid[:, None, :] + cell[None]) * a).reshape(-1, 3)
+    L = n * a
+    fcc = q6_order(dict(x=x, boxlo=np.zeros(3), boxhi=np.full(3, L), xy=a, xz=0.0, yz=0.0))
+    assert abs(fcc["Q6"] - 0.5745) < 0.002 and fcc["solid_fraction"] == 1.0 and fcc["n_bonds"] == 12 * len(x)
+    rng = np.random.default_rng(3)
+    N = len(x)
+    Lg = (N * math.pi / 6 / 0.5) ** (1 / 3)
+    gas = q6_order(dict(x=rng.uniform(0, Lg, (N, 3)), boxlo=np.zeros(3), boxhi=np.full(3, Lg), xy=0.0, xz=0.0,
+                        yz=0.0))
+    assert gas["Q6"] < 3 / math.sqrt(gas["n_bonds"]) < ORDER_Q6 and gas["solid_fraction"] < 0.05
+
+
 def test_bad_point_named():
     """Bad input names the field and its range."""
     from lammps_inputs.homogeneous import points_from_config
@@ -230,19 +262,89 @@ def test_bad_point_named():
         points_from_config({"mode": "pressure", "sigma_dK": [-1.0]})
 
 
-def test_combine_seeds_scales_errors_by_replica_scatter():
-    """Two seeds of one point: mean value; error sqrt(mean err^2/R) x max(1, F) with F from their scatter."""
-    from granpost.homogeneous import SUMMARY_COLUMNS, combine_seeds
+def _row(**kw):
+    """A summary row: every column 1.0 except the given ones; X_err given -> X_err_block the same raw error."""
+    from granpost.homogeneous import SUMMARY_COLUMNS
 
-    base = {k: 1.0 for k in SUMMARY_COLUMNS}
-    base.update(mode="nu", status="steady", e=0.7, mu=0.0, nu=0.3, kn=1e4, replicas=1)
-    a = dict(base, T=1.0, T_err=0.01)
-    b = dict(base, T=1.1, T_err=0.01, status="not_steady")
+    r = {k: 1.0 for k in SUMMARY_COLUMNS}
+    r.update(mode="nu", status="steady", e=0.7, mu=0.0, nu=0.3, kn=1e4, replicas=1, err_calibration="block")
+    r.update(kw)
+    r.update({k + "_block": v for k, v in kw.items() if k.endswith("_err")})
+    return r
+
+
+def test_combine_seeds_scales_errors_by_replica_scatter():
+    """Two seeds of one point, one drifting (status not_steady, the worst, wins): mean value; error
+    sqrt(mean err^2/R) x max(1, F) with F from their scatter (the only replicas of the band); the block error kept
+    in T_err_block. An ordered seed keeps its point out of the calibration: then the point's own F is used."""
+    from granpost.homogeneous import combine_seeds
+
+    a = _row(T=1.0, T_err=0.01, cpu_seconds=10.0)
+    b = _row(T=1.1, T_err=0.01, status="not_steady", cpu_seconds=11.0)
     (c,) = combine_seeds([a, b])
     F = math.sqrt(((0.05 / 0.01) ** 2 * 2) / 1)      # chi2 = 2 (0.05/0.01)^2, dof = 1
     assert c["replicas"] == 2 and c["status"] == "not_steady"
     assert math.isclose(c["T"], 1.05) and math.isclose(c["T_err"], 0.01 / math.sqrt(2) * F)
+    assert math.isclose(c["T_err_block"], 0.01 / math.sqrt(2))
     assert len(combine_seeds([a, dict(b, nu=0.4)])) == 2
+    (o,) = combine_seeds([a, dict(b, status="ordered")])
+    assert o["status"] == "ordered" and math.isclose(o["T_err"], c["T_err"]) and "own seeds" in o["err_calibration"]
+
+
+def test_replica_factor_pooled_per_band_calibrates_single_seeds():
+    """Dense band: seeds at nu = 0.4 (T 1.00, 1.02, 0.98; chi2 8, 2 dof) and 0.5 (1.000, 1.030; chi2 4.5, 1 dof),
+    errors 0.01 -> F_T = (12.5/3)^1/2 = 2.04 inflates a single seed at nu = 0.45 and the combined points; p scatters
+    less than its errors (F < 1) and is not shrunk; a dilute single seed (no replicas in its band) keeps its block
+    error; the same run listed twice (or rerun: other CPU time) is not a replica."""
+    from granpost.homogeneous import calibrate_errors, replica_calibration
+
+    seeds = [_row(nu=0.4, T=t, T_err=0.01, p=1.0 + 0.001 * i, p_err=0.01, cpu_seconds=float(i))
+             for i, t in enumerate((1.00, 1.02, 0.98))]
+    seeds += [_row(nu=0.5, T=t, T_err=0.01, p=1.0, p_err=0.01, cpu_seconds=float(i))
+              for i, t in enumerate((1.0, 1.03))]
+    single = _row(nu=0.45, T=2.0, T_err=0.02, p=3.0, p_err=0.03)
+    dilute = _row(nu=0.1, T=5.0, T_err=0.05)
+    # a seed read back from summary.csv (6 digits: k_n 14253.478 -> 14253.5 breaks a rounded key) is the same run
+    reread = dict(seeds[0], kn=1e4 * (1 + 3e-5), T=seeds[0]["T"] * (1 + 4e-7))
+    cal = replica_calibration(seeds + [reread, single, dilute, dict(dilute, cpu_seconds=2.0)])
+    assert set(cal) == {1}                                   # the duplicated dilute run calibrates nothing
+    FT = cal[1]["T"]
+    assert math.isclose(FT["F"], math.sqrt(12.5 / 3)) and FT["dof"] == 3 and FT["groups"] == 2
+    assert FT["F_lo"] < FT["F"] < FT["F_hi"] and FT["F_hi"] / FT["F_lo"] > 1.8     # 3 dof: a wide interval
+    assert cal[1]["p"]["F"] < 1
+    rows = {round(r["nu"], 2): r for r in calibrate_errors(seeds + [single, dilute], cal)}
+    assert math.isclose(rows[0.45]["T_err"], 0.02 * FT["F"]) and rows[0.45]["T_err_block"] == 0.02
+    assert rows[0.45]["p_err"] == 0.03 and rows[0.45]["replicas"] == 1
+    assert math.isclose(rows[0.4]["T_err"], 0.01 / math.sqrt(3) * FT["F"]) and rows[0.4]["replicas"] == 3
+    assert math.isclose(rows[0.4]["T"], 1.0)
+    assert rows[0.1]["T_err"] == 0.05 and "no replicas" in rows[0.1]["err_calibration"]
+    assert "[0.25, 0.66)" in rows[0.45]["err_calibration"]
+
+
+def test_shipped_summary_errors_carry_the_shipped_replica_calibration():
+    """The shipped per-seed replicas (real DEM, e = 0.7, mu = 0) find F_T > 1.3 in the dense band, and every
+    single-seed steady point of the shipped summary carries exactly its band's max(1, F) on T and f1; no error is
+    below its block error."""
+    from pathlib import Path
+
+    from granpost.homogeneous import (CALIBRATION_BANDS, REPLICA_SEEDS_FILE, _band, read_summary,
+                                      replica_calibration)
+
+    seeds = read_summary(REPLICA_SEEDS_FILE)
+    summary = read_summary(Path(__file__).resolve().parents[1] / "benchmarks" / "results" /
+                           "homogeneous_summary.csv")
+    cal = replica_calibration(seeds)               # (the summary's rows are combined: not seeds)
+    assert len(CALIBRATION_BANDS) - 1 == len(cal) and cal[1]["T"]["F"] > 1.3
+    checked = 0
+    for r in summary:
+        for q in ("T", "p", "f1", "f2", "L", "sigma_xy"):
+            assert r[q + "_err"] >= r[q + "_err_block"] * (1 - 1e-5)
+        if r["replicas"] == 1 and r["T_err_block"] > 0:
+            for q in ("T", "f1"):
+                want = max(1.0, cal[_band(r["nu"])][q]["F"])
+                assert math.isclose(r[q + "_err"] / r[q + "_err_block"], want, rel_tol=1e-4), (r["nu"], q)
+            checked += 1
+    assert checked >= 30
 
 
 def test_fig6_5_draws_the_homogeneous_points_beside_the_couette_slices(tmp_path):
