@@ -161,12 +161,9 @@ def run_case(c: dict, out: Path) -> dict:
 
 
 def restitution_per_step(e_values=(0.9, 0.7), ncs=(50, 30, 20, 15), kn=935.6):
-    """The step axis's restitution: real LAMMPS two-body collisions (tests/test_restitution.py's experiments, 12
+    """The step axis's restitution: real LAMMPS two-body collisions (benchmarks._collisions, the experiments of tests/test_restitution.py, 12
     onset phases per kind) with the dashpots recalibrated for each t_c/dt, and without the calibration."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-    from test_restitution import _run_collisions
+    from benchmarks._collisions import restitution_experiments as _run_collisions
 
     from lammps_inputs.contact import contact_model
 

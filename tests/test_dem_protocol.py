@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from lammps_inputs.contact import contact_model
-from test_restitution import _run_collisions
+from benchmarks._collisions import restitution_experiments as _run_collisions
 
 
 @pytest.mark.lammps

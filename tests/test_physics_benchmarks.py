@@ -55,7 +55,7 @@ def test_wallpower_lines_integrate_the_dashpot_loss_of_real_collisions(tmp_path)
     LAMMPS collisions equal the normal kinetic energy each pair class lost, class by class: flowing spheres hitting
     a bottom glued sphere (D_bottom), a moving top glued sphere (D_top), each other (Gamma), the flat planes."""
     from benchmarks.wall_energy import wallpower_lines
-    from collision_box import onset_gap, run_collision_box
+    from benchmarks._collisions import onset_gap, run_collision_box
     from lammps_inputs.contact import contact_model, interaction_commands, motion_commands
     from lammps_inputs.deck import flat_wall_fixes
 

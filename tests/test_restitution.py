@@ -20,70 +20,12 @@ import math
 import numpy as np
 import pytest
 
-from collision_box import GAP_STEPS, onset_gap, run_collision_box
+from benchmarks._collisions import K, onset_gap, restitution_experiments as _run_collisions, run_collision_box
 from lammps_inputs.contact import collision_restitution, contact_model, interaction_commands, motion_commands
 
-K = 12                       # onset phases per collision kind
 H = 6.0                      # small gap: walls at y = -1 and y = 7
 KN = 2000.0
 E_VALUES = [0.2, 0.5, 0.7, 0.92, 0.98]
-
-
-def _unit(v):
-    v = np.asarray(v, float)
-    return v / np.linalg.norm(v)
-
-
-def _run_collisions(contact, top_velocity=1.0):
-    """Build and run the collision box; return {kind: (measured e[K], phases[K])}."""
-    phases = (np.arange(K) + 0.5) / K
-    dt = contact.dt
-    w0 = 1.0                                   # normal approach speed
-    gap0 = GAP_STEPS                           # whole steps of free flight before the onset step
-    experiments = []                           # (kind, atoms [(type, pos, vel)], measure info)
-    n_ff = _unit([1.0, 0.4, 0.7])              # flow-flow line of centres
-    n_gb = _unit([0.3, 1.0, -0.2])             # from bottom glued centre to flowing centre
-    n_gt = _unit([-0.25, -1.0, 0.35])          # from top glued centre to flowing centre
-    drift = np.array([0.3, -0.1, 0.2])
-    for k, ph in enumerate(phases):
-        g = onset_gap(ph, dt, w0, gap0)        # gap at t = 0 (relative approach speed w0)
-        # flow-flow
-        c = np.array([0.0, 0.5 * H, 0.0])
-        r = 0.5 * (1.0 + g)
-        experiments.append(("flow", [(1, c - r * n_ff, drift + 0.5 * w0 * n_ff), (1, c + r * n_ff, drift - 0.5 * w0 * n_ff)],
-                            {"n": n_ff, "V": np.zeros(3)}))
-        # flow - still bottom glued sphere
-        gb = np.array([0.0, -0.5, 0.0])
-        experiments.append(("glued", [(2, gb, np.zeros(3)), (1, gb + (1.0 + g) * n_gb, -w0 * n_gb)],
-                            {"n": n_gb, "V": np.zeros(3)}))
-        # flow - moving top glued sphere (V e_x); flowing sphere moves with the wall plus -w0 n
-        gt = np.array([0.0, H + 0.5, 0.0])
-        Vt = np.array([top_velocity, 0.0, 0.0])
-        experiments.append(("glued_moving", [(3, gt, Vt), (1, gt + (1.0 + g) * n_gt, Vt - w0 * n_gt)],
-                            {"n": n_gt, "V": Vt}))
-        # flow - bottom flat wall (y = -1), with a tangential velocity
-        experiments.append(("wall", [(1, np.array([0.0, -0.5 + g, 0.0]), np.array([0.2, -w0, -0.1]))],
-                            {"n": np.array([0.0, 1.0, 0.0]), "V": np.zeros(3)}))
-        # flow - top flat wall (y = H + 1, shearing at V)
-        experiments.append(("wall_top", [(1, np.array([0.0, H + 0.5 - g, 0.0]), np.array([0.7, w0, 0.1]))],
-                            {"n": np.array([0.0, -1.0, 0.0]), "V": np.zeros(3)}))
-    lines = interaction_commands(contact, H, top_velocity=top_velocity) + motion_commands(top_velocity)
-    # long enough for the slowest (flow-glued, sqrt(2) t_c) collision to finish
-    nsteps = int(gap0 + 2) + int(math.ceil(2.0 * math.sqrt(2.0) * contact.t_c / dt)) + 20
-    ids, v = run_collision_box(contact, H, [atoms for _, atoms, _ in experiments], lines, nsteps)
-    out: dict[str, list] = {}
-    for i, (kind, atoms, info) in enumerate(experiments):
-        n, V = info["n"], info["V"]
-        if kind == "flow":
-            a, b = ids[i]
-            before = np.dot(atoms[1][2] - atoms[0][2], n)               # < 0 (approaching)
-            after = np.dot(v[b - 1] - v[a - 1], n)
-        else:
-            b = ids[i][-1]
-            before = np.dot(atoms[-1][2] - V, n)
-            after = np.dot(v[b - 1] - V, n)
-        out.setdefault(kind, []).append(-after / before)
-    return {k: np.array(x) for k, x in out.items()}, phases
 
 
 _REPLICA_KIND = {"flow": "flow", "glued": "glued", "glued_moving": "glued", "wall": "wall", "wall_top": "wall"}
