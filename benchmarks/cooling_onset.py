@@ -87,15 +87,15 @@ def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
     return out
 
 
-def run_linear(out: Path, case_json: Path, e: float, T: float) -> dict:
-    """Make (once) and run the linear start of ``--run``."""
+def run_start(out: Path, case_json: Path, e: float, T: float, init: str = "linear") -> dict:
+    """Make (once) and run the ``init`` start (linear, or the theory profile of the case's theory_wall) of ``--run``."""
     from lammps_inputs import runner, scene
 
     if not (out / "scene.json").exists():
         c = json.loads(case_json.read_text())
         p = {k: c[k] for k in ("H", "Lx", "Lz", "nu_bar", "N", "psi", "wall", "seed", "kn", "fr_tol",
                                "kn_over_sigma_min", "nc", "theory_wall")}
-        p.update(e=e, init="linear", t_max=T, t_production=10.0, steady_window=100.0, steady_check=False,
+        p.update(e=e, init=init, t_max=T, t_production=10.0, steady_window=100.0, steady_check=False,
                  production_samples=2, chunk_time=50.0)
         scene.make_scene(p, out)
     with open(out / "runner.log", "a") as logf:
@@ -137,6 +137,8 @@ def main(argv=None):
     ap.add_argument("--case", type=Path, help="--run: the workflow case.json whose scene is run")
     ap.add_argument("--e", type=float, help="--run: restitution")
     ap.add_argument("--T", type=float, default=2000.0, help="--run: run length (d/V)")
+    ap.add_argument("--init", default="linear", choices=("linear", "theory"),
+                    help="--run: initial state (theory: the case's theory_wall profile, as the sweep starts)")
     ap.add_argument("--stability", action="store_true", help="the theory's slip and linear stability per e")
     ap.add_argument("--psi", type=float, default=math.pi / 3)
     ap.add_argument("--nu-bar", type=float, default=0.44)
@@ -150,7 +152,7 @@ def main(argv=None):
     if a.run:
         if a.case is None or a.e is None:
             ap.error("--run needs --case CASE_JSON and --e")
-        run_linear(a.run, a.case, a.e, a.T)
+        run_start(a.run, a.case, a.e, a.T, a.init)
         return
     print(f"# cooling-onset detector (lammps_inputs.steady.haff_check) per window of {a.window:g} d/V; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
