@@ -134,9 +134,11 @@ def cpu_per_unit(st: dict, s: dict) -> float:
 
 
 def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: float, tau_from: tuple[float, float],
-          t_s: float, P_protocol: float, default: str | None = None, plot=None, labels=None) -> list[dict]:
+          t_s: float, P_protocol: float, default: str | None = None, plot=None, labels=None, save=None,
+          group: str = "") -> list[dict]:
     """The table of the module docstring (printed) and, with ``plot``, CPU against error; costs relative to the
-    run ``default`` (today's defaults continued the same way)."""
+    run ``default`` (today's defaults continued the same way); with ``save``, the summary rows as JSON for
+    ``combined`` (``group``: the scene / seed label of this front)."""
     bst, bsc, bs = load(out / base)
     tau = autocorr_times(bs, bsc, *tau_from)
     runs, t0 = {}, {}
@@ -177,7 +179,133 @@ def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: floa
     _print_settle(rows)
     if plot:
         _plot_front(rows, ref, plot, t_s, P_protocol)
+    if save:
+        save_summary(rows, w, default.partition("@")[0] if default else None, cpu0, save,
+                     dict(group=group, R=R, P=P, t_s=t_s, P_protocol=P_protocol, reference=ref))
     return rows
+
+
+def save_summary(rows, w, default, cpu0, path, meta: dict):
+    """The rows of one front without their series: cost, stiffness check, errors against the reference and against
+    the default continued the same way (``combined`` reads them)."""
+    import json
+
+    keep = ("name", "label", "kn", "nc", "dt", "cpu_per", "cpu_to", "settle", "fr", "kos")
+    out = []
+    for r in rows:
+        o = {k: float(r[k]) if isinstance(r[k], (np.floating, float, int)) else r[k] for k in keep}
+        o["x_default"] = r["cpu_per"] / cpu0 if cpu0 else None
+        o["vs_ref"] = r["vs_ref"]
+        o["vs_default"] = compare(w[r["name"]], w[default]) if default in w and r["name"] != default else None
+        o["ref_scalars"] = w[r["name"]]["scalars"] if r["vs_ref"] is None else None
+        out.append(o)
+    Path(path).write_text(json.dumps({**meta, "rows": out}, indent=1))
+
+
+def _pooled(cs: list) -> dict:
+    """Seeds pooled: chi^2/slice averaged, scalar relative differences averaged with the error of the mean."""
+    out = {k: (float(np.mean([c[k][0] for c in cs])), float(np.max([c[k][1] for c in cs]))) for k in FIELDS}
+    for k in SCALARS:
+        m = float(np.mean([c[k][0] for c in cs]))
+        e = float(np.sqrt(np.sum([c[k][1] ** 2 for c in cs]))) / len(cs)
+        out[k] = (m, e, m / e if e > 0 else 0.0)
+    return out
+
+
+def combined(paths: list[str], plot=None):
+    """One table from the saved fronts (scene / seed groups): per variant CPU to certified steady + production against
+    its errors from the reference; groups with the same scene label and ``/sN`` seed suffixes are also pooled."""
+    import json
+
+    fronts = []
+    for p in paths:
+        if not Path(p).exists():
+            print(f"# {p}: no front saved (its reference not run: CPU budget / deadline)")
+            continue
+        fronts.append(json.loads(Path(p).read_text()))
+    print("# combined front (benchmarks/dem_protocol.py combined): per scene (and seed), every variant continued from one "
+          "state, window [R, R + P] after the switch; chi2/slice (nu, u, T) and relative errors of T_mean, tau/sigma, "
+          "u_w against the hard reference (k_n = 2e5, t_c/50) of the same state; CPU to certified + P = CPU s per d/V "
+          "(this box) x (t_s + P_protocol)")
+    print("| scene | variant | k_n | t_c/dt | max(1-f_r) | CPU s/(d/V) | x default | CPU to cert. + P | chi2 nu | chi2 u | "
+          "chi2 T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    pools: dict = {}
+    for f in fronts:
+        for r in f["rows"]:
+            c = r["vs_ref"]
+            head = (f"| {f['group']} (R {f['R']:g}, P {f['P']:g}, t_s {f['t_s']:g}) | {r['label']} | {r['kn']:.4g} | "
+                    f"{r['nc']:g} | {r['fr']:.3f} | {r['cpu_per']:.3f} | "
+                    + (f"{r['x_default']:.2f}" if r["x_default"] else "-") + f" | {r['cpu_to']:.0f} | ")
+            if c is None:
+                print(head + "(reference) | | | " + " | ".join(
+                    f"{v[0]:.4g} +- {100 * v[1] / abs(v[0]):.1f} %" for v in (r["ref_scalars"][k] for k in SCALARS)) + " |")
+                continue
+            print(head + " | ".join(f"{c[k][0]:.2f}" for k in FIELDS) + " | "
+                  + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} %" for k in SCALARS) + " |")
+            pools.setdefault((f["group"].split("/s")[0], r["label"]), []).append((c, r))
+    print("\n# against the default continued the same way (the variant's own effect, same state and window): chi2/slice "
+          "(nu, u, T), relative differences of T_mean, tau/sigma, u_w +- error (z)")
+    print("| scene | variant | chi2 nu | chi2 u | chi2 T | T_mean | tau/sigma | u_w |")
+    print("|---|---|---|---|---|---|---|---|")
+    for f in fronts:
+        for r in f["rows"]:
+            c = r["vs_default"]
+            if c:
+                print(f"| {f['group']} | {r['label']} | " + " | ".join(f"{c[k][0]:.2f}" for k in FIELDS) + " | "
+                      + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} % ({c[k][2]:+.1f})" for k in SCALARS) + " |")
+    multi = {k: v for k, v in pools.items() if len(v) > 1}
+    if multi:
+        print("\n# seeds pooled (chi2/slice averaged; scalar relative differences averaged, error of the mean (z))")
+        print("| scene | variant | seeds | chi2 nu | chi2 u | chi2 T | T_mean | tau/sigma | u_w |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for (g, lab), v in multi.items():
+            c = _pooled([x[0] for x in v])
+            print(f"| {g} | {lab} | {len(v)} | " + " | ".join(f"{c[k][0]:.2f}" for k in FIELDS) + " | "
+                  + " | ".join(f"{100 * c[k][0]:+.1f} +- {100 * c[k][1]:.1f} % ({c[k][2]:+.1f})" for k in SCALARS) + " |")
+    if plot:
+        _plot_combined(fronts, plot)
+    return fronts
+
+
+def _plot_combined(fronts, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from benchmarks._figures import save_figure
+
+    fig, axs = plt.subplots(1, 2, figsize=(13, 5))
+    groups = sorted({f["group"] for f in fronts})
+    colours = dict(zip(groups, plt.rcParams["axes.prop_cycle"].by_key()["color"] * 3))
+    for f in fronts:
+        for r in f["rows"]:
+            c = r["vs_ref"]
+            col = colours[f["group"]]
+            if c is None:
+                axs[0].scatter(r["cpu_to"], 0.3, marker="*", s=80, color=col)
+                continue
+            mk = "o" if r["nc"] == 50 else {30: "s", 20: "D", 15: "^"}.get(int(r["nc"]), "x")
+            size = 20 + 25 * np.log10(r["kn"] / 100.0)
+            axs[0].scatter(r["cpu_to"], max(c[k][0] for k in FIELDS), marker=mk, s=size, color=col, alpha=0.8)
+            z = max(abs(c[k][0]) / c[k][1] for k in SCALARS)
+            axs[1].scatter(r["cpu_to"], z, marker=mk, s=size, color=col, alpha=0.8)
+    for g in groups:
+        axs[0].scatter([], [], color=colours[g], label=g)
+    for nc, mk in ((50, "o"), (30, "s"), (20, "D"), (15, "^")):
+        axs[0].scatter([], [], marker=mk, color="0.4", label=f"t_c/{nc}")
+    axs[0].scatter([], [], marker="*", color="0.4", label="reference (at chi2 0.3)")
+    axs[0].set_ylabel("max chi^2/slice of nu, u, T against the reference")
+    axs[1].set_ylabel("max |z| of T_mean, tau/sigma, u_w against the reference")
+    for ax in axs:
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("CPU s (reduced box) to certified + production; marker size ~ log k_n")
+    axs[0].legend(fontsize=7)
+    fig.suptitle("DEM protocol front: stiffness and step against the hard reference (k_n = 2e5, t_c/50); "
+                 "shared 2-core machine, LAMMPS CPU s", fontsize=9)
+    save_figure(fig, path)
 
 
 def _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0):

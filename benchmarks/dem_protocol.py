@@ -2,12 +2,13 @@
 
     python benchmarks/dem_protocol.py run   CASE [CASE ...]  [-o DIR]     # run (or resume) cases, one at a time
     python benchmarks/dem_protocol.py front -o DIR --base RUN --reference RUN --variants "RUN=label;..." [--settle R --front-production P --plot F]
+    python benchmarks/dem_protocol.py combined FRONT.json [...] [--plot F]   # the fronts saved by 'front --save', one table
     python benchmarks/dem_protocol.py restitution    # two-body collisions per step (restitution recalibrated per t_c/dt)
     python benchmarks/dem_protocol.py table [-o DIR] [--reference NAME --equal-window A0,A1 [--plot F]] [--production 50] [--window 250] [--late 500]
 
 A CASE is ``key=value`` pairs joined by commas, e.g. ``scene=pi5,e=0.9,init=theory,wall=corrected,fr=0.04,nc=50,
 T=1000,seed=1``; keys: ``scene`` (``pi5``, ``pi3``: the thesis scene, N = 3132, H = 18, box 20 x 10, psi = pi/5 or
-pi/3; ``pi5r``: the same gap and psi = pi/5 in a 10 x 5 box at the full scene's realized nu_bar), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
+pi/3; ``pi5r``, ``pi3r``: the same gap and psi in a 10 x 5 box at the full scene's realized nu_bar), ``e``, ``init`` (``linear``, ``theory``, ``rest``), ``wall`` (theory wall model of the start and of the
 stiffness choice: ``richman``, ``corrected``, ``neutral``), ``fr`` (fr_tol), ``kn`` (a fixed k_n: the hard
 reference is ``kn=2e5``), ``nc`` (t_c/dt; restitution recalibrated for each step by ``lammps_inputs.contact``),
 ``T`` (run length in d/V), ``seed``; ``init=cont:RUN`` starts from the last dump of the finished run ``RUN``
@@ -37,7 +38,8 @@ from pathlib import Path
 from lammps_inputs import runner, scene
 
 SCENES = {"pi5": {"psi": math.pi / 5, "N": 3132}, "pi3": {"psi": math.pi / 3, "N": 3132},
-          "pi5r": {"psi": math.pi / 5, "Lx": 10.0, "Lz": 5.0}}   # reduced box, the full scene's realized nu_bar
+          "pi5r": {"psi": math.pi / 5, "Lx": 10.0, "Lz": 5.0},   # reduced box, the full scene's realized nu_bar
+          "pi3r": {"psi": math.pi / 3, "Lx": 10.0, "Lz": 5.0}}
 DEFAULTS = {"scene": "pi5", "e": "0.9", "init": "linear", "wall": "richman", "fr": "0.01", "kn": "", "nc": "50",
             "T": "800", "seed": "1", "extend": "", "tag": ""}
 
@@ -160,7 +162,7 @@ def run_case(c: dict, out: Path) -> dict:
     return st
 
 
-def restitution_per_step(e_values=(0.9, 0.7), ncs=(50, 30, 20, 15), kn=935.6):
+def restitution_per_step(e_values=(0.9, 0.8, 0.7), ncs=(50, 30, 20, 15), kn=935.6):
     """The step axis's restitution: real LAMMPS two-body collisions (benchmarks._collisions, the experiments of tests/test_restitution.py, 12
     onset phases per kind) with the dashpots recalibrated for each t_c/dt, and without the calibration."""
     from benchmarks._collisions import restitution_experiments as _run_collisions
@@ -181,7 +183,7 @@ def restitution_per_step(e_values=(0.9, 0.7), ncs=(50, 30, 20, 15), kn=935.6):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("cmd", choices=["run", "table", "front", "restitution"])
+    ap.add_argument("cmd", choices=["run", "table", "front", "combined", "restitution"])
     ap.add_argument("cases", nargs="*")
     ap.add_argument("-o", "--outdir", default="/work/scratch/protocol/runs")
     ap.add_argument("--reference", default=None)
@@ -200,6 +202,8 @@ def main(argv=None):
     ap.add_argument("--tau-from", default="500,1000", help="front: the base's stationary window for tau_int")
     ap.add_argument("--t-steady", type=float, default=2475.0,
                     help="front: first certification of the default protocol (long e = 0.9 run, d/V)")
+    ap.add_argument("--save", default=None, help="front: write its summary rows (JSON) for 'combined'")
+    ap.add_argument("--group", default="", help="front: the scene / seed label of this front (seeds as '/s2')")
     a = ap.parse_args(argv)
     out = Path(a.outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -213,7 +217,12 @@ def main(argv=None):
         labels = {k.partition("@")[0]: v for k, v in var} | {a.reference: "reference k_n = 2e5, t_c/50"}
         _protocol_front.front(out, a.base, a.reference, [v[0] for v in var], a.settle, a.front_production,
                               tuple(float(x) for x in a.tau_from.split(",")), a.t_steady, a.production,
-                              default=var[0][0] if var else None, plot=a.plot, labels=labels)
+                              default=var[0][0] if var else None, plot=a.plot, labels=labels, save=a.save,
+                              group=a.group)
+    elif a.cmd == "combined":
+        from benchmarks import _protocol_front
+
+        _protocol_front.combined(a.cases, plot=a.plot)
     elif a.cmd == "restitution":
         restitution_per_step()
     else:
