@@ -79,3 +79,15 @@ def test_reduced_scene_keeps_the_full_scenes_concentration_and_names_continuatio
     assert D.case_name(D.parse_case(c)) != D.case_name(D.parse_case(c + ",tag=of-kn2e5"))
     with pytest.raises(ValueError, match="'colour'"):
         D.parse_case("colour=red")
+
+
+def test_seeds_pooled_average_the_differences_with_the_error_of_the_mean():
+    """Two seeds of one variant: chi^2/slice averaged, a scalar's relative difference averaged with error sqrt(sum e^2)/n."""
+    from benchmarks import _protocol_front as F
+
+    a = {**{k: (2.0, 3.0) for k in F.FIELDS}, **{k: (0.04, 0.02, 2.0) for k in F.SCALARS}}
+    b = {**{k: (1.0, 2.0) for k in F.FIELDS}, **{k: (0.0, 0.02, 0.0) for k in F.SCALARS}}
+    p = F._pooled([a, b])
+    assert p["nu"][0] == pytest.approx(1.5)
+    assert p["T_mean"][0] == pytest.approx(0.02) and p["T_mean"][1] == pytest.approx(0.02 / np.sqrt(2))
+    assert p["u_w"][2] == pytest.approx(np.sqrt(2))
