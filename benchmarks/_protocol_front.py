@@ -142,7 +142,7 @@ def front(out: Path, base: str, ref: str, variants: list[str], R: float, P: floa
     bst, bsc, bs = load(out / base)
     tau = autocorr_times(bs, bsc, *tau_from)
     runs, t0 = {}, {}
-    for spec in [ref] + list(variants):
+    for spec in [ref] + [v for v in variants if v.partition("@")[0] != ref.partition("@")[0]]:
         name, _, off = spec.partition("@")     # RUN@t0: a run whose switch (continuation) happened at t = t0
         t0[name] = float(off or 0.0)
         if not (out / name / "run.json").exists() or not (out / name / "chunks" / "data.0.npz").exists():
@@ -313,7 +313,7 @@ def _print_front(rows, ref, R, P, tau_from, t_s, P_protocol, cpu0):
           f"errors sd sqrt(2 tau_int / P), tau_int from the base run's t = {tau_from[0]:g}-{tau_from[1]:g}; chi2/slice / "
           f"max|z| against the reference {ref}; scalars: relative difference +- error (z)")
     print(f"# CPU to certified + production = CPU s per d/V x (t_s + P) = x ({t_s:g} + {P_protocol:g}) d/V (t_s: the default "
-          f"protocol's first certification on the long e = 0.9 run, the same for every variant); 'settle' = re-settling "
+          f"protocol's first certification on the long run of this scene (--t-steady), the same for every variant); 'settle' = re-settling "
           f"time after the switch (T_mean, tau/sigma, u_w, core X bins of 10 d/V within 3 errors)")
     print("| variant | k_n | t_c/dt | CPU s per d/V | x default | CPU to certified + P | settle (d/V) | max(1-f_r) | "
           "min k_n/sigma | nu | u | T | T_mean | tau/sigma | u_w |")

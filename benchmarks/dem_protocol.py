@@ -202,6 +202,8 @@ def main(argv=None):
     ap.add_argument("--tau-from", default="500,1000", help="front: the base's stationary window for tau_int")
     ap.add_argument("--t-steady", type=float, default=2475.0,
                     help="front: first certification of the default protocol (long e = 0.9 run, d/V)")
+    ap.add_argument("--reference-label", default="reference k_n = 2e5, t_c/50",
+                    help="front: the reference's label (another run than the hard reference: say which)")
     ap.add_argument("--save", default=None, help="front: write its summary rows (JSON) for 'combined'")
     ap.add_argument("--group", default="", help="front: the scene / seed label of this front (seeds as '/s2')")
     a = ap.parse_args(argv)
@@ -214,7 +216,7 @@ def main(argv=None):
         from benchmarks import _protocol_front
 
         var = [v.split("=", 1) for v in filter(None, a.variants.split(";"))]
-        labels = {k.partition("@")[0]: v for k, v in var} | {a.reference: "reference k_n = 2e5, t_c/50"}
+        labels = {k.partition("@")[0]: v for k, v in var} | {a.reference: a.reference_label}
         _protocol_front.front(out, a.base, a.reference, [v[0] for v in var], a.settle, a.front_production,
                               tuple(float(x) for x in a.tau_from.split(",")), a.t_steady, a.production,
                               default=var[0][0] if var else None, plot=a.plot, labels=labels, save=a.save,

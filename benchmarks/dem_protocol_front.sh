@@ -35,11 +35,27 @@ for RP in "60 60" "30 90"; do
   $F --base ${BASE}_to1000 --reference $REF --variants "$VAR" --settle $1 --front-production $2 --tau-from 300,750 \
      --group "pi5r e0.9" $SAVE 2>/dev/null
 done
+for RP in "60 190" "130 120"; do
+  set -- $RP
+  echo
+  echo "## pi5r e = 0.9, reference, default and t_c/20 extended to 250 d/V (fourth session), front: R = $1, P = $2"
+  SAVE=""; [ "$1" = 60 ] && SAVE="--save $OUT/front_pi5r_e0.9_250.json"
+  $F --base ${BASE}_to1000 --reference ${REF}_to250 --variants "${C}_fr0.05_nc50_T120_s1_to250=default: floor k_n, t_c/50;${C}_fr0.05_nc20_T120_s1_to250=t_c/20" \
+     --settle $1 --front-production $2 --tau-from 300,750 --group "pi5r e0.9 (250 d/V)" $SAVE 2>/dev/null
+done
+E7=pi5r_e0.7_theory-corrected_fr0.05_nc50_T500_s1
+C7=pi5r_e0.7_cont-e0.7
 for s in 1 2; do
   echo
-  echo "## pi5r e = 0.8, seed $s, front: R = 60, P = 190 (front --base ${E8}_to1000 --reference ${C8}_kn200000_nc50_T250_s$s --tau-from 300,750 --t-steady 3000)"
+  echo "## pi5r e = 0.7, seed $s, front: R = 60, P = 190 (front --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --tau-from 300,1000 --t-steady 1675)"
+  $F --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --variants "$(steps $C7 250 $s)" --settle 60 \
+     --front-production 190 --tau-from 300,1000 --t-steady 1675 --group "pi5r e0.7/s$s" --save $OUT/front_pi5r_e0.7_s$s.json 2>/dev/null
+done
+for s in 1 2; do
+  echo
+  echo "## pi5r e = 0.8, seed $s, front: R = 60, P = 190 (front --base ${E8}_to1000 --reference ${C8}_kn200000_nc50_T250_s$s --tau-from 300,1000 --t-steady 3000)"
   $F --base ${E8}_to1000 --reference ${C8}_kn200000_nc50_T250_s$s --variants "$(steps $C8 250 $s)" --settle 60 \
-     --front-production 190 --tau-from 300,750 --t-steady 3000 --group "pi5r e0.8/s$s" --save $OUT/front_pi5r_e0.8_s$s.json 2>/dev/null
+     --front-production 190 --tau-from 300,1000 --t-steady 3000 --group "pi5r e0.8/s$s" --save $OUT/front_pi5r_e0.8_s$s.json 2>/dev/null
 done
 for s in 1 2; do
   echo
@@ -48,9 +64,19 @@ for s in 1 2; do
   $F --base $P3 --reference ${C3}_kn200000_nc50_T250_s$s --variants "$V" --settle 60 --front-production 190 \
      --tau-from 500,1000 --t-steady 2025 --group "pi3r e0.8/s$s" --save $OUT/front_pi3r_e0.8_s$s.json 2>/dev/null
 done
+FB=pi5_e0.8_theory-corrected_fr0.05_nc50_T120_s1_to400
+CF=pi5_e0.8_cont-e0.8-full
+echo
+echo "## the full box (scene pi5: 20 x 10, N = 3132; the default workflow's scene has N = 3184 at nu_bar 0.45), e = 0.8: t_c/20"
+echo "## against the default t_c/50 (NO hard reference: the step's own effect), both continued 250 d/V from t = 400 of a"
+echo "## corrected-theory start at the floor k_n and t_c/50 (front --base $FB --reference ${CF}_fr0.05_nc50_T250_s1 --tau-from 150,400)"
+$F --base $FB --reference ${CF}_fr0.05_nc50_T250_s1 --reference-label "default: floor k_n, t_c/50 (full box)" \
+   --variants "${CF}_fr0.05_nc50_T250_s1=default;${CF}_fr0.05_nc20_T250_s1=t_c/20 (full box)" --settle 60 --front-production 190 \
+   --tau-from 150,400 --t-steady 3000 2>/dev/null
 echo
 echo "## combined (python benchmarks/dem_protocol.py combined OUT/front_*.json --plot benchmarks/results/dem_protocol_front.png)"
-/work/wt/wrun python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.8_s1.json \
+/work/wt/wrun python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.9_250.json \
+   $OUT/front_pi5r_e0.7_s1.json $OUT/front_pi5r_e0.7_s2.json $OUT/front_pi5r_e0.8_s1.json \
    $OUT/front_pi5r_e0.8_s2.json $OUT/front_pi3r_e0.8_s1.json $OUT/front_pi3r_e0.8_s2.json \
    --plot benchmarks/results/dem_protocol_front.png 2>/dev/null
 } > benchmarks/results/dem_protocol_front.txt

@@ -19,6 +19,7 @@ scene:
   init: theory
   theory_wall: corrected
 dem:
+  nc: 50   # the thesis's t_c/50 (config.yaml's default is t_c/20, issue 15); the shipped sweep ran at t_c/50
   # Protocol (benchmarks/results/dem_protocol.txt, issue 15): k_n at the k_n/sigma floor (fr_tol 0.05 from
   # config.yaml: ~0.16 CPU s per d/V at N ~ 3184), the equivalence steady test with steady_window = 5 x
   # t_production (at W/P = 5 a stationary series passes 98 % of evaluations and one whose drift biases the

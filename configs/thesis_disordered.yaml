@@ -23,6 +23,7 @@ scene:
   init: theory
   theory_wall: corrected
 dem:
+  nc: 50   # the thesis's t_c/50 (config.yaml's default is t_c/20, issue 15); the shipped sweep ran at t_c/50
   fr_tol: 0.05
   t_max: 4500
   t_production: 100

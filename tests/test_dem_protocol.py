@@ -17,11 +17,12 @@ from benchmarks._collisions import restitution_experiments as _run_collisions
 
 
 @pytest.mark.lammps
-@pytest.mark.parametrize("e,nc", [(0.9, 15), (0.9, 20), (0.9, 30), (0.7, 20)])
+@pytest.mark.parametrize("e,nc", [(0.9, 15), (0.9, 20), (0.9, 30), (0.8, 20), (0.7, 20)])
 def test_restitution_recalibrated_per_step(e, nc):
     """Measured (12 phases): e = 0.9 calibrated within 2.4e-4 at every step (uncalibrated within 3.8e-4: weak
     damping); e = 0.7, t_c/20: calibrated within 1.0e-3, uncalibrated flow-flow 0.6972 (-2.8e-3).  Restitution
-    is scale-free in k_n (the same numbers at k_n = 935.6 and 2e5), so one stiffness is tested."""
+    is scale-free in k_n (the same numbers at k_n = 935.6 and 2e5), so one stiffness is tested; e = 0.8 at t_c/20 is
+    the default workflow's lowest e at config.yaml's step."""
     measured, _ = _run_collisions(contact_model(e, kn=935.6, nc=nc))
     for kind, em in measured.items():
         assert abs(em.mean() - e) < (1e-3 if e > 0.8 else 2e-3), (nc, kind, em.mean())

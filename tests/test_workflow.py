@@ -106,6 +106,8 @@ def test_default_thesis_and_smoke_configs_are_valid():
     # nu_bar per psi (the thesis's 0.45 at pi/5, 0.44 at pi/3); N follows from it in the lattice-fitted box
     assert all(p["N"] is None and p["Lx"] == 20 and p["Lz"] == 10 for p in ts.values())
     assert {(p["psi_label"], p["nu_bar"]) for p in ts.values()} == {("pi/5", 0.45), ("pi/3", 0.44)}
+    # the default step t_c/20 (issue 15's front); the thesis sweep keeps the thesis's t_c/50
+    assert {p["nc"] for p in cs.values()} == {20} and {p["nc"] for p in ts.values()} == {50}
     s = cases.validate_config(_merged(yaml.safe_load(SMOKE.read_text())))
     assert len(cases.cases(s)) == 2
 
