@@ -35,11 +35,14 @@ dem:
   # t_c/20 (issue 15, fourth session; benchmarks/results/dem_protocol_front.txt 'combined'; the dashpots are
   # recalibrated for the step by lammps_inputs.contact, two-body LAMMPS collisions give the requested e within 1e-3):
   # against the thesis protocol (k_n = 2e5, t_c/50) continued from the same states, the errors at t_c/20 are within
-  # the t_c/50 default's on every scene measured (reduced 10 x 5 box, 250 d/V): pi/5 e = 0.8, two seeds pooled,
+  # the t_c/50 default's at pi/5 e = 0.8 and larger by at most 1.1-1.5 combined errors (u_w at e = 0.9 and at pi/3)
+  # elsewhere (reduced 10 x 5 box, 250 d/V): pi/5 e = 0.8, two seeds pooled,
   # T_mean -0.6 +- 1.3 % (t_c/50: -3.6 +- 1.2), tau/sigma +0.4 +- 2.2 % (-0.9 +- 2.3), u_w -1.0 +- 3.9 % (+1.9 +- 4.9),
-  # chi2/slice nu, u, T 0.56, 0.61, 0.63 (0.54, 0.84, 1.03); pi/5 e = 0.9 (250 d/V reference): T_mean -1.8 +- 1.5 %
-  # (-1.9 +- 1.2), u_w +11 +- 3 % (+10 +- 4), t_c/20 against t_c/50 +0.1 +- 1.3 % in T_mean; at 0.50-0.62 x the LAMMPS CPU
-  # per d/V.  configs/thesis*.yaml keep the thesis's t_c/50.
+  # chi2/slice nu, u, T 0.56, 0.61, 0.63 (0.54, 0.84, 1.03); pi/5 e = 0.9, two seeds: T_mean -0.0 +- 1.0 % (+0.3 +- 0.9),
+  # u_w +5.1 +- 2.4 % (+1.2 +- 2.7; the default's own u_w error is +10 and -8 % in the two seeds: u_w is not resolved);
+  # in the full 20 x 10 box at e = 0.8, t_c/20 against t_c/50: T_mean +1.9 +- 1.1 %, tau/sigma +2.2 +- 1.9 %,
+  # u_w +1.7 +- 1.5 %; at 0.50-0.62 x the LAMMPS CPU per d/V (0.61 x in the full box).  t_c/15 is not: at e = 0.7
+  # it is off by -15 +- 3 % in T_mean.  configs/thesis*.yaml keep the thesis's t_c/50.
   nc: 20
   # Measured (3184 flowing spheres, dt = t_c/50, k_n = 793-2225 at the k_n/sigma floor): 397-438 LAMMPS CPU s per
   # case of up to 3000 d/V in the default run (benchmarks/results/default_run.txt). The runner stops the transient as soon as the

@@ -41,14 +41,20 @@ for RP in "60 190" "130 120"; do
   echo "## pi5r e = 0.9, reference, default and t_c/20 extended to 250 d/V (fourth session), front: R = $1, P = $2"
   SAVE=""; [ "$1" = 60 ] && SAVE="--save $OUT/front_pi5r_e0.9_250.json"
   $F --base ${BASE}_to1000 --reference ${REF}_to250 --variants "${C}_fr0.05_nc50_T120_s1_to250=default: floor k_n, t_c/50;${C}_fr0.05_nc20_T120_s1_to250=t_c/20" \
-     --settle $1 --front-production $2 --tau-from 300,750 --group "pi5r e0.9 (250 d/V)" $SAVE 2>/dev/null
+     --settle $1 --front-production $2 --tau-from 300,750 --group "pi5r e0.9 (250 d/V)/s1" $SAVE 2>/dev/null
 done
+C9=pi5r_e0.9_cont-e0.9
+echo
+echo "## pi5r e = 0.9, seed 2 (fourth session: its own base, 250 d/V), front: R = 60, P = 190 (front --base ${BASE}_to1000 --reference ${C9}_kn200000_nc50_T250_s2 --tau-from 300,750)"
+$F --base ${BASE}_to1000 --reference ${C9}_kn200000_nc50_T250_s2 --variants "$(steps $C9 250 2)" --settle 60 --front-production 190 \
+   --tau-from 300,750 --group "pi5r e0.9 (250 d/V)/s2" --save $OUT/front_pi5r_e0.9_s2.json 2>/dev/null
 E7=pi5r_e0.7_theory-corrected_fr0.05_nc50_T500_s1
 C7=pi5r_e0.7_cont-e0.7
 for s in 1 2; do
   echo
   echo "## pi5r e = 0.7, seed $s, front: R = 60, P = 190 (front --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --tau-from 300,1000 --t-steady 1675)"
-  $F --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --variants "$(steps $C7 250 $s)" --settle 60 \
+  V="$(steps $C7 250 $s);${C7}_fr0.02_nc50_T250_s$s=fr_tol 2 %;${C7}_fr0.01_nc50_T250_s$s=fr_tol 1 %"
+  $F --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --variants "$V" --settle 60 \
      --front-production 190 --tau-from 300,1000 --t-steady 1675 --group "pi5r e0.7/s$s" --save $OUT/front_pi5r_e0.7_s$s.json 2>/dev/null
 done
 for s in 1 2; do
@@ -75,7 +81,7 @@ $F --base $FB --reference ${CF}_fr0.05_nc50_T250_s1 --reference-label "default: 
    --tau-from 150,400 --t-steady 3000 2>/dev/null
 echo
 echo "## combined (python benchmarks/dem_protocol.py combined OUT/front_*.json --plot benchmarks/results/dem_protocol_front.png)"
-/work/wt/wrun python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.9_250.json \
+/work/wt/wrun python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.9_250.json $OUT/front_pi5r_e0.9_s2.json \
    $OUT/front_pi5r_e0.7_s1.json $OUT/front_pi5r_e0.7_s2.json $OUT/front_pi5r_e0.8_s1.json \
    $OUT/front_pi5r_e0.8_s2.json $OUT/front_pi3r_e0.8_s1.json $OUT/front_pi3r_e0.8_s2.json \
    --plot benchmarks/results/dem_protocol_front.png 2>/dev/null
