@@ -178,3 +178,38 @@ def test_mean_free_path_dilute_limit():
                                                        rel=1e-3)
     lam = mean_free_path(np.array([0.2, 0.4, 0.5]), 0.9)
     assert np.all(np.diff(lam) < 0)  # denser: shorter
+
+
+def test_slow_mode_sweep_fit_errors_cover_the_truth_and_flag_no_relaxation():
+    """benchmarks.slow_mode_sweep.relax_fit_errors on correlated (AR(1)) noise: the known tau lies within 3 errors in
+    most of 40 replicas, the errors are of the robust spread's size (the tau distribution is skewed); a flat series is
+    not 'resolved'."""
+    from benchmarks.slow_mode_sweep import relax_fit_errors
+
+    rng = np.random.default_rng(5)
+    t = np.arange(100.0, 3000.0, 20.0)
+    taus, errs = [], []
+    for _ in range(40):
+        noise = np.zeros(t.size)
+        for i in range(1, t.size):  # correlation time ~ 3 bins
+            noise[i] = 0.7 * noise[i - 1] + rng.normal(0, 0.004)
+        r = relax_fit_errors(t, 0.66 - 0.04 * np.exp(-(t - t[0]) / 600.0) + noise)
+        taus.append(r["tau"])
+        errs.append(r["tau_err"])
+        assert r["resolved"]
+    taus, errs = np.array(taus), np.array(errs)
+    assert np.mean(np.abs(taus - 600.0) < 3 * errs) > 0.85
+    mad = 1.4826 * np.median(np.abs(taus - np.median(taus)))
+    assert 0.6 * mad < np.median(errs) < 1.6 * mad
+    flat = relax_fit_errors(t, 0.66 + rng.normal(0, 0.004, t.size))
+    assert not flat["resolved"] and abs(flat["change"]) < 4 * flat["change_err"]
+
+
+def test_slow_mode_sweep_parity_splits_the_theory_modes_as_slow_mode():
+    """The reflection parity (nu, T even, u - 1/2 odd) of benchmarks.slow_mode_sweep gives at e = 0.9, pi/5 the
+    slowest symmetric mode of benchmarks/results/slow_mode.txt (500.6 d/V, corrected wall, nu_bar 0.4473) and an
+    antisymmetric one near 66030 d/V."""
+    from benchmarks.slow_mode_sweep import theory_slowest
+
+    r = theory_slowest(0.9, math.pi / 5, 0.4473, "corrected")
+    assert r["ok"] and r["tau_s"] == pytest.approx(500.6, rel=0.01) and r["tau_a"] == pytest.approx(66030, rel=0.02)
