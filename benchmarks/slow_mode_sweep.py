@@ -346,7 +346,7 @@ def plot_tau(rows, path: Path):
     import matplotlib.pyplot as plt
 
     marks = dict(T_mean="o", slip="s", X="^", tau_w="v", sigma_w="D")
-    fig, axs = plt.subplots(1, 2, figsize=(13, 5), sharey=True)
+    fig, axs = plt.subplots(1, 2, figsize=(14, 6.2), sharey=True)
     for ax, lab in zip(axs, ("pi/5", "pi/3")):
         rs = [r for r in rows if r["psi"] == lab]
         th = {}
@@ -376,7 +376,7 @@ def plot_tau(rows, path: Path):
         ax.set_ylim(30, 3e5)
         ax.set_xlabel("e")
         ax.set_title(f"psi = {lab}: relaxation time of the slow mode (DEM fits, theory modes)")
-        ax.legend(fontsize=6, ncol=2, loc="upper left")
+        ax.legend(fontsize=7, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.13))
     axs[0].set_ylabel("tau (d/V)")
     save_figure(fig, path)
 
