@@ -30,7 +30,11 @@ dem:
   # the bound and none of its steady runs passed (e0.920_psipi5_s1 bound 3.67 at t = 2000, e0.980_psipi3_s2 2.56 at
   # 1129, e0.980_psipi5_s1 2.95 at 1255: half-gap momentum; benchmarks/results/dem_protocol.txt); the shipped sweep
   # (docs/results/thesis/) is the same 28 runs resumed under this file (their finished chunks kept).
-  t_max: 4500
+  # t_max 7000 (session 4; 4500 before): the runs not certified by 4500 and not decaying were continued from their
+  # chunks (11 runs, 2533 LAMMPS CPU s, 26 min wall; 8 more certified, at 4550-6449 d/V); the decaying e = 0.2, 0.5 runs (wall-fed decay / plug
+  # re-heating, benchmarks/results/steady_census.txt) were left at 4500, so the shipped set is that, not a fresh
+  # run of this file (which would take every not-steady run to 7000).
+  t_max: 7000
   t_production: 100
   steady_window: 500
   steady_relaxation: upper

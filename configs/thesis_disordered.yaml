@@ -1,5 +1,4 @@
-# Fig. 6.11 (a-c): the thesis's disordered-wall run, e = 0.7, psi = pi/3 (Section 6.2.4), one seed (a second is
-# `seeds: [1, 2]`; not run yet), with the
+# Fig. 6.11 (a-c): the thesis's disordered-wall run, e = 0.7, psi = pi/3 (Section 6.2.4), two seeds, with the
 # protocol of configs/thesis.yaml (same scene, stiffness, steady test and start), results in their own folder.
 #   ./run snakemake --cores 2 --configfile configs/thesis_disordered.yaml \
 #       results/thesis_disordered/e0.700_psipi3_s1/profiles.h5 results/thesis_disordered/e0.700_psipi3_s1/profiles_fine.h5
@@ -19,12 +18,12 @@ scene:
   N: null
   nu_bar: 0.44
   wall: disordered
-  seeds: [1]
+  seeds: [1, 2]
   init: theory
   theory_wall: corrected
 dem:
   fr_tol: 0.05
-  t_max: 4500
+  t_max: 7000
   t_production: 100
   steady_window: 500
   steady_relaxation: upper   # as configs/thesis.yaml
