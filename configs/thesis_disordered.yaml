@@ -6,7 +6,7 @@
 # Its seed folders are then handed to the thesis sweep's chapter 6 (Fig. 6.11 overlays ordered and disordered walls;
 # several seeds' combination is read from results/thesis_disordered/combined/):
 #   ./run snakemake --cores 2 --configfile configs/thesis.yaml --config \
-#     'chapter6_extra_cases=["results/thesis_disordered/e0.700_psipi3_s1"]' ship
+#     'chapter6_extra_cases=["results/thesis_disordered/e0.700_psipi3_s1","results/thesis_disordered/e0.700_psipi3_s2"]' ship
 # Merged on top of config.yaml, so every key config.yaml and configs/thesis.yaml set is restated here.
 results: results/thesis_disordered
 e: [0.7]
