@@ -17,11 +17,12 @@ from benchmarks._collisions import restitution_experiments as _run_collisions
 
 
 @pytest.mark.lammps
-@pytest.mark.parametrize("e,nc", [(0.9, 15), (0.9, 20), (0.9, 30), (0.7, 20)])
+@pytest.mark.parametrize("e,nc", [(0.9, 15), (0.9, 20), (0.9, 30), (0.8, 20), (0.7, 20)])
 def test_restitution_recalibrated_per_step(e, nc):
     """Measured (12 phases): e = 0.9 calibrated within 2.4e-4 at every step (uncalibrated within 3.8e-4: weak
     damping); e = 0.7, t_c/20: calibrated within 1.0e-3, uncalibrated flow-flow 0.6972 (-2.8e-3).  Restitution
-    is scale-free in k_n (the same numbers at k_n = 935.6 and 2e5), so one stiffness is tested."""
+    is scale-free in k_n (the same numbers at k_n = 935.6 and 2e5), so one stiffness is tested; e = 0.8 at t_c/20 is
+    the default workflow's lowest e at config.yaml's step."""
     measured, _ = _run_collisions(contact_model(e, kn=935.6, nc=nc))
     for kind, em in measured.items():
         assert abs(em.mean() - e) < (1e-3 if e > 0.8 else 2e-3), (nc, kind, em.mean())
@@ -79,3 +80,15 @@ def test_reduced_scene_keeps_the_full_scenes_concentration_and_names_continuatio
     assert D.case_name(D.parse_case(c)) != D.case_name(D.parse_case(c + ",tag=of-kn2e5"))
     with pytest.raises(ValueError, match="'colour'"):
         D.parse_case("colour=red")
+
+
+def test_seeds_pooled_average_the_differences_with_the_error_of_the_mean():
+    """Two seeds of one variant: chi^2/slice averaged, a scalar's relative difference averaged with error sqrt(sum e^2)/n."""
+    from benchmarks import _protocol_front as F
+
+    a = {**{k: (2.0, 3.0) for k in F.FIELDS}, **{k: (0.04, 0.02, 2.0) for k in F.SCALARS}}
+    b = {**{k: (1.0, 2.0) for k in F.FIELDS}, **{k: (0.0, 0.02, 0.0) for k in F.SCALARS}}
+    p = F._pooled([a, b])
+    assert p["nu"][0] == pytest.approx(1.5)
+    assert p["T_mean"][0] == pytest.approx(0.02) and p["T_mean"][1] == pytest.approx(0.02 / np.sqrt(2))
+    assert p["u_w"][2] == pytest.approx(np.sqrt(2))
