@@ -79,6 +79,10 @@ def contact_duration(kn: float, m_eff: float, gamma: float) -> float:
     return math.pi / math.sqrt(kn / m_eff - 0.25 * gamma ** 2)
 
 
+#: contact times (pi/omega) after which a collision still in contact counts as no rebound (replica_restitution)
+CONTACT_TIMES_MAX = 50.0
+
+
 def replica_restitution(omega2: float, c: float, dt: float, phases=None, max_steps: int = 100000) -> np.ndarray:
     """Restitution of one discrete LAMMPS collision, per onset phase (exact 1-D replica).
 
@@ -87,9 +91,12 @@ def replica_restitution(omega2: float, c: float, dt: float, phases=None, max_ste
     ``gran/hooke`` or ``wall/gran``): half kick with the old force, drift, force from the new position
     and the *half-step* velocity, half kick. ``phases`` in [0, 1): the gap before the first overlapping
     step is ``phase * dt * w0`` (the result does not depend on ``w0``: the problem is linear).
-    Returns ``-w_after / w_before``.
+    Returns ``-w_after / w_before``; 0 for a phase still in contact after ``CONTACT_TIMES_MAX`` undamped
+    contact times (an overdamped dashpot, e.g. while a calibration brackets large ``c``: the overlap creeps
+    back to zero and the pair never rebounds).
     """
     ph = (np.arange(N_PHASE) + 0.5) / N_PHASE if phases is None else np.asarray(phases, dtype=float)
+    max_steps = min(max_steps, int(CONTACT_TIMES_MAX * math.pi / (math.sqrt(omega2) * dt)) + 10)
     w0 = 1.0
     d = -ph * dt * w0 - 1e-15 * dt * w0       # overlap at the start (a gap), one drift before contact
     v = np.full(ph.shape, w0)
@@ -109,6 +116,7 @@ def replica_restitution(omega2: float, c: float, dt: float, phases=None, max_ste
         done |= fin
         if done.all():
             break
+    out[~done] = 0.0
     return out
 
 
@@ -197,6 +205,9 @@ def _calibrate(target: float, fun: Callable[[float], float], x0: float) -> float
             lo *= 0.5
         if g(hi) >= 0:
             hi *= 2.0
+    else:
+        raise ValueError(f"no dashpot gives the restitution {target:g} at this time step (restitution "
+                         f"{fun(lo) + 0:.3g} .. {fun(hi) + 0:.3g} over gamma {lo:.3g} .. {hi:.3g}): use a larger nc")
     return brentq(g, lo, hi, xtol=1e-13 * x0, rtol=1e-13)
 
 

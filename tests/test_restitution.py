@@ -147,3 +147,25 @@ def test_oblique_collisions_finite_stiffness():
     assert abs(_oblique_energy_restitution(stiff, 1.0).mean() - 0.7) < 2e-3
     d_soft = _oblique_energy_restitution(soft, 1.0).mean() - 0.7
     assert 2e-3 < d_soft < 1e-2
+
+
+def test_strong_damping_at_coarse_step_calibrates_fast():
+    """e = 0.2 at t_c/20 (the default step): the calibration brackets a dashpot beyond critical damping, where the
+    pair never rebounds; the replica counts that as restitution 0 at once (it used to integrate 1e5 steps per
+    phase and bracket with NaN: the scene of the e = 0.2 smoke case took > 5 min). Measured replica mean = e."""
+    import time
+
+    from lammps_inputs.contact import MASS, contact_duration, gamma_from_e, replica_restitution
+
+    kn = 1e4
+    g0 = gamma_from_e(0.2, kn, MASS / 2)
+    dt = contact_duration(kn, MASS / 2, g0) / 20
+    t0 = time.perf_counter()
+    over = replica_restitution(2 * kn / MASS, 4 * g0, dt)
+    assert np.all(over == 0.0) and time.perf_counter() - t0 < 0.5
+    c = contact_model(0.2, kn=kn, nc=20)
+    assert abs(np.mean(collision_restitution(c, "flow")) - 0.2) < 1e-4
+    assert abs(np.mean(collision_restitution(c, "wall")) - 0.2) < 1e-4
+    assert time.perf_counter() - t0 < 5.0
+    with pytest.raises(ValueError, match="larger nc"):
+        contact_model(0.05, kn=kn, nc=10)
