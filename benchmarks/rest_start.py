@@ -76,6 +76,25 @@ def decay_fit(t: np.ndarray, a: np.ndarray):
         return math.nan, math.nan, math.nan
 
 
+def rate_lifetime(sc, run: Path, skip: float) -> tuple[float, float]:
+    """Lifetime from the mean decay rate of dy_cm over t >= ``skip`` at full sample resolution:
+    tau = -<dy_cm>/(d dy_cm/dt), the rate's error from the residuals' autocorrelation (steady.fit_line); robust
+    where the run covers a small part of one lifetime (the exponential fit's tau is then poorly bounded)."""
+    from lammps_inputs.steady import fit_line
+
+    _, t, obs, _ = asymmetry_series(run)
+    m = t >= skip
+    tt, y = t[m] - t[m][0], obs["dy_cm"][m]
+    rate, _, err = fit_line(tt, y, float(np.mean(np.diff(tt))))
+    mean = float(y.mean())
+    tau = -mean / rate if rate else math.inf
+    dtau = abs(tau) * err / abs(rate) if rate else math.inf
+    print(f"# asymmetry dy_cm over t = {t[m][0]:.0f}-{t[-1]:.0f}: mean {mean:.4g} d, rate {rate:.3g} +- {err:.2g} d per "
+          f"d/V -> tau_asym = -mean/rate = {tau:.0f} +- {dtau:.0f} d/V (1-sigma interval of the rate: "
+          f"{-mean / (rate - err) if rate - err else math.inf:.0f} .. {-mean / (rate + err) if rate + err else math.inf:.0f})")
+    return tau, dtau
+
+
 def table(run: Path, width: float, label: str):
     sc, t, obs, (yc, nu) = asymmetry_series(run)
     names = list(obs)
@@ -132,6 +151,7 @@ def main(argv=None):
     tau, dtau, a0 = decay_fit(tb[m], B["dy_cm"][m])
     print(f"# asymmetry dy_cm: fit a0 exp(-(t - {tb[m][0]:.0f})/tau) for t >= {a.skip:g}: a0 = {a0:.4g} d, "
           f"tau_asym = {tau:.0f} +- {dtau:.0f} d/V")
+    rate_lifetime(sc, a.rest, a.skip)
     refs = []
     for r in a.reference:
         refs.append(table(r, a.bin, "reference"))
