@@ -95,6 +95,48 @@ def rate_lifetime(sc, run: Path, skip: float) -> tuple[float, float]:
     return tau, dtau
 
 
+def window_rates(run: Path, windows: str) -> None:
+    """Per window "a-b" (d/V): the mean decay rate of dy_cm (-> tau = -mean/rate) and of the mid-gap velocity offset
+    u_mid (-> the time to reach the symmetric u_mid = 0 at that rate), steady.fit_line errors."""
+    from lammps_inputs.steady import fit_line
+
+    _, t, obs, _ = asymmetry_series(run)
+    for w in windows.split(","):
+        a, b = (float(v) for v in w.split("-"))
+        m = (t >= a) & (t <= b)
+        if m.sum() < 100 or t[m][-1] < b - 200:
+            continue
+        tt = t[m] - t[m][0]
+        out = []
+        for k in ("dy_cm", "u_mid"):
+            y = obs[k][m]
+            r, _, e = fit_line(tt, y, float(np.mean(np.diff(tt))))
+            tail = (f"tau = -mean/rate = {-y.mean() / r:.3g} +- {abs(y.mean() / r) * e / abs(r):.2g}" if k == "dy_cm"
+                    else f"time to u_mid = 0 at this rate {-y.mean() / r:.3g} d/V")
+            out.append(f"{k}: mean {y.mean():.4f}, rate {r:.3g} +- {e:.2g} per d/V -> {tail}")
+        print(f"# {run.name} t = {a:.0f}-{b:.0f}: " + "; ".join(out))
+
+
+def order_by_layer(run: Path, width: float = 3.0) -> None:
+    """Ten Wolde solid-like fraction and mean local q6 (granpost.homogeneous.q6_order, its bond cutoff) of the flowing
+    spheres in each production dump, per layer of ``width`` d across the gap (the y boundary is made far, so no
+    bond crosses the walls)."""
+    from granpost.dumpio import iter_dumps, numbered_files
+    from granpost.homogeneous import q6_order
+
+    for fr in iter_dumps(numbered_files(run / "dump", "atoms.*.gz")):
+        x = fr.cols(["x", "y", "z"])[fr.col("type") == 1]
+        box = np.asarray(fr.box, float)
+        hi = box[:, 1].copy()
+        hi[1] = box[1, 0] + 10.0 * (box[1, 1] - box[1, 0])
+        r = q6_order(dict(x=x, boxlo=box[:, 0], boxhi=hi, xy=0.0, xz=0.0, yz=0.0), per_sphere=True)
+        edges = np.arange(0.0, float(x[:, 1].max()) + width, width)
+        layers = [(a, b, (x[:, 1] >= a) & (x[:, 1] < b)) for a, b in zip(edges[:-1], edges[1:])]
+        print(f"# order, {run.name}/{Path(fr.path).name}: solid-like {r['solid_fraction']:.3f}, Q6 {r['Q6']:.3f}, <q6> "
+              f"{r['q6_local']:.3f}; per layer y (d): " + ", ".join(
+                  f"{a:.0f}-{b:.0f}: {r['solid'][m].mean():.2f} ({m.sum()})" for a, b, m in layers if m.any()))
+
+
 def table(run: Path, width: float, label: str):
     sc, t, obs, (yc, nu) = asymmetry_series(run)
     names = list(obs)
@@ -142,6 +184,8 @@ def main(argv=None):
     ap.add_argument("--bin", type=float, default=100.0)
     ap.add_argument("--skip", type=float, default=200.0)
     ap.add_argument("--plot", type=Path)
+    ap.add_argument("--order", action="store_true", help="solid-like fraction per layer in the production dumps")
+    ap.add_argument("--windows", default="", help='rates of dy_cm and u_mid per window, e.g. "500-3000,3000-6000"')
     a = ap.parse_args(argv)
     if a.run:
         run_rest(a.run, a.e, a.Lx, a.Lz, a.T, a.kn)
@@ -152,6 +196,11 @@ def main(argv=None):
     print(f"# asymmetry dy_cm: fit a0 exp(-(t - {tb[m][0]:.0f})/tau) for t >= {a.skip:g}: a0 = {a0:.4g} d, "
           f"tau_asym = {tau:.0f} +- {dtau:.0f} d/V")
     rate_lifetime(sc, a.rest, a.skip)
+    if a.order:
+        for r in [a.rest, *a.reference]:
+            order_by_layer(r)
+    if a.windows:
+        window_rates(a.rest, a.windows)
     refs = []
     for r in a.reference:
         refs.append(table(r, a.bin, "reference"))

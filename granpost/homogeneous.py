@@ -157,8 +157,9 @@ def _bonds(fr: dict, rc: float):
     return i[keep], (jj % len(x))[keep], r[keep]
 
 
-def q6_order(fr: dict, rc: float = BOND_CUTOFF) -> dict:
-    """Global Steinhardt Q6 (bond average), mean local q6 and ten Wolde solid-like fraction of one frame."""
+def q6_order(fr: dict, rc: float = BOND_CUTOFF, per_sphere: bool = False) -> dict:
+    """Global Steinhardt Q6 (bond average), mean local q6 and ten Wolde solid-like fraction of one frame
+    (``per_sphere``: also each sphere's local q6 and solid-like flag, arrays "q6" and "solid")."""
     from scipy.special import sph_harm_y
 
     i, j, r = _bonds(fr, rc)
@@ -179,8 +180,11 @@ def q6_order(fr: dict, rc: float = BOND_CUTOFF) -> dict:
     with np.errstate(invalid="ignore", divide="ignore"):
         d6 = np.real(np.sum(qlm[i] * np.conj(qlm[j]), axis=1)) / (norm[i] * norm[j])
     nsolid_bonds = np.bincount(i, weights=(d6 > 0.7).astype(float), minlength=N)
-    return dict(Q6=float(Q6), q6_local=float(np.mean(ql[nb > 0])) if np.any(nb > 0) else 0.0,
-                solid_fraction=float(np.mean(nsolid_bonds >= 7)), n_bonds=int(len(i)))
+    out = dict(Q6=float(Q6), q6_local=float(np.mean(ql[nb > 0])) if np.any(nb > 0) else 0.0,
+               solid_fraction=float(np.mean(nsolid_bonds >= 7)), n_bonds=int(len(i)))
+    if per_sphere:
+        out.update(q6=ql, solid=nsolid_bonds >= 7)
+    return out
 
 
 def velocity_profile(frames: list, n_slices: int = 10) -> dict:
