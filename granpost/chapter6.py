@@ -130,13 +130,17 @@ def _seed_record(case_dir: Path) -> dict:
     rec = dict(case=case_dir.name, seed=int(scene.get("seed", params.get("seed", 0))),
                status=status, reason=reason, outcome=outcome,
                cpu_seconds=C.cpu_seconds(run), wall_seconds=float(run.get("wall_seconds", float("nan"))),
-               lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={})
+               lammps_version=str(scene.get("lammps_version", "unknown")), scene=scene, params=params, ts={},
+               init=str(scene.get("init", params.get("init", "unknown"))),
+               t_max=float(run.get("t_max") or _json(case_dir / "run_control.json").get("t_max")
+                           or (scene.get("params") or {}).get("t_max") or float("nan")))
     ts_path = case_dir / "run" / "timeseries.csv"
     if ts_path.exists():
         cols = read_timeseries(ts_path)
         if "t" in cols:
             idx = log_subsample(cols["t"])
             rec["ts"] = {k: cols[k][idx] for k in TS_COLUMNS if k in cols}
+    rec["t_end"] = float(rec["ts"]["t"][-1]) if rec["ts"].get("t") is not None and len(rec["ts"]["t"]) else 0.0
     prof = case_dir / "profiles.h5"
     rec["scalars"] = {}
     if prof.exists():
@@ -209,15 +213,17 @@ def _write_theory(g, case_dir: Path) -> None:
         tg.attrs["meta"] = json.dumps(meta)
 
 
-def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial: bool = False) -> Path:
+def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial: bool = False,
+            series_only: bool = False) -> Path:
     """Seed case folders -> the shipped HDF5 (format :data:`FORMAT`); see the module docstring.  ``partial``:
     a case without its profile (not run, still running, seeds not yet combined) is kept with its status and
-    drawn as absent, instead of stopping the collection."""
+    drawn as absent, instead of stopping the collection.  ``series_only``: status and time series of every seed
+    (finished or still running), no profiles, no theory (Fig. 6.3 from another run's starts: chapter6_linear.h5)."""
     import h5py
 
     groups: dict[str, list[dict]] = {}
     for d in map(Path, case_dirs):
-        if partial and not (d / "run" / "scene.json").exists() and not (d / "case.json").exists():
+        if (partial or series_only) and not (d / "run" / "scene.json").exists() and not (d / "case.json").exists():
             continue  # not even a case: nothing to say about it but its absence
         rec = _seed_record(d)
         sc, pa = rec["scene"], rec["params"]
@@ -235,7 +241,7 @@ def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial
                        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
         for name, recs in sorted(groups.items()):
             _write_group(f.create_group(f"cases/{name}"), name, sorted(recs, key=lambda r: r["seed"]), combined_dir,
-                         with_theory, partial)
+                         with_theory and not series_only, partial, series_only)
     tmp.replace(out)
     return out
 
@@ -289,11 +295,11 @@ def group_profiles(name: str, recs: list[dict], combined_dir, partial: bool = Fa
 
 
 def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool = True,
-                 partial: bool = False) -> None:
+                 partial: bool = False, series_only: bool = False) -> None:
     from theory.profiles import read_profile
 
     all_recs = recs
-    recs, profs, note = group_profiles(name, recs, combined_dir, partial)
+    recs, profs, note = (recs, {}, "") if series_only else group_profiles(name, recs, combined_dir, partial)
     first = recs[0]
     sc, pa = first["scene"], first["params"]
     statuses = [r["status"] for r in recs]
@@ -312,7 +318,8 @@ def _write_group(g, name: str, recs: list[dict], combined_dir, with_theory: bool
                    wall_seconds=json.dumps([r["wall_seconds"] for r in recs]),
                    lammps_version=first["lammps_version"],
                    seed_scalars=json.dumps([r["scalars"] for r in recs]),
-                   absent_seeds=json.dumps(absent), seed_note=note)
+                   absent_seeds=json.dumps(absent), seed_note=note, init=first["init"],
+                   t_max=json.dumps([r["t_max"] for r in recs]), t_end=json.dumps([r["t_end"] for r in recs]))
     for gname, prof in profs.items():
         f65 = None
         if gname == "profile" and len(recs) > 1:  # granpost combine keeps no /extra: combine Fig. 6.5's here
@@ -344,6 +351,9 @@ def load(path) -> dict[str, dict]:
                 c[k] = json.loads(c[k])
             c["absent_seeds"] = json.loads(c.get("absent_seeds", "[]"))  # format 1 files before partial sweeps
             c["decay_outcomes"] = json.loads(c.get("decay_outcomes", "[]"))  # files before the decay outcome
+            for k in ("t_max", "t_end"):  # files before the linear-start panels: unknown
+                c[k] = json.loads(c.get(k, "[]")) or [float("nan")] * len(c["seeds"])
+            c.setdefault("init", "unknown")
             c.setdefault("seed_note", "")
             c["name"] = name
             for gname in ("profile", "profile_fine"):
@@ -534,7 +544,7 @@ def _pm(v, e, fmt=".3g") -> str:
     return f"{v:{fmt}} +- {e:.2g}" if math.isfinite(e) else f"{v:{fmt}}"
 
 
-def markdown(cases: dict, fits: dict) -> str:
+def markdown(cases: dict, fits: dict, linear: bool = False) -> str:
     """results.md: per psi a table per case (DEM against each wall model) and the calibrated (a, b) beside the
     thesis's; the figures below.  Every number is the one in summary.csv / fit_slip_correction.json."""
     rows = summary_rows(cases)
@@ -562,7 +572,7 @@ def markdown(cases: dict, fits: dict) -> str:
             out.append("| " + " | ".join(cells) + " |")
         if f"{psi:.6f}" in fits["fits"]:
             out += ["", f"Slip correction (6.29), ln R = a - b e: {readme_fit(fits, psi)}.", ""]
-    out += ["## Figures", ""] + [f"![{k}]({k}.png)" for k in FIGURES]
+    out += ["## Figures", ""] + [f"![{k}]({k}.png)" for k in FIGURES + ((LINEAR_FIGURE,) if linear else ())]
     return "\n".join(out) + "\n"
 
 
@@ -646,8 +656,15 @@ def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None)
     for psi in psis:
         body += [f"**psi = {_psi_name(psi)}**", ""] + readme_table(cases, psi) + [
             "", f"Slip correction (6.29) ln R = a - b e at psi = {_psi_name(psi)}: {readme_fit(fits, psi)}.", ""]
-    figs = [f"![{k}]({link}/{k}.png)" for k in HEADLINE]
-    body += ["Figures: " + ", ".join(f"[{k}]({link}/{k}.png)" for k in FIGURES) + ".", ""] + figs + ["", README_END]
+    lin = prov.get("linear_start")
+    allfigs, headline = (FIGURES + (LINEAR_FIGURE,), (LINEAR_FIGURE,) + HEADLINE) if lin else (FIGURES, HEADLINE)
+    if lin:
+        body += [f"Fig. 6.3 from the linear start ([{LINEAR_FIGURE}]({link}/{LINEAR_FIGURE}.png), numbers in "
+                 f"[{LINEAR_TABLE}]({link}/{LINEAR_TABLE}); reduced lateral box, one seed, "
+                 f"{lin['lammps_cpu_seconds_total']:.0f} LAMMPS CPU s): "
+                 + "; ".join(f"{n} {c['status']}" for n, c in lin["cases"].items()) + ".", ""]
+    figs = [f"![{k}]({link}/{k}.png)" for k in headline]
+    body += ["Figures: " + ", ".join(f"[{k}]({link}/{k}.png)" for k in allfigs) + ".", ""] + figs + ["", README_END]
     return "\n".join(head + body) + "\n"
 
 
@@ -811,6 +828,34 @@ def fig_profiles(cases: dict, psi: float, theory: str, out, theory_e=None, title
     return _save(fig, out)
 
 
+def _draw_temperature_series(ax, c: dict, label: str) -> None:
+    """Both temperature definitions of every seed of case ``c`` (solid T_global, dashed T_mean), log-log, and the
+    slope -2 guide of a Haff-cooling case."""
+    for s, ts in sorted(c["timeseries"].items()):
+        if "t" not in ts:
+            continue
+        for k, ls in (("T_global", "-"), ("T_mean", "--")):
+            if k in ts:
+                ok = (ts["t"] > 0) & (ts[k] > 0)
+                lab = f"{label} {s}" if k == "T_global" else None
+                ax.plot(ts["t"][ok], ts[k][ok], ls, color=_color(c["e"]), lw=1, label=lab)
+    if c["status"] == "haff_cooling" and c["timeseries"]:
+        ts = next(iter(c["timeseries"].values()))
+        t1 = float(ts["t"][-1])
+        tt = np.geomspace(t1 / 10, t1, 10)
+        ax.plot(tt, ts["T_mean"][-1] * (tt / t1) ** -2.0, "k:", lw=1, label="slope -2 (Haff)")
+
+
+def _temperature_axes(ax, psi: float, tag: str) -> None:
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$tV/d$")
+    ax.set_ylabel(r"$\bar T/V^2$")
+    ax.set_title(f"({tag}) psi={_psi_name(psi)}")
+    ax.grid(alpha=0.3, which="both")
+    _legend(ax, fontsize=6)
+
+
 def fig6_3(cases: dict, out) -> Path:
     """Fig. 6.3 (a) pi/5, (b) pi/3: mean temperature against time, log-log, every e.
 
@@ -830,27 +875,140 @@ def fig6_3(cases: dict, out) -> Path:
         cs = select(cases, psi)
         notes.append(missing_note(cs, psi, what=f"({tag}) "))
         for c in cs:
-            for s, ts in sorted(c["timeseries"].items()):
-                if "t" not in ts:
-                    continue
-                for k, ls in (("T_global", "-"), ("T_mean", "--")):
-                    if k in ts:
-                        ok = (ts["t"] > 0) & (ts[k] > 0)
-                        lab = f"{_label(c)} {s}" if k == "T_global" else None
-                        ax.plot(ts["t"][ok], ts[k][ok], ls, color=_color(c["e"]), lw=1, label=lab)
-            if c["status"] == "haff_cooling" and c["timeseries"]:
-                ts = next(iter(c["timeseries"].values()))
-                t1 = float(ts["t"][-1])
-                tt = np.geomspace(t1 / 10, t1, 10)
-                ax.plot(tt, ts["T_mean"][-1] * (tt / t1) ** -2.0, "k:", lw=1, label="slope -2 (Haff)")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(r"$tV/d$")
-        ax.set_ylabel(r"$\bar T/V^2$")
-        ax.set_title(f"({tag}) psi={_psi_name(psi)}")
-        ax.grid(alpha=0.3, which="both")
-        _legend(ax, fontsize=6)
+            _draw_temperature_series(ax, c, _label(c))
+        _temperature_axes(ax, psi, tag)
     fig.suptitle("Fig. 6.3: solid = about the global mean velocity (the thesis's T-bar); "
+                 "dashed = about the local mean velocity", fontsize=9)
+    _notes(fig, notes)
+    return _save(fig, out)
+
+
+# ------------------------------------------------------------------------------------------------
+# Fig. 6.3 from the linear start (another run's cases: chapter6_linear.h5, time series and status only)
+# ------------------------------------------------------------------------------------------------
+LINEAR_FIGURE = "fig6_3_linear"
+LINEAR_H5 = "chapter6_linear.h5"
+LINEAR_TABLE = "linear_start.csv"
+# T_global of the linear start before any collision: u = V y/H uniform in y, no thermal part: var(u)/3 = (1/12)/3
+LINEAR_T0_GLOBAL = 1.0 / 36.0
+FULL_LATE_WINDOW = 500.0  # d/V: the theory-start sweep's late mean drawn beside the linear panels
+LINEAR_COLUMNS = ["group", "e", "psi", "psi_label", "Lx", "Lz", "N", "nu_bar", "status", "t_end", "t_max",
+                  "T_global_first", "T_mean_first", "T_global_late", "T_mean_late", "slope_T_global_late",
+                  "slope_T_mean_late", "full_T_global_late", "full_T_mean_late", "full_status", "cpu_seconds"]
+
+
+def linear_start_cases(cases: dict) -> dict:
+    """The cases of a chapter6_linear.h5, checked: every one a linear start with a time series of both
+    temperature definitions (a theory-start file is not Fig. 6.3's linear panels: an error naming the cases)."""
+    if not cases:
+        raise ValueError("linear-start panels: the file holds no case")
+    bad = {n: c.get("init") for n, c in cases.items() if c.get("init") != "linear"}
+    if bad:
+        raise ValueError(f"linear-start panels: cases not started linear (scene init must be 'linear'): {bad}")
+    for n, c in cases.items():
+        for s, ts in c["timeseries"].items():
+            miss = [k for k in TS_COLUMNS if k not in ts]
+            if miss:
+                raise ValueError(f"linear-start panels: case {n} seed {s}: time series without {miss}")
+    return cases
+
+
+def _late(t, x, frac: float = 0.2) -> tuple[float, float]:
+    """(mean of x over the last ``frac`` of the run's time, log-log slope of x(t) over its second half)."""
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    ok = (t > 0) & (x > 0)
+    t, x = t[ok], x[ok]
+    if t.size < 4:
+        return float("nan"), float("nan")
+    late = t >= (1 - frac) * t[-1]
+    half = t >= 0.5 * t[-1]
+    slope = float(np.polyfit(np.log(t[half]), np.log(x[half]), 1)[0]) if half.sum() >= 3 else float("nan")
+    return float(np.mean(x[late])), slope
+
+
+def linear_status(c: dict) -> str:
+    """'running, t = 800 / 1500', 'not_steady (wall-fed decay), t = 1500' ... of a linear-start case."""
+    t_end = float(np.nanmax(c["t_end"])) if c.get("t_end") else float("nan")
+    t_max = float(np.nanmax(c["t_max"])) if c.get("t_max") else float("nan")
+    if c["status"] in ("running", "not run"):
+        return f"{c['status']}, t = {t_end:.0f} / {t_max:g}"
+    return f"{status_text(c)}, t = {t_end:.0f}"
+
+
+def _full_late(c: dict | None) -> tuple[float, float, float]:
+    """(t_mid, T_global, T_mean) of a full-box case over its last FULL_LATE_WINDOW d/V (seeds pooled)."""
+    if c is None or not c["timeseries"]:
+        return float("nan"), float("nan"), float("nan")
+    tg, tm, tt = [], [], []
+    for ts in c["timeseries"].values():
+        m = ts["t"] >= ts["t"][-1] - FULL_LATE_WINDOW
+        tg.append(ts["T_global"][m])
+        tm.append(ts["T_mean"][m])
+        tt.append(ts["t"][m])
+    return float(np.mean(np.concatenate(tt))), float(np.mean(np.concatenate(tg))), float(np.mean(np.concatenate(tm)))
+
+
+def linear_start_table(cases: dict, full: dict | None = None) -> list[dict]:
+    """Per linear-start case (sorted by psi, e): status, T_global and T_mean at the first sample and over the last
+    20 % of the run, their log-log slopes over its second half, and beside them the theory-start sweep's
+    (``full``: its chapter6.h5 cases) means over its last 500 d/V."""
+    rows = []
+    for c in sorted(linear_start_cases(cases).values(), key=lambda c: (c["psi"], c["e"])):
+        ts = next(iter(c["timeseries"].values()), {})
+        r = dict(group=c["name"], e=c["e"], psi=c["psi"], psi_label=c["psi_label"], Lx=c["Lx"], Lz=c["Lz"],
+                 N=c["N"], nu_bar=c["nu_bar"], status=linear_status(c), t_end=float(np.nanmax(c["t_end"])),
+                 t_max=float(np.nanmax(c["t_max"])), cpu_seconds=float(np.nansum(c["cpu_seconds"])))
+        for k in ("T_global", "T_mean"):
+            r[k + "_first"] = float(ts[k][0]) if ts.get(k) is not None and len(ts[k]) else float("nan")
+            r[k + "_late"], r["slope_" + k + "_late"] = _late(ts.get("t", []), ts.get(k, []))
+        fc = find(full, c["e"], c["psi"]) if full else None
+        _, r["full_T_global_late"], r["full_T_mean_late"] = _full_late(fc)
+        r["full_status"] = fc["status"] if fc else ""
+        rows.append(r)
+    return rows
+
+
+def write_linear_table(rows: list[dict], path) -> Path:
+    path = Path(path)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=LINEAR_COLUMNS, restval="")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return path
+
+
+def fig6_3_linear(cases: dict, out, full: dict | None = None) -> Path:
+    """Fig. 6.3 (a) pi/5, (b) pi/3 from the LINEAR start (the thesis's start for this figure): both temperature
+    definitions of every e (solid T_global, the thesis's; dashed T_mean), each labelled with its run status; the
+    linear profile's T_global(0) = 1/36; stars: the theory-start sweep (``full``) over its last 500 d/V."""
+    cases = linear_start_cases(cases)
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2))
+    notes = []
+    for ax, psi, tag in zip(axes, (PI5, PI3), "ab"):
+        cs = [c for c in select(cases, psi) if c["timeseries"]]
+        have = {round(c["e"], 6) for c in cs}
+        miss = [f"{e:g}" for e in THESIS_E if round(e, 6) not in have]
+        if miss:
+            notes.append(f"({tag}) psi={_psi_name(psi)}: no linear-start series for e = {', '.join(miss)}")
+        for c in cs:
+            _draw_temperature_series(ax, c, f"e={c['e']:g} [{linear_status(c)}]")
+            tm, tg, tl = _full_late(find(full, c["e"], psi) if full else None)
+            if math.isfinite(tm):
+                ax.plot([tm], [tg], "*", color=_color(c["e"]), ms=9, mec="k", mew=0.5)
+                ax.plot([tm], [tl], "*", color=_color(c["e"]), ms=9, mfc="none")
+        ax.axhline(LINEAR_T0_GLOBAL, color="0.5", ls=":", lw=1, label="T_global of the linear profile at t = 0 (1/36)")
+        if full:
+            ax.plot([], [], "*", color="0.4", ms=9, label="full 20x10 box, theory start, last 500 d/V "
+                                                          "(filled: global, open: local)")
+        _temperature_axes(ax, psi, tag)
+        if cs:
+            c0 = cs[0]
+            notes.append(f"({tag}) reduced lateral box {c0['Lx']:.2f} x {c0['Lz']:.2f} (N = {c0['N']:.0f}, nu_bar = "
+                         f"{c0['nu_bar']:.4f}, H = {c0['H']:g}; thesis 20 x 10, N = 3132), one seed: T-bar is a gap "
+                         f"average, the smaller box makes it noisier, not different in mean")
+    fig.suptitle("Fig. 6.3 from the linear start: solid = about the global mean velocity (the thesis's T-bar); "
                  "dashed = about the local mean velocity", fontsize=9)
     _notes(fig, notes)
     return _save(fig, out)
@@ -1077,14 +1235,24 @@ def fig6_12(cases: dict, out) -> Path:
     return _save(fig, out)
 
 
-def render(h5, outdir, g0: str = "thesis", homogeneous=None) -> dict:
-    """Every figure, summary.csv, fit_slip_correction.json and results.md from the shipped HDF5 alone."""
+def render_linear(linear_h5, outdir, cases: dict | None = None) -> Path:
+    """fig6_3_linear.png and linear_start.csv from a chapter6_linear.h5 (``cases``: the theory-start sweep's, drawn
+    beside it as its late means)."""
+    lin = load(linear_h5)
+    write_linear_table(linear_start_table(lin, cases), Path(outdir) / LINEAR_TABLE)
+    return fig6_3_linear(lin, Path(outdir) / f"{LINEAR_FIGURE}.png", cases)
+
+
+def render(h5, outdir, g0: str = "thesis", homogeneous=None, linear=None) -> dict:
+    """Every figure, summary.csv, fit_slip_correction.json and results.md from the shipped HDF5 alone (and, given
+    ``linear`` = a chapter6_linear.h5, Fig. 6.3 from the linear start with its table)."""
     outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
     cases = load(h5)
     fits = fit_slip_correction(cases)
     C._dump(fits, outdir / "fit_slip_correction.json")
     write_summary(cases, outdir / "summary.csv")
-    (outdir / "results.md").write_text(markdown(cases, fits))
+    (outdir / "results.md").write_text(markdown(cases, fits, linear=linear is not None))
     made = {
         "fig6_3": fig6_3(cases, outdir / "fig6_3.png"),
         "fig6_4": fig6_4(cases, outdir / "fig6_4.png"),
@@ -1101,6 +1269,8 @@ def render(h5, outdir, g0: str = "thesis", homogeneous=None) -> dict:
         "fig6_11": fig6_11(cases, outdir / "fig6_11.png"),
         "fig6_12": fig6_12(cases, outdir / "fig6_12.png"),
     }
+    if linear is not None:
+        made[LINEAR_FIGURE] = render_linear(linear, outdir, cases)
     return {"fits": fits, "figures": {k: str(v) for k, v in made.items()}}
 
 
@@ -1150,9 +1320,10 @@ def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None
                                    nu_bar=nu_bar, nu_bar_source=source)
 
 
-def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None) -> dict:
+def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None, linear=None) -> dict:
     """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json
-    (and a copy of the ``homogeneous`` summary.csv as homogeneous_summary.csv, drawn in Fig. 6.5)."""
+    (and a copy of the ``homogeneous`` summary.csv as homogeneous_summary.csv, drawn in Fig. 6.5; of the ``linear``
+    chapter6_linear.h5, drawn as Fig. 6.3 from the linear start)."""
     import shutil
 
     outdir = Path(outdir)
@@ -1163,9 +1334,25 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
     if homogeneous is not None:
         shutil.copyfile(homogeneous, outdir / "homogeneous_summary.csv")
         homogeneous = outdir / "homogeneous_summary.csv"
-    res = render(dest, outdir, g0=g0, homogeneous=homogeneous)
-    C._dump(provenance(dest, config), outdir / "provenance.json")
+    if linear is not None:
+        if Path(linear).resolve() != (outdir / LINEAR_H5).resolve():
+            shutil.copyfile(linear, outdir / LINEAR_H5)
+        linear = outdir / LINEAR_H5
+    res = render(dest, outdir, g0=g0, homogeneous=homogeneous, linear=linear)
+    prov = provenance(dest, config)
+    if linear is not None:
+        prov["linear_start"] = provenance_linear(linear)
+    C._dump(prov, outdir / "provenance.json")
     return res
+
+
+def provenance_linear(linear_h5) -> dict:
+    """The linear-start runs of Fig. 6.3: per case status, t reached, LAMMPS CPU s; their total."""
+    lin = load(linear_h5)
+    per = {n: dict(status=linear_status(c), init=c["init"], seeds=c["seeds"], cpu_seconds=c["cpu_seconds"],
+                   t_end=c["t_end"], t_max=c["t_max"], Lx=c["Lx"], Lz=c["Lz"], N=c["N"]) for n, c in sorted(lin.items())}
+    return dict(file=LINEAR_H5, cases=per, lammps_cpu_seconds_total=float(np.nansum(
+        [np.nansum(c["cpu_seconds"]) for c in lin.values()])))
 
 
 def _cpu_count() -> int:
@@ -1181,12 +1368,16 @@ def main(argv=None) -> int:
     a.add_argument("case_dirs", nargs="+")
     a.add_argument("--combined-dir", help="folder with <group>/profiles.h5 of seed-combined groups")
     a.add_argument("--partial", action="store_true", help="keep cases without a profile (drawn as absent)")
+    a.add_argument("--series-only", action="store_true", help="status and time series only (finished or running "
+                                                              "runs; no profile, no theory): chapter6_linear.h5")
     a.add_argument("-o", "--output", required=True)
     b = sub.add_parser("render", help="chapter6.h5 -> figures, summary.csv, fit_slip_correction.json")
     b.add_argument("h5")
     b.add_argument("-o", "--outdir", required=True)
     b.add_argument("--g0", default="thesis")
     b.add_argument("--homogeneous", help="homogeneous-shear summary.csv: its points are drawn in Fig. 6.5")
+    b.add_argument("--linear-start", help="chapter6_linear.h5 (collect --series-only of linear-start runs): "
+                                          "fig6_3_linear.png, linear_start.csv")
     f = sub.add_parser("fit", help="case folders -> fit_slip_correction.json (DEM only, before any theory)")
     f.add_argument("case_dirs", nargs="+")
     f.add_argument("--combined-dir")
@@ -1207,6 +1398,7 @@ def main(argv=None) -> int:
     sh.add_argument("--g0", default="thesis")
     sh.add_argument("--homogeneous", help="homogeneous-shear summary.csv: its points are drawn in Fig. 6.5")
     sh.add_argument("--config-json", default="{}", help="the workflow configuration (JSON text)")
+    sh.add_argument("--linear-start", help="chapter6_linear.h5: shipped, drawn as fig6_3_linear.png")
     r = sub.add_parser("readme", help="ship folder -> the README's Chapter 6 section (printed; --splice: written "
                                       "into README.md between its markers)")
     r.add_argument("--ship", required=True, help="folder with chapter6.h5, fit_slip_correction.json, provenance.json")
@@ -1219,18 +1411,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         if args.cmd == "collect":
-            print(collect(args.case_dirs, args.output, args.combined_dir, partial=args.partial))
+            print(collect(args.case_dirs, args.output, args.combined_dir, partial=args.partial,
+                          series_only=args.series_only))
         elif args.cmd == "fit":
             C._dump(fit_from_runs(args.case_dirs, args.combined_dir, args.partial), args.output)
         elif args.cmd == "theory-calibrated":
             theory_calibrated(args.fit, args.scene, args.output, args.log, args.dissipation_prefactor, args.g0,
                               dem=args.dem)
         elif args.cmd == "ship":
-            ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous)
+            ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous,
+                 linear=args.linear_start)
         elif args.cmd == "readme":
             print(readme(args.ship, args.splice, args.link), end="")
         elif args.cmd == "render":
-            res = render(args.h5, args.outdir, g0=args.g0, homogeneous=args.homogeneous)
+            res = render(args.h5, args.outdir, g0=args.g0, homogeneous=args.homogeneous, linear=args.linear_start)
             print("\n".join(res["figures"].values()))
         else:
             cfg = json.loads(Path(args.config).read_text()) if args.config else None

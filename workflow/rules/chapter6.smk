@@ -2,7 +2,8 @@
 #
 #   snakemake --cores 2 --configfile configs/thesis.yaml ship     -> <ship_dir> (default docs/results/thesis):
 #       chapter6.h5 (every case, small), fig6_3.png ... fig6_12.png, summary.csv, fit_slip_correction.json,
-#       provenance.json
+#       provenance.json; with chapter6_linear_start=<results of configs/thesis_linear.yaml> also chapter6_linear.h5,
+#       fig6_3_linear.png (Fig. 6.3 from the linear start) and linear_start.csv
 #   snakemake ... chapter6                                        -> <results>/chapter6/ (the same, not shipped)
 #
 # Per case: profiles_fine.h5 (twice the slices: Fig. 6.4 and the slice-thickness check of u_w).  Seed replicas
@@ -22,6 +23,15 @@ EXTRA6 = list(config.get("chapter6_extra_cases", []))  # case folders of other r
 # with --partial and drawn as absent with their status (running, not run, no scene), a group left with one
 # finished seed uses that seed alone.  Off (default): every configured case is an input.
 PARTIAL6 = bool(config.get("chapter6_finished_only", False))
+# chapter6_linear_start: the results folder of a linear-start run of the thesis scenes (configs/thesis_linear.yaml);
+# the status and time series of its case folders, finished or still running, -> <results>/chapter6/chapter6_linear.h5
+# -> fig6_3_linear.png + linear_start.csv (Fig. 6.3 from the thesis's start) in chapter6 and ship.
+LIN6 = str(config.get("chapter6_linear_start", "") or "")
+LIN6_CASES = sorted(str(p.parent) for p in Path(LIN6).glob("*/case.json")) if LIN6 else []
+if LIN6 and not LIN6_CASES:
+    raise WorkflowError(f"chapter6_linear_start = {LIN6!r}: no case folder (<case>/case.json) there")
+LIN6_H5 = [f"{R}/chapter6/chapter6_linear.h5"] if LIN6 else []
+LIN6_OPT = f"--linear-start {R}/chapter6/chapter6_linear.h5" if LIN6 else ""
 
 
 # the calibrated theory at the same nu_bar sources as every other theory (theory.nu_bar_sources)
@@ -162,10 +172,33 @@ rule chapter6_collect:
         "> {log} 2>&1"
 
 
-def _ch6_render_outputs(d):
-    from granpost.chapter6 import FIGURES
+def _ch6_render_outputs(d, linear=False):
+    from granpost.chapter6 import FIGURES, LINEAR_FIGURE, LINEAR_TABLE
 
-    return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json", f"{d}/results.md"]
+    lin = [f"{d}/{LINEAR_FIGURE}.png", f"{d}/{LINEAR_TABLE}"] if linear else []
+    return [f"{d}/{f}.png" for f in FIGURES] + [f"{d}/summary.csv", f"{d}/fit_slip_correction.json",
+                                                 f"{d}/results.md"] + lin
+
+
+def _lin6_inputs(wc=None):
+    """The linear-start case files that exist now (a run in progress is read as it stands: its time series grows
+    chunk by chunk, its run.json appears when it ends; either change reruns chapter6_linear)."""
+    return [f"{c}/{f}" for c in LIN6_CASES for f in ("case.json", "run/run.json", "run/timeseries.csv")
+            if Path(c, f).exists()]
+
+
+rule chapter6_linear:
+    """Status and time series of the linear-start runs (chapter6_linear_start) -> chapter6_linear.h5 (no profiles)."""
+    input:
+        _lin6_inputs,
+    output:
+        f"{CH6}/chapter6_linear.h5",
+    params:
+        dirs=LIN6_CASES,
+    log:
+        f"{R}/logs/chapter6_linear.log",
+    shell:
+        "python -m granpost.chapter6 collect {params.dirs} --series-only -o {output} > {log} 2>&1"
 
 
 # Fig. 6.5 draws the homogeneous-shear points beside the slices: those of chapter6_homogeneous (a summary.csv of
@@ -180,17 +213,19 @@ rule chapter6:
     input:
         h5=f"{CH6}/chapter6.h5",
         homogeneous=_HOMOG65,
+        linear=LIN6_H5,
     output:
-        _ch6_render_outputs(CH6),
+        _ch6_render_outputs(CH6, bool(LIN6)),
     params:
         outdir=CH6,
         g0=TH["g0"],
         homogeneous=_HOMOG65_OPT,
+        linear=LIN6_OPT,
     log:
         f"{R}/logs/chapter6_render.log",
     shell:
         "python -m granpost.chapter6 render {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
-        "> {log} 2>&1"
+        "{params.linear} > {log} 2>&1"
 
 
 rule ship:
@@ -198,20 +233,23 @@ rule ship:
     input:
         h5=f"{CH6}/chapter6.h5",
         homogeneous=_HOMOG65,
+        linear=LIN6_H5,
     output:
         h5=f"{SHIP}/chapter6.h5",
         prov=f"{SHIP}/provenance.json",
-        rendered=_ch6_render_outputs(SHIP),
+        rendered=_ch6_render_outputs(SHIP, bool(LIN6)),
+        linear=[f"{SHIP}/chapter6_linear.h5"] if LIN6 else [],
     params:
         outdir=SHIP,
         g0=TH["g0"],
         config_json=_shlex6.quote(_json6.dumps(config, default=str)),
         homogeneous=_HOMOG65_OPT,
+        linear=LIN6_OPT,
     log:
         f"{R}/logs/ship.log",
     shell:
         "python -m granpost.chapter6 ship {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
-        "--config-json {params.config_json} > {log} 2>&1"
+        "{params.linear} --config-json {params.config_json} > {log} 2>&1"
 
 
 rule chapter6_partial:

@@ -27,6 +27,10 @@ properties:
     pattern: "^$|[.]csv$"
     default: ""
     description: "a homogeneous-shear summary.csv of another run drawn in Fig. 6.5 (e.g. benchmarks/results/homogeneous_summary.csv); empty: this run's own homogeneous points, if any"
+  chapter6_linear_start:
+    type: string
+    default: ""
+    description: "results folder of a linear-start run of the thesis scenes (configs/thesis_linear.yaml): the status and time series of its case folders (finished or still running) -> chapter6_linear.h5 -> fig6_3_linear.png and linear_start.csv in chapter6 / ship (Fig. 6.3 from the thesis's start); empty: not drawn"
   chapter6_finished_only:
     type: boolean
     default: false
