@@ -200,8 +200,10 @@ def test_figures_regenerate_from_shipped_hdf5_alone(tmp_path, shipped):
     h5 = tmp_path / "chapter6.h5"
     shutil.copy(shipped / "chapter6.h5", h5)  # nothing else: no run folder, no theory files, no LAMMPS
     hom = shipped / "homogeneous_summary.csv"  # the shipped homogeneous points Fig. 6.5 draws, when shipped
-    res = C6.render(h5, tmp_path / "out", homogeneous=hom if hom.exists() else None)
-    for fig in C6.FIGURES:
+    lin = shipped / C6.LINEAR_H5  # Fig. 6.3 from the linear start, when shipped
+    res = C6.render(h5, tmp_path / "out", homogeneous=hom if hom.exists() else None,
+                    linear=lin if lin.exists() else None)
+    for fig in C6.FIGURES + ((C6.LINEAR_FIGURE,) if lin.exists() else ()):
         png = tmp_path / "out" / f"{fig}.png"
         assert png.stat().st_size > 10_000, fig
         if (shipped / f"{fig}.png").exists():  # the shipped picture itself (same data, same drawing)
@@ -279,6 +281,12 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     # a sweep cut short (here: nothing finished): ship from the finished cases only, no LAMMPS job in the DAG
     none = dag([1, 2], chapter6_finished_only=True)
     assert none["ship"] == 1 and none["chapter6_collect"] == 1 and "lammps" not in none and "combine_seeds" not in none
+    # Fig. 6.3 from another run's linear starts (chapter6_linear_start): one series-only collect job feeds ship
+    lin = tmp_path / "linear" / "e0.500_psipi5_s1"
+    lin.mkdir(parents=True)
+    (lin / "case.json").write_text("{}")
+    with_lin = dag([1], chapter6_linear_start=str(tmp_path / "linear"))
+    assert with_lin["chapter6_linear"] == 1 and with_lin["ship"] == 1 and "chapter6_linear" not in one
 
 
 def _seed_case(root, seed, status="steady", profile=True, state=False, e=0.8, psi_label="pi/5", wall="hex"):
@@ -437,3 +445,68 @@ def test_disordered_extra_case_is_its_own_group_in_fig6_11(tmp_path):
     fit = C6.fit_slip_correction(cases)["fits"][f"{C6.PI3:.6f}"]
     assert set(fit["cases"]) | set(fit["excluded"]) == {"e0.700_psipi3"}  # the hex group only (its R may be undefined)
     assert C6.fig6_11(cases, tmp_path / "fig6_11.png").stat().st_size > 10_000
+
+
+# ------------------------------------------------------------------------------------------------ Fig. 6.3, linear start
+LINEAR_FIXTURE = ROOT / "tests/data/chapter6_linear" / C6.LINEAR_H5
+
+
+def test_linear_start_panels_from_real_runs(tmp_path):
+    """Fig. 6.3 from the linear start on the committed real runs (configs/thesis_linear.yaml: reduced thesis scenes,
+    both psi): at the first sample the global-mean temperature is the linear profile's mean-flow variance, 1/36,
+    and the local one is thermal noise far below it; each run's status is in the table and the figure; the
+    full-box sweep's late mean sits beside each e; the figure is drawn from the file alone."""
+    lin = C6.load(LINEAR_FIXTURE)
+    full = C6.load(ROOT / "tests/data/chapter6_smoke/chapter6.h5")
+    rows = C6.linear_start_table(lin, full)
+    assert {round(r["psi"], 6) for r in rows} == {round(C6.PI5, 6), round(C6.PI3, 6)} and len(rows) == len(lin)
+    for r in rows:
+        assert r["T_global_first"] == pytest.approx(C6.LINEAR_T0_GLOBAL, rel=0.06), r["group"]
+        assert r["T_mean_first"] < 0.01 * r["T_global_first"] and r["t_end"] > 0, r["group"]
+        assert r["status"].split(",")[0].split(" ")[0] in ("running", "steady", "not_steady", "haff_cooling"), r
+        assert 10.0 < r["Lx"] < 11.0 and 5.5 < r["Lz"] < 6.5 and 900 < r["N"] < 1100  # the reduced box
+    smoke = {(r["e"], round(r["psi"], 6)) for r in rows if math.isfinite(r["full_T_mean_late"])}
+    assert smoke == {(c["e"], round(c["psi"], 6)) for c in full.values()} & {(r["e"], round(r["psi"], 6)) for r in rows}
+    png = C6.render_linear(LINEAR_FIXTURE, tmp_path, full)
+    assert png.name == f"{C6.LINEAR_FIGURE}.png" and png.stat().st_size > 20_000
+    table = _read_csv(tmp_path / C6.LINEAR_TABLE)
+    assert [t["group"] for t in table] == [r["group"] for r in rows] and table[0]["status"] == rows[0]["status"]
+
+
+def test_linear_start_panels_refuse_other_starts_and_incomplete_series(tmp_path):
+    """Wrong input fails loudly: a file whose cases are not linear starts (the theory- or unknown-start sweep files),
+    a linear case whose time series lacks the global temperature, a file with no case."""
+    with pytest.raises(ValueError, match="init must be 'linear'"):
+        C6.fig6_3_linear(C6.load(ROOT / "tests/data/chapter6_smoke/chapter6.h5"), tmp_path / "x.png")
+    lin = C6.load(LINEAR_FIXTURE)
+    name = sorted(lin)[0]
+    bad = {name: dict(lin[name], init="theory")}
+    with pytest.raises(ValueError, match=name):
+        C6.linear_start_table(bad)
+    cut = dict(lin[name], timeseries={s: {k: v for k, v in ts.items() if k != "T_global"}
+                                      for s, ts in lin[name]["timeseries"].items()})
+    with pytest.raises(ValueError, match="T_global"):
+        C6.fig6_3_linear({name: cut}, tmp_path / "y.png")
+    with pytest.raises(ValueError, match="no case"):
+        C6.linear_start_table({})
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "y.png").exists()
+
+
+def test_series_only_collect_keeps_a_running_run(tmp_path):
+    """collect --series-only: a finished and a still-running seed folder (no profile) -> status, t reached, t_max,
+    start and the time series; no profile, no theory."""
+    done = _seed_case(tmp_path, 1, profile=False)
+    run = _seed_case(tmp_path, 2, profile=False, state=True)
+    for case, tmax in ((done, 1500.0), (run, 3000.0)):
+        sc = json.loads((case / "run" / "scene.json").read_text())
+        (case / "run" / "scene.json").write_text(json.dumps(dict(sc, init="linear", dt=0.002)))
+        t = np.arange(1, 201) * 0.5
+        (case / "run" / "timeseries.csv").write_text("t,T_mean,T_global\n" + "\n".join(
+            f"{a},{1e-4},{1 / 36}" for a in t) + "\n")
+    js = json.loads((done / "run" / "run.json").read_text())
+    (done / "run" / "run.json").write_text(json.dumps(dict(js, t_max=1500.0)))
+    cases = C6.load(C6.collect([done, run], tmp_path / "lin.h5", series_only=True))
+    c = cases["e0.800_psipi5"]
+    assert c["seeds"] == [1, 2] and c["statuses"] == ["steady", "running"] and c["init"] == "linear"
+    assert c["t_max"] == [1500.0, 3000.0] and c["t_end"] == [100.0, 100.0]
+    assert "profile" not in c and c["theory"] == {} and set(c["timeseries"]) == {"s1", "s2"}
