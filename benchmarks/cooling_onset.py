@@ -24,7 +24,11 @@ first-slice slip u_1 = (u_b + 1 - u_t)/2 and the mid-gap velocity (1/2 for a plu
 walls), and the shape of the flow: the core shear rate ``g_c`` (slope of u over |y - H/2| <= 4.5; 1/H = uniform
 shear, 0 = plug), the mean-flow kinetic energy per mass ``<u^2>`` (1/3 uniform shear, 1/4 plug: its change is a part
 of dE/dt, so P/D < 1 in a window can be the mean flow slowing, not idle walls), the first slice's ``nu_1`` and the
-mid-gap slice's ``T_c``.  ``--theory``: the corrected-wall (6.29) and Richman theory's wall slip u_w at each (e, psi) with the
+mid-gap slice's ``T_c``.  ``--onset``: per run the same detector over its last ``--late`` d/V (one fit), and per
+initial state the bracket of the onset: the largest e whose late T_mean decays (wall_fed_decay, free cooling or Haff:
+log-log slope + 2 errors < 0) below the smallest e whose does not (not_decaying: steady shear, or at least no
+resolved decay), onset = their midpoint +- half their distance; a classification not monotonic in e is reported so,
+not bracketed.  ``--theory``: the corrected-wall (6.29) and Richman theory's wall slip u_w at each (e, psi) with the
 scene's nu_bar, H (theory.couette; the workflow's defaults), for the "slip -> 1/2" comparison.
 """
 from __future__ import annotations
@@ -72,6 +76,97 @@ def windows(run: Path, width: float):
                              nu1=float(nu[m, 0].mean()), Tc=float(Ts[m, ns // 2].mean())))
         t0 += width
     return sc, st, rows
+
+
+DECAYING = ("wall_fed_decay", "free_cooling_not_haff", "haff_cooling")
+
+
+def late_verdict(run: Path, late: float) -> dict:
+    """haff_check over the run's last ``late`` d/V and the flow's shape there (first-slice slip, core shear)."""
+    sc, st, rows = windows(run, late)
+    S = load_series(run, len(st["chunks"]), sc)
+    t = np.asarray(S["t"])
+    m = t >= t[-1] - late
+    h = haff_check(t[m], np.asarray(S["T_mean"])[m], np.asarray(S["E_flow"])[m],
+                   np.asarray(S["tau_top"])[m] * TOP_WALL_VELOCITY, t_min=0.0, fit_from=0.0)
+    vx = np.asarray(S["ux"], float)
+    u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+    return dict(e=float(sc["e"]), psi=float(sc["psi"]), init=str(sc["init"]), t0=float(t[m][0]), t1=float(t[-1]),
+                h=h, u1_first=float(u1[t < 100].mean()), u1_late=float(u1[m].mean()),
+                g_c=rows[-1]["g_c"] if rows else math.nan, T_late=float(np.mean(np.asarray(S["T_mean"])[m])),
+                decaying=h["outcome"] in DECAYING)
+
+
+def onset_bracket(verdicts: list[dict]) -> str:
+    """'onset = 0.625 +- 0.025 (decays at e <= 0.6, not at e >= 0.65)' from the late verdicts of one start."""
+    v = sorted(verdicts, key=lambda r: r["e"])
+    dec = [r["e"] for r in v if r["decaying"]]
+    steady = [r["e"] for r in v if not r["decaying"]]
+    if not dec or not steady:
+        es = ", ".join(f"{x:g}" for x in dec + steady)
+        return f"not bracketed: {'every' if dec else 'no'} run decays (e = {es})"
+    lo, hi = max(dec), min(steady)
+    if lo > hi:
+        return f"not monotonic in e: decaying at e = {dec}, not decaying at e = {steady}"
+    return f"onset = {0.5 * (lo + hi):.3g} +- {0.5 * (hi - lo):.2g} (late T decays at e <= {lo:g}, not at e >= {hi:g})"
+
+
+def plot_onset(runs, out: Path, bin_width: float = 25.0) -> None:
+    """T_mean(t) (log-log) and the first-slice slip u_1(t) of every run, solid linear / dashed theory start, one
+    colour per e (bins of ``bin_width`` d/V)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.6))
+    for run in runs:
+        sc = json.loads((run / "scene.json").read_text())
+        st = json.loads((run / "run.json").read_text())
+        S = load_series(run, len(st["chunks"]), sc)
+        t = np.asarray(S["t"])
+        vx = np.asarray(S["ux"], float)
+        u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+        k = np.floor(t / bin_width).astype(int)
+        n = np.bincount(k)
+        ok = n > 0
+        tb, Tb, ub = (np.bincount(k, w)[ok] / n[ok] for w in (t, np.asarray(S["T_mean"]), u1))
+        col = plt.get_cmap("viridis")((float(sc["e"]) - 0.45) / 0.3)
+        ls = "-" if sc["init"] == "linear" else "--"
+        lab = f"e={float(sc['e']):g} {sc['init']}"
+        a.plot(tb, Tb, ls, color=col, label=lab)
+        b.plot(tb, ub, ls, color=col, label=lab)
+    a.set_xscale("log")
+    a.set_yscale("log")
+    a.set_ylabel(r"$T_{mean}/V^2$")
+    b.set_ylabel(r"first-slice slip $u_1/V$")
+    b.axhline(0.5, color="0.5", ls=":", lw=1)
+    for ax in (a, b):
+        ax.set_xlabel(r"$tV/d$")
+        ax.grid(alpha=0.3, which="both")
+    b.legend(fontsize=7, ncol=2)
+    fig.suptitle("cooling onset at psi = pi/5, reduced scene (10 x 5 box): solid linear start, dashed theory start",
+                 fontsize=9)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+
+
+def print_onset(runs, late: float) -> None:
+    print(f"# onset per initial state: haff_check over each run's last {late:g} d/V (slope of log T_mean against log t, "
+          f"walls' power / dissipation), first-slice slip u_1 at t < 100 and late, core shear g_c of the last window")
+    print(f"{'run':34s} {'e':>5s} {'init':>7s} {'late window':>11s} {'T_mean':>9s} {'slope':>14s} {'P/D':>13s} "
+          f"{'u_1(0)':>6s} {'u_1':>6s} {'g_c':>7s} outcome")
+    by = {}
+    for run in runs:
+        r = late_verdict(run, late)
+        h = r["h"]
+        name = run.parent.name if run.name == "run" else run.name
+        print(f"{name[:34]:34s} {r['e']:5.2f} {r['init']:>7s} {r['t0']:5.0f}-{r['t1']:5.0f} {r['T_late']:9.3e} "
+              f"{h['slope']:6.2f}+-{h['slope_err']:5.2f} {h['wall_power_fraction']:6.3f}+-"
+              f"{h['wall_power_fraction_err']:5.3f} {r['u1_first']:6.3f} {r['u1_late']:6.3f} {r['g_c']:7.4f} "
+              f"{h['outcome']}")
+        by.setdefault(r["init"], []).append(r)
+    for init, v in sorted(by.items()):
+        print(f"#   {init} start: {onset_bracket(v)}")
 
 
 def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
@@ -145,6 +240,9 @@ def main(argv=None):
     ap.add_argument("--es", type=float, nargs="+", default=[0.2, 0.35, 0.5, 0.6])
     ap.add_argument("--window", type=float, default=500.0)
     ap.add_argument("--theory", action="store_true")
+    ap.add_argument("--onset", action="store_true", help="late verdict per run and the onset bracket per start")
+    ap.add_argument("--late", type=float, default=1000.0, help="--onset: the late fit window (d/V)")
+    ap.add_argument("--plot", type=Path, help="--onset: T_mean(t) and u_1(t) of the runs as a PNG")
     a = ap.parse_args(argv)
     if a.stability:
         theory_onset(a.es, a.psi, a.nu_bar)
@@ -153,6 +251,11 @@ def main(argv=None):
         if a.case is None or a.e is None:
             ap.error("--run needs --case CASE_JSON and --e")
         run_start(a.run, a.case, a.e, a.T, a.init)
+        return
+    if a.onset:
+        print_onset(a.runs, a.late)
+        if a.plot:
+            plot_onset(a.runs, a.plot)
         return
     print(f"# cooling-onset detector (lammps_inputs.steady.haff_check) per window of {a.window:g} d/V; load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")

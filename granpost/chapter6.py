@@ -998,6 +998,8 @@ def fig6_3_linear(cases: dict, out, full: dict | None = None) -> Path:
             if math.isfinite(tm):
                 ax.plot([tm], [tg], "*", color=_color(c["e"]), ms=9, mec="k", mew=0.5)
                 ax.plot([tm], [tl], "*", color=_color(c["e"]), ms=9, mfc="none")
+        if not cs:
+            ax.text(0.5, 0.4, "no linear-start run in this file", transform=ax.transAxes, ha="center", color="tab:red")
         ax.axhline(LINEAR_T0_GLOBAL, color="0.5", ls=":", lw=1, label="T_global of the linear profile at t = 0 (1/36)")
         if full:
             ax.plot([], [], "*", color="0.4", ms=9, label="full 20x10 box, theory start, last 500 d/V "
@@ -1346,6 +1348,25 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
     return res
 
 
+def ship_linear(linear_h5, outdir) -> Path:
+    """Add Fig. 6.3 from the linear start to an existing ship folder (its chapter6.h5 unchanged): a copy of
+    ``linear_h5``, fig6_3_linear.png + linear_start.csv, results.md with the figure, provenance.json's
+    ``linear_start`` entry (its other entries kept)."""
+    import shutil
+
+    outdir = Path(outdir)
+    dest = outdir / LINEAR_H5
+    if Path(linear_h5).resolve() != dest.resolve():
+        shutil.copyfile(linear_h5, dest)
+    cases = load(outdir / "chapter6.h5")
+    png = render_linear(dest, outdir, cases)
+    (outdir / "results.md").write_text(markdown(cases, fit_slip_correction(cases), linear=True))
+    prov = _json(outdir / "provenance.json")
+    prov["linear_start"] = provenance_linear(dest)
+    C._dump(prov, outdir / "provenance.json")
+    return png
+
+
 def provenance_linear(linear_h5) -> dict:
     """The linear-start runs of Fig. 6.3: per case status, t reached, LAMMPS CPU s; their total."""
     lin = load(linear_h5)
@@ -1404,6 +1425,10 @@ def main(argv=None) -> int:
     r.add_argument("--ship", required=True, help="folder with chapter6.h5, fit_slip_correction.json, provenance.json")
     r.add_argument("--splice", help="README file to write the section into (between the chapter6 markers)")
     r.add_argument("--link", help="the ship folder as linked from the README (default: relative to it)")
+    sl = sub.add_parser("ship-linear", help="chapter6_linear.h5 -> an existing ship folder: fig6_3_linear.png, "
+                                            "linear_start.csv, results.md, provenance.json's linear_start")
+    sl.add_argument("linear_h5")
+    sl.add_argument("-o", "--outdir", required=True, help="the ship folder (with its chapter6.h5)")
     p = sub.add_parser("provenance", help="chapter6.h5 (+ config JSON) -> provenance.json")
     p.add_argument("h5")
     p.add_argument("--config", help="the workflow configuration as JSON")
@@ -1421,6 +1446,8 @@ def main(argv=None) -> int:
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous,
                  linear=args.linear_start)
+        elif args.cmd == "ship-linear":
+            print(ship_linear(args.linear_h5, args.outdir))
         elif args.cmd == "readme":
             print(readme(args.ship, args.splice, args.link), end="")
         elif args.cmd == "render":
