@@ -1009,7 +1009,7 @@ def fig6_3_linear(cases: dict, out, full: dict | None = None) -> Path:
             c0 = cs[0]
             notes.append(f"({tag}) reduced lateral box {c0['Lx']:.2f} x {c0['Lz']:.2f} (N = {c0['N']:.0f}, nu_bar = "
                          f"{c0['nu_bar']:.4f}, H = {c0['H']:g}; thesis 20 x 10, N = 3132), one seed: T-bar is a gap "
-                         f"average, the smaller box makes it noisier, not different in mean")
+                         f"average, the smaller box makes it noisier; stars: the full box's late means to compare")
     fig.suptitle("Fig. 6.3 from the linear start: solid = about the global mean velocity (the thesis's T-bar); "
                  "dashed = about the local mean velocity", fontsize=9)
     _notes(fig, notes)
