@@ -1325,7 +1325,8 @@ def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None
 def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None, linear=None) -> dict:
     """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json
     (and a copy of the ``homogeneous`` summary.csv as homogeneous_summary.csv, drawn in Fig. 6.5; of the ``linear``
-    chapter6_linear.h5, drawn as Fig. 6.3 from the linear start)."""
+    chapter6_linear.h5, drawn as Fig. 6.3 from the linear start -- without ``linear``, one shipped there before is
+    kept and redrawn against the new sweep)."""
     import shutil
 
     outdir = Path(outdir)
@@ -1336,6 +1337,9 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
     if homogeneous is not None:
         shutil.copyfile(homogeneous, outdir / "homogeneous_summary.csv")
         homogeneous = outdir / "homogeneous_summary.csv"
+    if linear is None and (outdir / LINEAR_H5).exists():  # linear starts shipped before (other runs): kept, redrawn
+        print(f"granpost.chapter6 ship: keeping the shipped {outdir / LINEAR_H5} (Fig. 6.3 from the linear start)")
+        linear = outdir / LINEAR_H5
     if linear is not None:
         if Path(linear).resolve() != (outdir / LINEAR_H5).resolve():
             shutil.copyfile(linear, outdir / LINEAR_H5)
