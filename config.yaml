@@ -51,8 +51,11 @@ dem:
   # 3000 (was 1200): with the relaxation bound below a run is certified only once its history bounds the slow mode:
   # the 2500 d/V pi/5 runs are certified at t = 1675 (e = 0.7) and 2475 (e = 0.9) with P/W 50/250, and a
   # perfectly stationary series passes all 8 tracked columns in 0 / 17 / 50 / 80 % of evaluations at t = 1000 /
-  # 1500 / 2000 / 3000 (benchmarks/results/steady_equivalence.txt); ~0.13-0.19 CPU s per d/V here
-  t_max: 3000
+  # 1500 / 2000 / 3000 (benchmarks/results/steady_equivalence.txt); ~0.13-0.19 CPU s per d/V here at t_c/50.
+  # 5000 (session 4, was 3000): at t_c/20 (~0.075 CPU s per d/V) the e = 0.8 case is certified at t = 3305
+  # (scratch run of this file, 257 LAMMPS CPU s), past the old cap; its t_c/50 trajectory in the thesis sweep
+  # (same scene) needed 6303 / 4400 d/V in its two seeds. The cap only bounds a run that never becomes steady.
+  t_max: 5000
   # the steady test (lammps_inputs.steady, issue 15): every tracked drift x t_production below the production's own
   # error on two windows (needs steady_window >= 4-5 t_production), AND the remaining change of an exponential
   # approach fitted to the history, with its fit error, below it (steady_relaxation: upper).  Without the bound
