@@ -4,6 +4,8 @@
 # this 2-core machine; e = 0.95 ended steady, e = 0.8, 0.9 NOT steady (README "DEM protocol"). This protocol (theory
 # start, relaxation bound, t_max 3000), measured from a fresh clone of 9f0827e: 14 min 37 s wall, 1313 s user CPU;
 # e = 0.9 / 0.95 steady (certified at t = 2454 / 1846), e = 0.8 not steady at 3000 (relaxation bound only).
+# Now (t_c/20, t_max 5000), from a fresh clone of fadea21: 7 min 00 s wall, 690 s user CPU, every case steady
+# (certified at t = 3305 / 3005 / 1098 for e = 0.8 / 0.9 / 0.95; benchmarks/results/default_run.txt).
 # Raising dem.t_max resumes the finished runs from their checkpoints (no scene is rebuilt). A narrower box was
 # tried and is NOT the default: benchmarks/box_size.py could not show
 # its profiles unchanged within errors (benchmarks/results/box_size.txt).
