@@ -5,7 +5,8 @@
 # combined into one table and the figure.
 cd "$(dirname "$0")/.."
 OUT=${OUT:-/work/scratch/s4-protocol/runs}
-F="/work/wt/wrun python benchmarks/dem_protocol.py front -o $OUT"
+# run inside the project venv: ./run bash benchmarks/dem_protocol_front.sh
+F="python benchmarks/dem_protocol.py front -o $OUT"
 # --- pi5r, e = 0.9 (third session): 120 d/V continuations of t = 500 of a default run
 BASE=pi5r_e0.9_theory-corrected_fr0.05_nc50_T500_s1
 C=pi5r_e0.9_cont-e0.9
@@ -26,7 +27,7 @@ steps() {  # $1 = continuation prefix, $2 = length, $3 = seed: the default and t
 cat benchmarks/results/dem_protocol_front.header
 echo
 echo "## restitution per step (python benchmarks/dem_protocol.py restitution)"
-/work/wt/wrun python benchmarks/dem_protocol.py restitution 2>/dev/null
+python benchmarks/dem_protocol.py restitution 2>/dev/null
 for RP in "60 60" "30 90"; do
   set -- $RP
   echo
@@ -48,28 +49,20 @@ echo
 echo "## pi5r e = 0.9, seed 2 (fourth session: its own base, 250 d/V), front: R = 60, P = 190 (front --base ${BASE}_to1000 --reference ${C9}_kn200000_nc50_T250_s2 --tau-from 300,750)"
 $F --base ${BASE}_to1000 --reference ${C9}_kn200000_nc50_T250_s2 --variants "$(steps $C9 250 2)" --settle 60 --front-production 190 \
    --tau-from 300,750 --group "pi5r e0.9 (250 d/V)/s2" --save $OUT/front_pi5r_e0.9_s2.json 2>/dev/null
-E7=pi5r_e0.7_theory-corrected_fr0.05_nc50_T500_s1
-C7=pi5r_e0.7_cont-e0.7
-for s in 1 2; do
-  echo
-  echo "## pi5r e = 0.7, seed $s, front: R = 60, P = 190 (front --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --tau-from 300,1000 --t-steady 1675)"
-  V="$(steps $C7 250 $s);${C7}_fr0.02_nc50_T250_s$s=fr_tol 2 %;${C7}_fr0.01_nc50_T250_s$s=fr_tol 1 %"
-  $F --base ${E7}_to1000 --reference ${C7}_kn200000_nc50_T250_s$s --variants "$V" --settle 60 \
-     --front-production 190 --tau-from 300,1000 --t-steady 1675 --group "pi5r e0.7/s$s" --save $OUT/front_pi5r_e0.7_s$s.json 2>/dev/null
-done
-for s in 1 2; do
-  echo
-  echo "## pi5r e = 0.8, seed $s, front: R = 60, P = 190 (front --base ${E8}_to1000 --reference ${C8}_kn200000_nc50_T250_s$s --tau-from 300,1000 --t-steady 3000)"
-  $F --base ${E8}_to1000 --reference ${C8}_kn200000_nc50_T250_s$s --variants "$(steps $C8 250 $s)" --settle 60 \
-     --front-production 190 --tau-from 300,1000 --t-steady 3000 --group "pi5r e0.8/s$s" --save $OUT/front_pi5r_e0.8_s$s.json 2>/dev/null
-done
-for s in 1 2; do
-  echo
-  echo "## pi3r e = 0.8, seed $s, front: R = 60, P = 190 (front --base $P3 --reference ${C3}_kn200000_nc50_T250_s$s --tau-from 500,1000 --t-steady 2025)"
-  V="$(steps $C3 250 $s);${C3}_fr0.02_nc50_T250_s$s=fr_tol 2 %;${C3}_fr0.01_nc50_T250_s$s=fr_tol 1 %"
-  $F --base $P3 --reference ${C3}_kn200000_nc50_T250_s$s --variants "$V" --settle 60 --front-production 190 \
-     --tau-from 500,1000 --t-steady 2025 --group "pi3r e0.8/s$s" --save $OUT/front_pi3r_e0.8_s$s.json 2>/dev/null
-done
+seed_fronts() {  # $1 title, $2 group (also the JSON name), $3 base, $4 continuation prefix, $5 tau-from, $6 t-steady,
+                 # $7 "rungs": add the fr_tol 2 % / 1 % rungs; both seeds, each against its own k_n = 2e5 reference
+  for s in 1 2; do
+    echo
+    echo "## $1, seed $s, front: R = 60, P = 190 (front --base $3 --reference ${4}_kn200000_nc50_T250_s$s --tau-from $5 --t-steady $6)"
+    V="$(steps $4 250 $s)"
+    [ "$7" = rungs ] && V="$V;${4}_fr0.02_nc50_T250_s$s=fr_tol 2 %;${4}_fr0.01_nc50_T250_s$s=fr_tol 1 %"
+    $F --base $3 --reference ${4}_kn200000_nc50_T250_s$s --variants "$V" --settle 60 --front-production 190 \
+       --tau-from $5 --t-steady $6 --group "$2/s$s" --save $OUT/front_${2// /_}_s$s.json 2>/dev/null
+  done
+}
+seed_fronts "pi5r e = 0.7" "pi5r e0.7" pi5r_e0.7_theory-corrected_fr0.05_nc50_T500_s1_to1000 pi5r_e0.7_cont-e0.7 300,1000 1675 rungs
+seed_fronts "pi5r e = 0.8" "pi5r e0.8" ${E8}_to1000 $C8 300,1000 3000
+seed_fronts "pi3r e = 0.8" "pi3r e0.8" $P3 $C3 500,1000 2025 rungs
 FB=pi5_e0.8_theory-corrected_fr0.05_nc50_T120_s1_to400
 CF=pi5_e0.8_cont-e0.8-full
 echo
@@ -81,7 +74,7 @@ $F --base $FB --reference ${CF}_fr0.05_nc50_T250_s1 --reference-label "default: 
    --tau-from 150,400 --t-steady 3000 2>/dev/null
 echo
 echo "## combined (python benchmarks/dem_protocol.py combined OUT/front_*.json --plot benchmarks/results/dem_protocol_front.png)"
-/work/wt/wrun python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.9_250.json $OUT/front_pi5r_e0.9_s2.json \
+python benchmarks/dem_protocol.py combined $OUT/front_pi5r_e0.9.json $OUT/front_pi5r_e0.9_250.json $OUT/front_pi5r_e0.9_s2.json \
    $OUT/front_pi5r_e0.7_s1.json $OUT/front_pi5r_e0.7_s2.json $OUT/front_pi5r_e0.8_s1.json \
    $OUT/front_pi5r_e0.8_s2.json $OUT/front_pi3r_e0.8_s1.json $OUT/front_pi3r_e0.8_s2.json \
    --plot benchmarks/results/dem_protocol_front.png 2>/dev/null
