@@ -148,13 +148,21 @@ def slice_temperature(sl: dict) -> np.ndarray:
     return np.where(c >= 3, T, 0.0)
 
 
-def load_series(rundir: Path, n_chunks: int, scene: dict) -> dict:
-    """The time series of chunks 0..n_chunks-1, joined by timestep (samples where both files have data)."""
+def load_series(rundir: Path, n_chunks: int, scene: dict, cache: dict | None = None) -> dict:
+    """The time series of chunks 0..n_chunks-1, joined by timestep (samples where both files have data).
+    ``cache`` (a dict the caller keeps across calls, e.g. the runner between chunks): chunk files already read
+    are taken from it, keyed by their path, modification time and size (a rewritten chunk is read again)."""
     parts = []
     for k in range(n_chunks):
         f = rundir / "chunks" / f"data.{k}.npz"
         if f.exists():
-            d = dict(np.load(f))
+            fs = f.stat()
+            key = (str(f), fs.st_mtime_ns, fs.st_size)
+            d = cache.get(key) if cache is not None else None
+            if d is None:
+                d = dict(np.load(f))
+                if cache is not None:
+                    cache[key] = d
         else:
             d = parse_chunk(rundir, k, scene["deck"]["n_slices"])
         parts.append(d)
@@ -328,6 +336,7 @@ class Runner:
         # (as scene.auto_chunk_time does for the scene's own window; the criterion is tested after every chunk)
         sample = int(self.scene["deck"]["sample_every"])
         self.chunk_steps = int(self.scene["deck"]["chunk_steps"])
+        self._chunk_cache: dict = {}     # chunk files read by load_series during this run (not re-read per chunk)
         if self.scene["params"].get("chunk_time") is None:
             quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
             self.chunk_steps = max(sample, min(self.chunk_steps, quarter))
@@ -408,7 +417,7 @@ class Runner:
             r0 = resource.getrusage(resource.RUSAGE_SELF)
             info = self._run_chunk(len(st["chunks"]), *nxt)
             self._account(st, info)
-            s = load_series(self.dir, len(st["chunks"]), self.scene)
+            s = load_series(self.dir, len(st["chunks"]), self.scene, cache=self._chunk_cache)
             msg, remaining = self._after_transient_chunk(st, s) if phase_ran == "transient" else ("", None)
             write_timeseries(self.dir / "timeseries.csv", s, st["production"]["t0"] if "production" in st else None)
             r1 = resource.getrusage(resource.RUSAGE_SELF)

@@ -494,7 +494,8 @@ def test_config_fuzz_every_schema_key_refused_naming_it():
     no_range = sorted(".".join(p) for p in keys if not any(q == p and k == "out of range" for q, k, _ in fuzz))
     print(f"config fuzz: {len(fuzz)} cases over {n_leaf} schema keys ({len(fuzz) - n_leaf} out-of-range values; "
           f"keys without a range: {no_range})")
-    assert len(fuzz) >= 2 * n_leaf - len(no_range) and set(no_range) <= {"theory_figures", "chapter6_finished_only"}  # booleans
+    assert len(fuzz) >= 2 * n_leaf - len(no_range) and set(no_range) <= {"theory_figures", "chapter6_finished_only",  # booleans
+                                                                  "chapter6_linear_start"}  # a path, "" = off
     for path, kind, value in fuzz:
         cfg = _merged(yaml.safe_load(SMOKE.read_text()))
         node = cfg
