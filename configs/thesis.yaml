@@ -7,6 +7,8 @@
 #   ./run snakemake --profile profiles/slurm --configfile configs/thesis.yaml      (cluster)
 # Merged on top of config.yaml, so every key config.yaml sets is restated here.
 e: [0.2, 0.5, 0.6, 0.7, 0.8, 0.92, 0.98]
+# the ship folder keeps this sweep's own collection as parts/thesis.h5 (configs/thesis_extra.yaml merges onto it)
+chapter6_part: thesis
 psi: ["pi/5", "pi/3"]
 scene:
   H: 18

@@ -7,3 +7,7 @@
 results: results/thesis_extra
 e: [0.65, 0.75, 0.85, 0.9]
 psi: ["pi/5"]
+chapter6_part: thesis_extra
+# the shipped 28-run sweep of configs/thesis.yaml (sessions 1-4, 22056 LAMMPS CPU s; its collection as shipped at
+# b4ba8af): its groups are kept, this run's added
+chapter6_parts: [docs/results/thesis/parts/thesis.h5]

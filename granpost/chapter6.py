@@ -193,24 +193,28 @@ CALIBRATED_SUBDIR = "chapter6"  # CASE_DIR/chapter6/theory_calibrated.h5: the th
 
 
 def _write_theory(g, case_dir: Path) -> None:
-    from theory.profiles import read_profile
-
     files = sorted(Path(case_dir).glob("theory_*.h5")) + sorted((Path(case_dir) / CALIBRATED_SUBDIR).glob("theory_*.h5"))
     for tf in files:
-        label = tf.stem[len("theory_"):]
-        p = read_profile(tf)
-        tg = g.create_group(label)
-        ok = C.theory_converged(p)
-        par = p.attrs.get("parameters") if isinstance(p.attrs.get("parameters"), dict) else {}
-        meta = dict(converged=bool(ok), message=C.theory_message(p), wall=str(p.attrs.get("wall", label)),
-                    nu_bar=float(par.get("nu_bar", p.attrs.get("nu_bar", np.nan))),
-                    slip_a=float(par.get("slip_a", np.nan)), slip_b=float(par.get("slip_b", np.nan)))
-        if ok:
-            write_table(tg, "profile", {k: p[k] for k in THEORY_FIELDS})
-            uw = C._scalar(p, "u_slip", "u_w", "u_slip_bottom")
-            meta.update(sigma=C._scalar(p, "sigma"), tau=C._scalar(p, "tau"), u_w=uw,
-                        nu_0=C._scalar(p, "nu_0"), T_0=C._scalar(p, "T_0"))
-        tg.attrs["meta"] = json.dumps(meta)
+        _write_theory_file(g, tf.stem[len("theory_"):], tf)
+
+
+def _write_theory_file(g, label: str, tf) -> None:
+    """One theory solution (theory_<label>.h5, converged or a recorded failure) -> ``g/<label>``."""
+    from theory.profiles import read_profile
+
+    p = read_profile(tf)
+    tg = g.create_group(label)
+    ok = C.theory_converged(p)
+    par = p.attrs.get("parameters") if isinstance(p.attrs.get("parameters"), dict) else {}
+    meta = dict(converged=bool(ok), message=C.theory_message(p), wall=str(p.attrs.get("wall", label)),
+                nu_bar=float(par.get("nu_bar", p.attrs.get("nu_bar", np.nan))),
+                slip_a=float(par.get("slip_a", np.nan)), slip_b=float(par.get("slip_b", np.nan)))
+    if ok:
+        write_table(tg, "profile", {k: p[k] for k in THEORY_FIELDS})
+        uw = C._scalar(p, "u_slip", "u_w", "u_slip_bottom")
+        meta.update(sigma=C._scalar(p, "sigma"), tau=C._scalar(p, "tau"), u_w=uw,
+                    nu_0=C._scalar(p, "nu_0"), T_0=C._scalar(p, "T_0"))
+    tg.attrs["meta"] = json.dumps(meta)
 
 
 def collect(case_dirs, out, combined_dir=None, with_theory: bool = True, partial: bool = False,
@@ -371,6 +375,110 @@ def load(path) -> dict[str, dict]:
                 c["theory"][lab] = t
             cases[name] = c
     return cases
+
+
+# ------------------------------------------------------------------------------------------------
+# merge: shipped parts (an earlier sweep) + a new collection -> one chapter6.h5, the calibration redone
+# ------------------------------------------------------------------------------------------------
+CALIBRATED_LABELS = ("calibrated", "calibrated_nudem")  # theory solved with OUR fit: redone over the union
+MERGE_KEYS = ("format", "format_version", "slip_definition", "trapped_layer_definition")  # parts must agree
+
+
+def merge(parts, out) -> Path:
+    """Several chapter6.h5 (the shipped sweep, an extension with more e, ...) -> one file; a group present in
+    several parts is taken from the last part that has it.  The parts must share :data:`MERGE_KEYS` (the same
+    format and the same definitions of u_w and Delta); the root attribute ``parts`` (JSON) lists per part its
+    file name, creation date and the groups taken from it (and those it lost to a later part)."""
+    import h5py
+
+    parts = [Path(q) for q in parts]
+    if not parts:
+        raise ValueError("merge: no part given")
+    heads, owner = [], {}
+    for i, q in enumerate(parts):
+        with h5py.File(q, "r") as f:
+            a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+            if a.get("format") != FORMAT:
+                raise ValueError(f"{q}: not a {FORMAT} file (format attribute {a.get('format')!r})")
+            heads.append(a)
+            for name in f.get("cases", {}):
+                owner[name] = i  # the last part holding a group wins
+    for q, a in zip(parts[1:], heads[1:]):
+        diff = [k for k in MERGE_KEYS if str(a.get(k)) != str(heads[0].get(k))]
+        if diff:
+            raise ValueError(f"merge: {q} differs from {parts[0]} in {', '.join(diff)}: its numbers mean something "
+                             f"else and cannot be merged")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".h5.tmp")
+    record = []
+    with h5py.File(tmp, "w", libver="latest") as dst:
+        dst.attrs.update({k: heads[0][k] for k in MERGE_KEYS if k in heads[0]})
+        dst.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        cases = dst.create_group("cases")
+        for i, (q, a) in enumerate(zip(parts, heads)):
+            with h5py.File(q, "r") as src:
+                names = sorted(src.get("cases", {}))
+                taken = [n for n in names if owner[n] == i]
+                for n in taken:
+                    src.copy(src[f"cases/{n}"], cases, name=n)
+                    cases[n].attrs["part"] = q.name
+            record.append(dict(file=q.name, created=str(a.get("created", "")), groups=taken,
+                               superseded=[n for n in names if n not in taken]))
+        dst.attrs["parts"] = json.dumps(record)
+    tmp.replace(out)
+    return out
+
+
+def parts_of(h5) -> list[dict]:
+    """The ``parts`` record of a merged chapter6.h5 (:func:`merge`); [] for a single collection."""
+    import h5py
+
+    with h5py.File(h5, "r") as f:
+        return json.loads(f.attrs["parts"]) if "parts" in f.attrs else []
+
+
+def recalibrate(h5, dissipation_prefactor=None, g0: str = "thesis", log_dir=None, workers: int | None = None) -> dict:
+    """Re-solve every group's calibrated theory (:data:`CALIBRATED_LABELS`: the corrected wall with OUR fitted a, b)
+    with the fit over all groups of ``h5`` (after :func:`merge` the union's fit differs from each part's), at the
+    nu_bar each solution had (the scene's, or the DEM's mean on [0, H]); written into ``h5`` in place.  The solves
+    run ``workers`` at a time (default: the cores).  Returns the fit document."""
+    import tempfile
+    from concurrent.futures import ThreadPoolExecutor
+
+    import h5py
+
+    cases = load(h5)
+    fits = fit_slip_correction(cases)
+    jobs = [(name, lab, float(c["theory"][lab]["nu_bar"]), c) for name, c in sorted(cases.items())
+            for lab in CALIBRATED_LABELS if lab in c["theory"]]
+    with tempfile.TemporaryDirectory() as tmp:
+        logs = Path(log_dir) if log_dir else Path(tmp)
+        logs.mkdir(parents=True, exist_ok=True)
+
+        def solve(job):
+            name, lab, nu_bar, c = job
+            scene = Path(tmp) / f"{name}_{lab}.json"
+            scene.write_text(json.dumps(dict(e=float(c["e"]), psi=float(c["psi"]), H=float(c["H"]), nu_bar=nu_bar)))
+            out, log = Path(tmp) / f"{name}_{lab}.h5", logs / f"recalibrate_{name}_{lab}.log"
+            a, b, msg = fit_parameters(fits, c["psi"])
+            if math.isfinite(a) and math.isfinite(b):
+                return C.solve_theory_case(scene, "corrected", out, log, slip_a=a, slip_b=b,
+                                           dissipation_prefactor=dissipation_prefactor, g0=g0)
+            log.write_text(f"not converged: no calibrated slip correction: {msg}\n")
+            return C.record_theory_failure(out, log, "granpost.chapter6 fit: no (a, b)", wall="calibrated",
+                                           nu_bar=nu_bar)
+
+        with ThreadPoolExecutor(workers or _cpu_count()) as ex:
+            done = list(ex.map(solve, jobs))
+        with h5py.File(h5, "r+") as f:
+            for (name, lab, _, _), tf in zip(jobs, done):
+                tg = f[f"cases/{name}/theory"]
+                del tg[lab]
+                _write_theory_file(tg, lab, tf)
+            f.attrs["calibration"] = json.dumps({k: dict(a=v["a"], b=v["b"], cases=v["cases"])
+                                                 for k, v in fits["fits"].items()})
+    return fits
 
 
 # ------------------------------------------------------------------------------------------------
@@ -711,7 +819,8 @@ def _color(e: float):
     return _plt().get_cmap("viridis")((float(e) - 0.15) / 0.88)
 
 
-MARKERS = {0.2: "v", 0.5: "o", 0.6: "s", 0.7: "D", 0.8: "^", 0.92: "P", 0.98: "X"}
+MARKERS = {0.2: "v", 0.5: "o", 0.6: "s", 0.65: "<", 0.7: "D", 0.75: ">", 0.8: "^", 0.85: "h", 0.9: "p",
+           0.92: "P", 0.98: "X"}
 
 
 def _marker(e: float) -> str:
@@ -1298,6 +1407,7 @@ def provenance(h5, config: dict | None = None) -> dict:
     wall = float(np.nansum([np.nansum(c["wall_seconds"]) for c in cases.values()]))
     return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=bool(_git("status", "--porcelain")),
                 date=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), config=config or {},
+                parts=parts_of(h5),
                 lammps_version=sorted({c["lammps_version"] for c in cases.values()}),
                 lammps_cpu_seconds_total=cpu, lammps_wall_seconds_total=wall, cases=per,
                 host=dict(machine=platform.machine(), python=platform.python_version(), cpus=_cpu_count()),
@@ -1334,9 +1444,13 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
     dest = outdir / "chapter6.h5"
     if Path(h5).resolve() != dest.resolve():
         shutil.copyfile(h5, dest)
+    shipped_h = outdir / "homogeneous_summary.csv"
+    if homogeneous is None and shipped_h.exists():  # homogeneous points shipped before (another run): kept, redrawn
+        homogeneous = shipped_h
     if homogeneous is not None:
-        shutil.copyfile(homogeneous, outdir / "homogeneous_summary.csv")
-        homogeneous = outdir / "homogeneous_summary.csv"
+        if Path(homogeneous).resolve() != shipped_h.resolve():
+            shutil.copyfile(homogeneous, shipped_h)
+        homogeneous = shipped_h
     if linear is None and (outdir / LINEAR_H5).exists():  # linear starts shipped before (other runs): kept, redrawn
         print(f"granpost.chapter6 ship: keeping the shipped {outdir / LINEAR_H5} (Fig. 6.3 from the linear start)")
         linear = outdir / LINEAR_H5
@@ -1437,6 +1551,15 @@ def main(argv=None) -> int:
     p.add_argument("h5")
     p.add_argument("--config", help="the workflow configuration as JSON")
     p.add_argument("-o", "--output", required=True)
+    m = sub.add_parser("merge", help="chapter6.h5 parts (e.g. the shipped sweep + an extension) -> one chapter6.h5; "
+                                     "a group in several parts is taken from the last")
+    m.add_argument("parts", nargs="+")
+    m.add_argument("-o", "--output", required=True)
+    m.add_argument("--recalibrate", action="store_true", help="re-solve the calibrated theory of every group with "
+                   "the slip fit over the merged groups (the theory command; ~1 s per solve)")
+    m.add_argument("--dissipation-prefactor", type=float, default=None)
+    m.add_argument("--g0", default="thesis")
+    m.add_argument("--log-dir", help="keep the re-solves' logs here")
     args = ap.parse_args(argv)
     try:
         if args.cmd == "collect":
@@ -1450,6 +1573,12 @@ def main(argv=None) -> int:
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous,
                  linear=args.linear_start)
+        elif args.cmd == "merge":
+            print(merge(args.parts, args.output))
+            if args.recalibrate:
+                fits = recalibrate(args.output, args.dissipation_prefactor, args.g0, args.log_dir)
+                for k, f in sorted(fits["fits"].items()):
+                    print(f"psi = {float(k):.4f}: a = {f['a']:.4g}, b = {f['b']:.4g} from {', '.join(f['cases'])}")
         elif args.cmd == "ship-linear":
             print(ship_linear(args.linear_h5, args.outdir))
         elif args.cmd == "readme":

@@ -254,7 +254,7 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
 
     import yaml
 
-    def dag(seeds, **extra):
+    def dag(seeds, fails=False, **extra):
         cfg = yaml.safe_load((ROOT / "tests/smoke.yaml").read_text())
         cfg["scene"]["seeds"] = seeds
         cfg.update(extra)
@@ -265,6 +265,9 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
         r = subprocess.run([str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-n",
                             "--cores", "2", "ship", "--directory", str(tmp_path), "--configfile", str(f)],
                            capture_output=True, text=True, timeout=300)
+        if fails:
+            assert r.returncode != 0
+            return r.stdout + r.stderr
         assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
         counts = {}
         for line in r.stdout.splitlines():
@@ -287,6 +290,14 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     (lin / "case.json").write_text("{}")
     with_lin = dag([1], chapter6_linear_start=str(tmp_path / "linear"))
     assert with_lin["chapter6_linear"] == 1 and with_lin["ship"] == 1 and "chapter6_linear" not in one
+    # extending a shipped sweep (chapter6_parts): one merge job feeds chapter6 / ship; its own part is refused
+    part = str(ROOT / "tests/data/chapter6_smoke/chapter6.h5")
+    with_parts = dag([1], chapter6_parts=[part])
+    assert with_parts["chapter6_merge"] == 1 and with_parts["ship"] == 1 and "chapter6_merge" not in one
+    own = tmp_path / "ship" / "parts" / "own.h5"
+    own.parent.mkdir(parents=True)
+    shutil.copy(part, own)
+    assert "is this configuration's own part" in dag([1], fails=True, chapter6_parts=[str(own)], chapter6_part="own")
 
 
 def _seed_case(root, seed, status="steady", profile=True, state=False, e=0.8, psi_label="pi/5", wall="hex"):
@@ -510,3 +521,64 @@ def test_series_only_collect_keeps_a_running_run(tmp_path):
     assert c["seeds"] == [1, 2] and c["statuses"] == ["steady", "running"] and c["init"] == "linear"
     assert c["t_max"] == [1500.0, 3000.0] and c["t_end"] == [100.0, 100.0]
     assert "profile" not in c and c["theory"] == {} and set(c["timeseries"]) == {"s1", "s2"}
+
+
+def _subset(src, dst, groups, scale_R=None):
+    """A chapter6.h5 holding ``groups`` of ``src`` only; ``scale_R``: {group: f} multiplies that group's slip ratio
+    (profile scalar and every seed's) by f, i.e. another measurement of the same case."""
+    import h5py
+
+    with h5py.File(src, "r") as s, h5py.File(dst, "w") as d:
+        d.attrs.update(dict(s.attrs))
+        for n in groups:
+            s.copy(s[f"cases/{n}"], d.require_group("cases"), name=n)
+        for n, f in (scale_R or {}).items():
+            g = d[f"cases/{n}"]
+            sc = json.loads(g["profile"].attrs["scalars"])
+            sc["slip_ratio"] *= f
+            sc["slip_ratio_err"] *= f
+            g["profile"].attrs["scalars"] = json.dumps(sc)
+            seeds = json.loads(g.attrs["seed_scalars"])
+            for ss in seeds:
+                ss["slip_ratio"] = [ss["slip_ratio"][0] * f, ss["slip_ratio"][1] * f]
+            g.attrs["seed_scalars"] = json.dumps(seeds)
+    return dst
+
+
+def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
+    """Extending a shipped sweep (granpost.chapter6 merge): the last part's group wins, every part is recorded, the
+    calibrated theory of every group (the one from the earlier part too) is re-solved (real theory solves) with
+    the fit over the merged groups, and render draws the merged file."""
+    shipped = ROOT / "docs/results/thesis/chapter6.h5"
+    if not shipped.exists():
+        pytest.skip("no shipped sweep")
+    pi5 = ["e0.700_psipi5", "e0.800_psipi5", "e0.920_psipi5"]
+    a = _subset(shipped, tmp_path / "a.h5", pi5)
+    b = _subset(shipped, tmp_path / "b.h5", ["e0.800_psipi5"], scale_R={"e0.800_psipi5": 2.0})
+    out = C6.merge([a, b], tmp_path / "m.h5")
+    parts = C6.parts_of(out)
+    assert [p["file"] for p in parts] == ["a.h5", "b.h5"]
+    assert parts[0]["superseded"] == ["e0.800_psipi5"] and parts[1]["groups"] == ["e0.800_psipi5"]
+    before = C6.load(a)
+    fit_a = C6.fit_slip_correction(before)["fits"]
+    fits = C6.recalibrate(out, workers=2)
+    f, fa = fits["fits"][f"{C6.PI5:.6f}"], fit_a[f"{C6.PI5:.6f}"]
+    assert f["cases"] == pi5 and abs(f["a"] - fa["a"]) > 0.1  # b's doubled R at e = 0.8 moved the fit
+    merged = C6.load(out)
+    assert merged["e0.800_psipi5"]["part"] == "b.h5" and merged["e0.700_psipi5"]["part"] == "a.h5"
+    for n in pi5:
+        for lab in C6.CALIBRATED_LABELS:
+            t, t0 = merged[n]["theory"][lab], before[n]["theory"][lab]
+            assert t["converged"] and t["slip_a"] == pytest.approx(f["a"]) and t["slip_b"] == pytest.approx(f["b"])
+            assert t["nu_bar"] == pytest.approx(t0["nu_bar"])  # the same mass constraint as before
+            assert abs(t["u_w"] - t0["u_w"]) > 1e-4  # re-solved with the new (a, b), not copied
+        assert merged[n]["theory"]["richman"]["u_w"] == before[n]["theory"]["richman"]["u_w"]  # others kept
+    # a part with other definitions is refused, naming the key
+    import h5py
+
+    with h5py.File(_subset(shipped, tmp_path / "c.h5", pi5[:1]), "r+") as h:
+        h.attrs["slip_definition"] = "something else"
+    with pytest.raises(ValueError, match="slip_definition"):
+        C6.merge([a, tmp_path / "c.h5"], tmp_path / "bad.h5")
+    res = C6.render(out, tmp_path / "r")
+    assert res["fits"]["fits"][f"{C6.PI5:.6f}"]["a"] == pytest.approx(f["a"])

@@ -32,6 +32,20 @@ if LIN6 and not LIN6_CASES:
     raise WorkflowError(f"chapter6_linear_start = {LIN6!r}: no case folder (<case>/case.json) there")
 LIN6_H5 = [f"{R}/chapter6/chapter6_linear.h5"] if LIN6 else []
 LIN6_OPT = f"--linear-start {R}/chapter6/chapter6_linear.h5" if LIN6 else ""
+# chapter6_parts: chapter6.h5 files of earlier sweeps (e.g. docs/results/thesis/parts/thesis.h5) merged with this
+# configuration's collection (its groups win), the calibrated theory re-solved with the fit over the union
+# (python -m granpost.chapter6 merge --recalibrate) -> <results>/chapter6/chapter6_merged.h5, which chapter6 and
+# ship then draw.  The ship folder keeps each configuration's own collection as parts/<chapter6_part>.h5.
+PARTS6 = [str(q) for q in config.get("chapter6_parts", [])]
+PART6 = str(config.get("chapter6_part") or Path(R).name)
+for _q in PARTS6:
+    if not Path(_q).is_file():
+        raise WorkflowError(f"chapter6_parts: {_q!r} is not a file (a chapter6.h5 of another sweep, e.g. "
+                            f"{SHIP}/parts/<name>.h5)")
+    if Path(_q).resolve() == Path(SHIP, "parts", f"{PART6}.h5").resolve():
+        raise WorkflowError(f"chapter6_parts: {_q!r} is this configuration's own part (chapter6_part = {PART6!r}), "
+                            f"which ship rewrites: give this run another chapter6_part")
+H5_6 = f"{CH6}/chapter6_merged.h5" if PARTS6 else f"{CH6}/chapter6.h5"
 
 
 # the calibrated theory at the same nu_bar sources as every other theory (theory.nu_bar_sources)
@@ -208,10 +222,29 @@ _HOMOG65 = [config["chapter6_homogeneous"]] if config.get("chapter6_homogeneous"
 _HOMOG65_OPT = f"--homogeneous {_HOMOG65[0]}" if _HOMOG65 else ""
 
 
-rule chapter6:
-    """Figures, summary and fit from chapter6.h5 (and the homogeneous summary, if configured), in <results>/chapter6/."""
+rule chapter6_merge:
+    """This configuration's chapter6.h5 merged with chapter6_parts (its groups win), the calibrated theory of every
+    group re-solved with the slip fit over the union."""
     input:
-        h5=f"{CH6}/chapter6.h5",
+        parts=PARTS6,
+        own=f"{CH6}/chapter6.h5",
+    output:
+        f"{CH6}/chapter6_merged.h5",
+    params:
+        opts=f"--dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}",
+        logdir=f"{R}/logs/chapter6_merge",
+    log:
+        f"{R}/logs/chapter6_merge.log",
+    shell:
+        "python -m granpost.chapter6 merge {input.parts} {input.own} --recalibrate {params.opts} "
+        "--log-dir {params.logdir} -o {output} > {log} 2>&1"
+
+
+rule chapter6:
+    """Figures, summary and fit from chapter6.h5 (merged with chapter6_parts, if any; and the homogeneous summary, if
+    configured), in <results>/chapter6/."""
+    input:
+        h5=H5_6,
         homogeneous=_HOMOG65,
         linear=LIN6_H5,
     output:
@@ -229,13 +262,16 @@ rule chapter6:
 
 
 rule ship:
-    """The shipped results: <ship_dir>/ chapter6.h5, figures, summary.csv, fit_slip_correction.json, provenance.json."""
+    """The shipped results: <ship_dir>/ chapter6.h5 (merged with chapter6_parts, if any), figures, summary.csv,
+    fit_slip_correction.json, provenance.json, and this configuration's own collection as parts/<chapter6_part>.h5."""
     input:
-        h5=f"{CH6}/chapter6.h5",
+        h5=H5_6,
+        own=f"{CH6}/chapter6.h5",
         homogeneous=_HOMOG65,
         linear=LIN6_H5,
     output:
         h5=f"{SHIP}/chapter6.h5",
+        part=f"{SHIP}/parts/{PART6}.h5",
         prov=f"{SHIP}/provenance.json",
         rendered=_ch6_render_outputs(SHIP, bool(LIN6)),
         linear=[f"{SHIP}/chapter6_linear.h5"] if LIN6 else [],
@@ -248,6 +284,7 @@ rule ship:
     log:
         f"{R}/logs/ship.log",
     shell:
+        "mkdir -p {params.outdir}/parts && cp {input.own} {output.part} && "
         "python -m granpost.chapter6 ship {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
         "{params.linear} --config-json {params.config_json} > {log} 2>&1"
 

@@ -31,6 +31,16 @@ properties:
     type: string
     default: ""
     description: "results folder of a linear-start run of the thesis scenes (configs/thesis_linear.yaml): the status and time series of its case folders (finished or still running) -> chapter6_linear.h5 -> fig6_3_linear.png and linear_start.csv in chapter6 / ship (Fig. 6.3 from the thesis's start); empty: not drawn"
+  chapter6_parts:
+    type: array
+    items: {type: string, pattern: "[.]h5$"}
+    default: []
+    description: "chapter6.h5 files of earlier sweeps (e.g. docs/results/thesis/parts/thesis.h5) merged with this run's collection (its groups win; the calibrated theory re-solved with the fit over the union) before chapter6 / ship draw them"
+  chapter6_part:
+    type: string
+    pattern: "^$|^[A-Za-z0-9_.-]+$"
+    default: ""
+    description: "name of this run's own collection in the ship folder (parts/<name>.h5); empty: the results folder's name"
   chapter6_finished_only:
     type: boolean
     default: false
