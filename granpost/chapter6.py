@@ -384,16 +384,20 @@ CALIBRATED_LABELS = ("calibrated", "calibrated_nudem")  # theory solved with OUR
 MERGE_KEYS = ("format", "format_version", "slip_definition", "trapped_layer_definition")  # parts must agree
 
 
-def merge(parts, out) -> Path:
+def merge(parts, out, names=None) -> Path:
     """Several chapter6.h5 (the shipped sweep, an extension with more e, ...) -> one file; a group present in
     several parts is taken from the last part that has it.  The parts must share :data:`MERGE_KEYS` (the same
     format and the same definitions of u_w and Delta); the root attribute ``parts`` (JSON) lists per part its
-    file name, creation date and the groups taken from it (and those it lost to a later part)."""
+    name (``names``, default its file name: the name it is shipped under, parts/<name>), creation date and the groups
+    taken from it (and those it lost to a later part)."""
     import h5py
 
     parts = [Path(q) for q in parts]
     if not parts:
         raise ValueError("merge: no part given")
+    names = [q.name for q in parts] if names is None else [str(n) for n in names]
+    if len(names) != len(parts):
+        raise ValueError(f"merge: {len(names)} names for {len(parts)} parts")
     heads, owner = [], {}
     for i, q in enumerate(parts):
         with h5py.File(q, "r") as f:
@@ -416,14 +420,14 @@ def merge(parts, out) -> Path:
         dst.attrs.update({k: heads[0][k] for k in MERGE_KEYS if k in heads[0]})
         dst.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
         cases = dst.create_group("cases")
-        for i, (q, a) in enumerate(zip(parts, heads)):
+        for i, (q, a, label) in enumerate(zip(parts, heads, names)):
             with h5py.File(q, "r") as src:
                 names = sorted(src.get("cases", {}))
                 taken = [n for n in names if owner[n] == i]
                 for n in taken:
                     src.copy(src[f"cases/{n}"], cases, name=n)
-                    cases[n].attrs["part"] = q.name
-            record.append(dict(file=q.name, created=str(a.get("created", "")), groups=taken,
+                    cases[n].attrs["part"] = label
+            record.append(dict(file=label, created=str(a.get("created", "")), groups=taken,
                                superseded=[n for n in names if n not in taken]))
         dst.attrs["parts"] = json.dumps(record)
     tmp.replace(out)
@@ -751,7 +755,11 @@ def readme_section(cases: dict, fits: dict, link: str, prov: dict | None = None)
             + (" + uncommitted changes" if prov.get("dirty") else "") + f", {prov.get('date', '?')}; "
             f"{len(cases)} cases, LAMMPS {', '.join(prov.get('lammps_version', [])) or '?'}, "
             f"{prov.get('lammps_cpu_seconds_total', float('nan')) / 3600:.2f} CPU h, "
-            f"{prov.get('lammps_wall_seconds_total', float('nan')) / 3600:.2f} h wall summed over runs).", "",
+            f"{prov.get('lammps_wall_seconds_total', float('nan')) / 3600:.2f} h wall summed over runs)"
+            + ("; merged from " + ", ".join(f"`parts/{q['file']}` ({len(q['groups'])} groups, collected "
+                                            f"{q['created'][:10]})" for q in prov["parts"])
+               + " by `granpost.chapter6 merge`, the calibrated theory re-solved with the fit over all of them"
+               if prov.get("parts") else "") + ".", "",
             "Steady cases: " + "; ".join(f"psi = {_psi_name(p)}: {len(v)} (e = {', '.join(f'{e:g}' for e in v) or '-'})"
                                          for p, v in n_steady.items()) + ". "
             "Per wall model, solved at the DEM profile's mean concentration on [0, H] (the nu_bar the theory's mass "
@@ -1555,6 +1563,7 @@ def main(argv=None) -> int:
                                      "a group in several parts is taken from the last")
     m.add_argument("parts", nargs="+")
     m.add_argument("-o", "--output", required=True)
+    m.add_argument("--names", nargs="+", help="the parts' names (as shipped: parts/<name>); default their file names")
     m.add_argument("--recalibrate", action="store_true", help="re-solve the calibrated theory of every group with "
                    "the slip fit over the merged groups (the theory command; ~1 s per solve)")
     m.add_argument("--dissipation-prefactor", type=float, default=None)
@@ -1574,7 +1583,7 @@ def main(argv=None) -> int:
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous,
                  linear=args.linear_start)
         elif args.cmd == "merge":
-            print(merge(args.parts, args.output))
+            print(merge(args.parts, args.output, args.names))
             if args.recalibrate:
                 fits = recalibrate(args.output, args.dissipation_prefactor, args.g0, args.log_dir)
                 for k, f in sorted(fits["fits"].items()):

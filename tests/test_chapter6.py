@@ -555,9 +555,9 @@ def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
     pi5 = ["e0.700_psipi5", "e0.800_psipi5", "e0.920_psipi5"]
     a = _subset(shipped, tmp_path / "a.h5", pi5)
     b = _subset(shipped, tmp_path / "b.h5", ["e0.800_psipi5"], scale_R={"e0.800_psipi5": 2.0})
-    out = C6.merge([a, b], tmp_path / "m.h5")
+    out = C6.merge([a, b], tmp_path / "m.h5", names=["a.h5", "b_as_shipped.h5"])
     parts = C6.parts_of(out)
-    assert [p["file"] for p in parts] == ["a.h5", "b.h5"]
+    assert [p["file"] for p in parts] == ["a.h5", "b_as_shipped.h5"]
     assert parts[0]["superseded"] == ["e0.800_psipi5"] and parts[1]["groups"] == ["e0.800_psipi5"]
     before = C6.load(a)
     fit_a = C6.fit_slip_correction(before)["fits"]
@@ -565,7 +565,7 @@ def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
     f, fa = fits["fits"][f"{C6.PI5:.6f}"], fit_a[f"{C6.PI5:.6f}"]
     assert f["cases"] == pi5 and abs(f["a"] - fa["a"]) > 0.1  # b's doubled R at e = 0.8 moved the fit
     merged = C6.load(out)
-    assert merged["e0.800_psipi5"]["part"] == "b.h5" and merged["e0.700_psipi5"]["part"] == "a.h5"
+    assert merged["e0.800_psipi5"]["part"] == "b_as_shipped.h5" and merged["e0.700_psipi5"]["part"] == "a.h5"
     for n in pi5:
         for lab in C6.CALIBRATED_LABELS:
             t, t0 = merged[n]["theory"][lab], before[n]["theory"][lab]

@@ -233,10 +233,11 @@ rule chapter6_merge:
     params:
         opts=f"--dissipation-prefactor {_cases.dissipation_prefactor(TH['dissipation_prefactor'])!r} --g0 {TH['g0']}",
         logdir=f"{R}/logs/chapter6_merge",
+        names=[Path(q).name for q in PARTS6] + [f"{PART6}.h5"],
     log:
         f"{R}/logs/chapter6_merge.log",
     shell:
-        "python -m granpost.chapter6 merge {input.parts} {input.own} --recalibrate {params.opts} "
+        "python -m granpost.chapter6 merge {input.parts} {input.own} --names {params.names} --recalibrate {params.opts} "
         "--log-dir {params.logdir} -o {output} > {log} 2>&1"
 
 
