@@ -384,34 +384,69 @@ CALIBRATED_LABELS = ("calibrated", "calibrated_nudem")  # theory solved with OUR
 MERGE_KEYS = ("format", "format_version", "slip_definition", "trapped_layer_definition")  # parts must agree
 
 
-def merge(parts, out, names=None) -> Path:
-    """Several chapter6.h5 (the shipped sweep, an extension with more e, ...) -> one file; a group present in
-    several parts is taken from the last part that has it.  The parts must share :data:`MERGE_KEYS` (the same
-    format and the same definitions of u_w and Delta); the root attribute ``parts`` (JSON) lists per part its
-    name (``names``, default its file name: the name it is shipped under, parts/<name>), creation date and the groups
-    taken from it (and those it lost to a later part)."""
+SCENE_KEYS = ("H", "Lx", "Lz", "nu_bar")  # one scene per psi and wall type: parts must agree on it
+
+
+def _read_part(q) -> tuple[dict, dict]:
+    """(root attributes, {group: (e, psi, wall, scene attrs)}) of one chapter6.h5 part, errors naming the file."""
+    import h5py
+
+    if not Path(q).is_file() or not h5py.is_hdf5(q):
+        raise ValueError(f"merge: {q} is not an HDF5 file (a chapter6.h5 of python -m granpost.chapter6 collect)")
+    with h5py.File(q, "r") as f:
+        a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        if a.get("format") != FORMAT:
+            raise ValueError(f"merge: {q}: not a {FORMAT} file (format attribute {a.get('format')!r})")
+        groups = {n: (round(float(g.attrs["e"]), 6), round(float(g.attrs["psi"]), 6), str(g.attrs["wall"]),
+                      {k: float(g.attrs[k]) for k in SCENE_KEYS if k in g.attrs})
+                  for n, g in f.get("cases", {}).items()}
+    return a, groups
+
+
+def merge(parts, out, names=None, replace: bool = False) -> Path:
+    """Several chapter6.h5 (the shipped sweep, an extension with more e, ...) -> one file.
+
+    The parts must share :data:`MERGE_KEYS` (format, the definitions of u_w and Delta) and, per psi and wall type,
+    the scene (:data:`SCENE_KEYS`); a group (e, psi, wall) in two parts is refused unless ``replace`` (then the last
+    part's group is taken, the earlier one listed as superseded: merge does not pool seeds -- another seed of a
+    shipped case needs a collect over all its seed folders).  The root attribute ``parts`` (JSON) lists per part its
+    name (``names``, default its file name: it is shipped as parts/<name>), creation date, the groups taken from it
+    (and those it lost), and the parts it was itself merged from."""
     import h5py
 
     parts = [Path(q) for q in parts]
     if not parts:
         raise ValueError("merge: no part given")
-    names = [q.name for q in parts] if names is None else [str(n) for n in names]
-    if len(names) != len(parts):
-        raise ValueError(f"merge: {len(names)} names for {len(parts)} parts")
-    heads, owner = [], {}
-    for i, q in enumerate(parts):
-        with h5py.File(q, "r") as f:
-            a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-            if a.get("format") != FORMAT:
-                raise ValueError(f"{q}: not a {FORMAT} file (format attribute {a.get('format')!r})")
-            heads.append(a)
-            for name in f.get("cases", {}):
-                owner[name] = i  # the last part holding a group wins
+    labels = [q.name for q in parts] if names is None else [str(n) for n in names]
+    if len(labels) != len(parts):
+        raise ValueError(f"merge: {len(labels)} names for {len(parts)} parts")
+    read = [_read_part(q) for q in parts]
+    heads = [a for a, _ in read]
     for q, a in zip(parts[1:], heads[1:]):
-        diff = [k for k in MERGE_KEYS if str(a.get(k)) != str(heads[0].get(k))]
+        diff = [f"{k} ({a.get(k)!r} against {heads[0].get(k)!r})" for k in MERGE_KEYS
+                if str(a.get(k)) != str(heads[0].get(k))]
         if diff:
-            raise ValueError(f"merge: {q} differs from {parts[0]} in {', '.join(diff)}: its numbers mean something "
+            raise ValueError(f"merge: {q} differs from {parts[0]} in {'; '.join(diff)}: its numbers mean something "
                              f"else and cannot be merged")
+    owner, key_of, scene_of = {}, {}, {}
+    for i, (q, (_, groups)) in enumerate(zip(parts, read)):
+        for n, (e, psi, wall, scene) in sorted(groups.items()):
+            key = (e, psi, wall)
+            if key in key_of and key_of[key] != n:
+                raise ValueError(f"merge: {q} group {n} is the case e = {e:g}, psi = {psi:g}, wall {wall} of group "
+                                 f"{key_of[key]} under another name: it would enter the fit twice")
+            ref = scene_of.setdefault((psi, wall), (q, n, scene))
+            bad = [f"{k} {scene[k]:g} against {ref[2][k]:g}" for k in SCENE_KEYS
+                   if k in scene and k in ref[2] and not math.isclose(scene[k], ref[2][k], rel_tol=1e-6)]
+            if bad:
+                raise ValueError(f"merge: {q} group {n} has another scene than {ref[0]} group {ref[1]} ("
+                                 f"{', '.join(bad)}): cases of one psi must share the scene")
+            if n in owner and not replace:
+                raise ValueError(f"merge: group {n} is in {parts[owner[n]]} and in {q}; merge does not pool seeds "
+                                 f"(collect all seed folders of the case instead); --replace takes the later part's")
+            if n in owner:
+                print(f"granpost.chapter6 merge: group {n} of {parts[owner[n]]} replaced by {q}'s")
+            owner[n], key_of[key] = i, n
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".h5.tmp")
@@ -420,15 +455,16 @@ def merge(parts, out, names=None) -> Path:
         dst.attrs.update({k: heads[0][k] for k in MERGE_KEYS if k in heads[0]})
         dst.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
         cases = dst.create_group("cases")
-        for i, (q, a, label) in enumerate(zip(parts, heads, names)):
+        for i, (q, a, label) in enumerate(zip(parts, heads, labels)):
             with h5py.File(q, "r") as src:
-                names = sorted(src.get("cases", {}))
-                taken = [n for n in names if owner[n] == i]
+                held = sorted(src.get("cases", {}))
+                taken = [n for n in held if owner[n] == i]
                 for n in taken:
                     src.copy(src[f"cases/{n}"], cases, name=n)
                     cases[n].attrs["part"] = label
             record.append(dict(file=label, created=str(a.get("created", "")), groups=taken,
-                               superseded=[n for n in names if n not in taken]))
+                               superseded=[n for n in held if n not in taken],
+                               merged_from=json.loads(a["parts"]) if "parts" in a else []))
         dst.attrs["parts"] = json.dumps(record)
     tmp.replace(out)
     return out
@@ -482,7 +518,38 @@ def recalibrate(h5, dissipation_prefactor=None, g0: str = "thesis", log_dir=None
                 _write_theory_file(tg, lab, tf)
             f.attrs["calibration"] = json.dumps({k: dict(a=v["a"], b=v["b"], cases=v["cases"])
                                                  for k, v in fits["fits"].items()})
+    _repack(h5)  # deleted datasets leave their space in the file
     return fits
+
+
+def _repack(h5) -> None:
+    """Rewrite ``h5`` compactly (HDF5 keeps the space of deleted objects)."""
+    import h5py
+
+    h5 = Path(h5)
+    tmp = h5.with_suffix(".repack.tmp")
+    with h5py.File(h5, "r") as src, h5py.File(tmp, "w", libver="latest") as dst:
+        dst.attrs.update(dict(src.attrs))
+        for k in src:
+            src.copy(src[k], dst, name=k)
+    tmp.replace(h5)
+
+
+def calibration_mismatches(cases: dict, fits: dict, rtol: float = 1e-9) -> list[str]:
+    """Groups whose calibrated theory (:data:`CALIBRATED_LABELS`) was solved with another (a, b) than the fit of
+    their psi over ``cases`` (e.g. a merge without --recalibrate): their Fig. 6.8 / 6.12 lines would contradict
+    fit_slip_correction.json."""
+    bad = []
+    for name, c in sorted(cases.items()):
+        a, b, _ = fit_parameters(fits, c["psi"])
+        for lab in CALIBRATED_LABELS:
+            t = c["theory"].get(lab)
+            if not t or not math.isfinite(a) or not math.isfinite(t.get("slip_a", float("nan"))):
+                continue
+            if not (math.isclose(t["slip_a"], a, rel_tol=rtol) and math.isclose(t["slip_b"], b, rel_tol=rtol)):
+                bad.append(f"{name}/{lab}: solved with a = {t['slip_a']:.6g}, b = {t['slip_b']:.6g}, the fit gives "
+                           f"a = {a:.6g}, b = {b:.6g}")
+    return bad
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1409,13 +1476,16 @@ def provenance(h5, config: dict | None = None) -> dict:
     import platform
 
     cases = load(h5)
+    parts = parts_of(h5)
+    for q in parts:  # each part's own provenance (commit, config, CPU), shipped beside it as parts/<name>.json
+        q["provenance"] = _json(Path(h5).parent / "parts" / (Path(q["file"]).stem + ".json")) or None
     per = {n: dict(seeds=c["seeds"], status=c["status"], statuses=c["statuses"], cpu_seconds=c["cpu_seconds"],
                    wall_seconds=c["wall_seconds"], absent_seeds=c["absent_seeds"]) for n, c in sorted(cases.items())}
     cpu = float(np.nansum([np.nansum(c["cpu_seconds"]) for c in cases.values()]))
     wall = float(np.nansum([np.nansum(c["wall_seconds"]) for c in cases.values()]))
     return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=bool(_git("status", "--porcelain")),
                 date=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), config=config or {},
-                parts=parts_of(h5),
+                parts=parts,
                 lammps_version=sorted({c["lammps_version"] for c in cases.values()}),
                 lammps_cpu_seconds_total=cpu, lammps_wall_seconds_total=wall, cases=per,
                 host=dict(machine=platform.machine(), python=platform.python_version(), cpus=_cpu_count()),
@@ -1440,15 +1510,33 @@ def theory_calibrated(fit_json, scene_json, out, log, dissipation_prefactor=None
                                    nu_bar=nu_bar, nu_bar_source=source)
 
 
-def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None, linear=None) -> dict:
+def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous=None, linear=None,
+         part: tuple[str, str] | None = None) -> dict:
     """The shipped results in ``outdir``: a copy of ``h5``, everything :func:`render` makes from it, provenance.json
     (and a copy of the ``homogeneous`` summary.csv as homogeneous_summary.csv, drawn in Fig. 6.5; of the ``linear``
     chapter6_linear.h5, drawn as Fig. 6.3 from the linear start -- without ``linear``, one shipped there before is
-    kept and redrawn against the new sweep)."""
+    kept and redrawn against the new sweep).  ``part = (name, own_h5)``: this configuration's own collection, kept
+    as parts/<name>.h5 with its provenance parts/<name>.json (what a later extension merges onto).  Refused when the
+    calibrated theory in ``h5`` was solved with another (a, b) than its fit (:func:`calibration_mismatches`)."""
     import shutil
 
     outdir = Path(outdir)
+    bad = calibration_mismatches(load(h5), fit_slip_correction(load(h5)))
+    if bad:
+        raise ValueError(f"{h5}: calibrated theory not solved with the fit it is shipped with (python -m "
+                         f"granpost.chapter6 merge ... recalibrates): " + "; ".join(bad[:4]))
+    shipped = {Path(q["file"]).stem for q in parts_of(h5)} | ({part[0]} if part else set())
+    dropped = sorted(q.name for q in (outdir / "parts").glob("*.h5") if q.stem not in shipped)
+    if dropped:
+        raise ValueError(f"{outdir}/parts holds {', '.join(dropped)}, which {h5} does not contain: shipping it would "
+                         f"drop their groups from {outdir}/chapter6.h5; list them in chapter6_parts (or remove them)")
     outdir.mkdir(parents=True, exist_ok=True)
+    if part is not None:
+        name, own = part
+        (outdir / "parts").mkdir(exist_ok=True)
+        if Path(own).resolve() != (outdir / "parts" / f"{name}.h5").resolve():
+            shutil.copyfile(own, outdir / "parts" / f"{name}.h5")
+        C._dump(provenance(own, config), outdir / "parts" / f"{name}.json")
     dest = outdir / "chapter6.h5"
     if Path(h5).resolve() != dest.resolve():
         shutil.copyfile(h5, dest)
@@ -1546,6 +1634,8 @@ def main(argv=None) -> int:
     sh.add_argument("--homogeneous", help="homogeneous-shear summary.csv: its points are drawn in Fig. 6.5")
     sh.add_argument("--config-json", default="{}", help="the workflow configuration (JSON text)")
     sh.add_argument("--linear-start", help="chapter6_linear.h5: shipped, drawn as fig6_3_linear.png")
+    sh.add_argument("--part", nargs=2, metavar=("NAME", "OWN_H5"), help="this configuration's own collection, "
+                    "shipped as parts/NAME.h5 + parts/NAME.json (what an extension merges onto)")
     r = sub.add_parser("readme", help="ship folder -> the README's Chapter 6 section (printed; --splice: written "
                                       "into README.md between its markers)")
     r.add_argument("--ship", required=True, help="folder with chapter6.h5, fit_slip_correction.json, provenance.json")
@@ -1564,8 +1654,12 @@ def main(argv=None) -> int:
     m.add_argument("parts", nargs="+")
     m.add_argument("-o", "--output", required=True)
     m.add_argument("--names", nargs="+", help="the parts' names (as shipped: parts/<name>); default their file names")
-    m.add_argument("--recalibrate", action="store_true", help="re-solve the calibrated theory of every group with "
-                   "the slip fit over the merged groups (the theory command; ~1 s per solve)")
+    m.add_argument("--no-recalibrate", dest="recalibrate", action="store_false", help="keep each part's calibrated "
+                   "theory (default: re-solved with the slip fit over the merged groups, ~1 s per solve; ship refuses "
+                   "a file whose calibrated theory contradicts its fit)")
+    m.add_argument("--replace", action="store_true", help="a group in several parts: take the last part's (default: "
+                   "refused; merge does not pool seeds)")
+    m.add_argument("--workers", type=int, default=None, help="theory solves at a time (default: the cores)")
     m.add_argument("--dissipation-prefactor", type=float, default=None)
     m.add_argument("--g0", default="thesis")
     m.add_argument("--log-dir", help="keep the re-solves' logs here")
@@ -1581,11 +1675,11 @@ def main(argv=None) -> int:
                               dem=args.dem)
         elif args.cmd == "ship":
             ship(args.h5, args.outdir, json.loads(args.config_json), g0=args.g0, homogeneous=args.homogeneous,
-                 linear=args.linear_start)
+                 linear=args.linear_start, part=tuple(args.part) if args.part else None)
         elif args.cmd == "merge":
-            print(merge(args.parts, args.output, args.names))
+            print(merge(args.parts, args.output, args.names, replace=args.replace))
             if args.recalibrate:
-                fits = recalibrate(args.output, args.dissipation_prefactor, args.g0, args.log_dir)
+                fits = recalibrate(args.output, args.dissipation_prefactor, args.g0, args.log_dir, args.workers)
                 for k, f in sorted(fits["fits"].items()):
                     print(f"psi = {float(k):.4f}: a = {f['a']:.4g}, b = {f['b']:.4g} from {', '.join(f['cases'])}")
         elif args.cmd == "ship-linear":

@@ -291,13 +291,14 @@ def test_ship_dag_combines_seeds_when_there_are_several(tmp_path):
     with_lin = dag([1], chapter6_linear_start=str(tmp_path / "linear"))
     assert with_lin["chapter6_linear"] == 1 and with_lin["ship"] == 1 and "chapter6_linear" not in one
     # extending a shipped sweep (chapter6_parts): one merge job feeds chapter6 / ship; its own part is refused
-    part = str(ROOT / "tests/data/chapter6_smoke/chapter6.h5")
-    with_parts = dag([1], chapter6_parts=[part])
+    fixture = ROOT / "tests/data/chapter6_smoke/chapter6.h5"
+    part = tmp_path / "ship" / "parts" / "base.h5"
+    part.parent.mkdir(parents=True)
+    shutil.copy(fixture, part)
+    with_parts = dag([1], chapter6_parts=[str(part)])
     assert with_parts["chapter6_merge"] == 1 and with_parts["ship"] == 1 and "chapter6_merge" not in one
-    own = tmp_path / "ship" / "parts" / "own.h5"
-    own.parent.mkdir(parents=True)
-    shutil.copy(part, own)
-    assert "is this configuration's own part" in dag([1], fails=True, chapter6_parts=[str(own)], chapter6_part="own")
+    assert "is this configuration's own part" in dag([1], fails=True, chapter6_parts=[str(part)], chapter6_part="base")
+    assert "is not in" in dag([1], fails=True, chapter6_parts=[str(fixture)])
 
 
 def _seed_case(root, seed, status="steady", profile=True, state=False, e=0.8, psi_label="pi/5", wall="hex"):
@@ -555,13 +556,19 @@ def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
     pi5 = ["e0.700_psipi5", "e0.800_psipi5", "e0.920_psipi5"]
     a = _subset(shipped, tmp_path / "a.h5", pi5)
     b = _subset(shipped, tmp_path / "b.h5", ["e0.800_psipi5"], scale_R={"e0.800_psipi5": 2.0})
-    out = C6.merge([a, b], tmp_path / "m.h5", names=["a.h5", "b_as_shipped.h5"])
+    with pytest.raises(ValueError, match="does not pool seeds"):  # the same case in two parts: refused by default
+        C6.merge([a, b], tmp_path / "m.h5")
+    out = C6.merge([a, b], tmp_path / "m.h5", names=["a.h5", "b_as_shipped.h5"], replace=True)
     parts = C6.parts_of(out)
     assert [p["file"] for p in parts] == ["a.h5", "b_as_shipped.h5"]
     assert parts[0]["superseded"] == ["e0.800_psipi5"] and parts[1]["groups"] == ["e0.800_psipi5"]
     before = C6.load(a)
     fit_a = C6.fit_slip_correction(before)["fits"]
+    assert C6.calibration_mismatches(C6.load(out), C6.fit_slip_correction(C6.load(out)))  # stale until re-solved
+    with pytest.raises(ValueError, match="calibrated theory not solved with the fit"):
+        C6.ship(out, tmp_path / "ship_stale")
     fits = C6.recalibrate(out, workers=2)
+    assert not C6.calibration_mismatches(C6.load(out), fits)
     f, fa = fits["fits"][f"{C6.PI5:.6f}"], fit_a[f"{C6.PI5:.6f}"]
     assert f["cases"] == pi5 and abs(f["a"] - fa["a"]) > 0.1  # b's doubled R at e = 0.8 moved the fit
     merged = C6.load(out)
@@ -579,6 +586,29 @@ def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
     with h5py.File(_subset(shipped, tmp_path / "c.h5", pi5[:1]), "r+") as h:
         h.attrs["slip_definition"] = "something else"
     with pytest.raises(ValueError, match="slip_definition"):
-        C6.merge([a, tmp_path / "c.h5"], tmp_path / "bad.h5")
+        C6.merge([a, tmp_path / "c.h5"], tmp_path / "bad.h5", replace=True)
+    with pytest.raises(ValueError, match="not an HDF5 file"):
+        C6.merge([a, tmp_path / "a.txt"], tmp_path / "bad.h5")
     res = C6.render(out, tmp_path / "r")
     assert res["fits"]["fits"][f"{C6.PI5:.6f}"]["a"] == pytest.approx(f["a"])
+    # shipped with its own part: parts/<name>.h5 + .json; provenance lists the parts; a part left out is refused
+    ship = tmp_path / "ship"
+    (ship / "parts").mkdir(parents=True)
+    shutil.copy(a, ship / "parts" / "a.h5")
+    C6.ship(out, ship, {"k": 1}, part=("b_as_shipped", str(b)))
+    prov = json.loads((ship / "provenance.json").read_text())
+    assert [q["file"] for q in prov["parts"]] == ["a.h5", "b_as_shipped.h5"]
+    assert prov["parts"][1]["provenance"]["config"] == {"k": 1} and prov["parts"][0]["provenance"] is None
+    shutil.copy(a, ship / "parts" / "other.h5")
+    with pytest.raises(ValueError, match="other.h5"):
+        C6.ship(out, ship, part=("b_as_shipped", str(b)))
+
+
+@pytest.mark.parametrize("shipped", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_shipped_calibrated_theory_uses_the_shipped_fit(shipped):
+    """Figs. 6.8 / 6.12 and the README's calibrated column are solved with the (a, b) fit_slip_correction.json
+    reports (a merge without recalibration would break this)."""
+    cases = C6.load(shipped / "chapter6.h5")
+    fits = json.loads((shipped / "fit_slip_correction.json").read_text())
+    assert C6.calibration_mismatches(cases, fits) == []
+    assert any(lab in c["theory"] for c in cases.values() for lab in C6.CALIBRATED_LABELS)

@@ -38,10 +38,13 @@ LIN6_OPT = f"--linear-start {R}/chapter6/chapter6_linear.h5" if LIN6 else ""
 # ship then draw.  The ship folder keeps each configuration's own collection as parts/<chapter6_part>.h5.
 PARTS6 = [str(q) for q in config.get("chapter6_parts", [])]
 PART6 = str(config.get("chapter6_part") or Path(R).name)
+_PARTS_DIR = Path(SHIP, "parts").resolve()
 for _q in PARTS6:
     if not Path(_q).is_file():
-        raise WorkflowError(f"chapter6_parts: {_q!r} is not a file (a chapter6.h5 of another sweep, e.g. "
-                            f"{SHIP}/parts/<name>.h5)")
+        raise WorkflowError(f"chapter6_parts: {_q!r} is not a file (a shipped collection {SHIP}/parts/<name>.h5)")
+    if Path(_q).resolve().parent != _PARTS_DIR:
+        raise WorkflowError(f"chapter6_parts: {_q!r} is not in {SHIP}/parts/ (ship_dir's parts, where each sweep's own "
+                            f"collection is shipped with its provenance): copy it there with its <name>.json first")
     if Path(_q).resolve() == Path(SHIP, "parts", f"{PART6}.h5").resolve():
         raise WorkflowError(f"chapter6_parts: {_q!r} is this configuration's own part (chapter6_part = {PART6!r}), "
                             f"which ship rewrites: give this run another chapter6_part")
@@ -236,9 +239,10 @@ rule chapter6_merge:
         names=[Path(q).name for q in PARTS6] + [f"{PART6}.h5"],
     log:
         f"{R}/logs/chapter6_merge.log",
+    threads: 2
     shell:
-        "python -m granpost.chapter6 merge {input.parts} {input.own} --names {params.names} --recalibrate {params.opts} "
-        "--log-dir {params.logdir} -o {output} > {log} 2>&1"
+        "python -m granpost.chapter6 merge {input.parts} {input.own} --names {params.names} {params.opts} "
+        "--workers {threads} --log-dir {params.logdir} -o {output} > {log} 2>&1"
 
 
 rule chapter6:
@@ -273,6 +277,7 @@ rule ship:
     output:
         h5=f"{SHIP}/chapter6.h5",
         part=f"{SHIP}/parts/{PART6}.h5",
+        part_provenance=f"{SHIP}/parts/{PART6}.json",
         prov=f"{SHIP}/provenance.json",
         rendered=_ch6_render_outputs(SHIP, bool(LIN6)),
         linear=[f"{SHIP}/chapter6_linear.h5"] if LIN6 else [],
@@ -282,12 +287,12 @@ rule ship:
         config_json=_shlex6.quote(_json6.dumps(config, default=str)),
         homogeneous=_HOMOG65_OPT,
         linear=LIN6_OPT,
+        part=PART6,
     log:
         f"{R}/logs/ship.log",
     shell:
-        "mkdir -p {params.outdir}/parts && cp {input.own} {output.part} && "
         "python -m granpost.chapter6 ship {input.h5} -o {params.outdir} --g0 {params.g0} {params.homogeneous} "
-        "{params.linear} --config-json {params.config_json} > {log} 2>&1"
+        "{params.linear} --part {params.part} {input.own} --config-json {params.config_json} > {log} 2>&1"
 
 
 rule chapter6_partial:
