@@ -28,7 +28,10 @@ The mode and the candidate mechanisms (theory/isobaric.py for the derivations):
    eta = f2 T^(1/2), tau_T = (d tau/dT)_(sigma, u') < 0, S_g = d(tau u' - Gamma)/du' > 0, a = (dS/dT)_(sigma, u'),
    kappa = T^(1/2)(f4 - f5 f1/f1,nu), P = dnu/dT along the isobar.  With the temperature quasi-static and without
    the advection term, lambda = -k^2 eta_k/nu, eta_k = eta + tau_T S_g/(k^2 kappa - a): the plain viscous time
-   nu/(k^2 eta) times eta/eta_k.
+   nu/(k^2 eta) times eta/eta_k.  The wall slip lowers the mode's wavenumber below 2 pi/H: k_eff of the full
+   eigenvector (diagnostic) and k_vs, the wavenumber of plain momentum diffusion nu lambda du = (eta du')' with the
+   slip law as the Robin condition du_w = (u_w/tau) dtau (predictive: the two-field mode at k_vs uses nothing of the
+   full mode).
 4. Composition of the full eigenvector: shares of |dnu/nu|, |du|, |dT/T| (as benchmarks/slow_mode.py), the share
    of int (dT/T)^2 in the central half, the height of the first node of dT, du at the wall over max |du|.
 """
@@ -44,7 +47,8 @@ import numpy as np
 
 from theory import couette
 from theory.couette_problem import Kinetics
-from theory.isobaric import LEVELS, heat_capacities, slowest_symmetric, switched_slowest_symmetric, two_field
+from theory.isobaric import (LEVELS, heat_capacities, slowest_symmetric, switched_slowest_symmetric, two_field,
+                             viscous_slip_wavenumber)
 
 H = 18.0
 #: (psi label, psi, e, nu_bar) of benchmarks/results/slow_mode_sweep.txt (the DEM's [0, H] mean nu_bar, seed 1)
@@ -126,6 +130,9 @@ def case_rows(lab, psi, e, nub, wall, n):
     dup = np.gradient(du, yv)
     r["keff"] = math.sqrt(np.trapezoid(dup ** 2, yv) / np.trapezoid(du ** 2, yv))
     r["tf_keff"] = tau_of(two_field(kin, f["nu"][c], f["T"][c], g[c], r["keff"])["lam"])
+    # predictive: the wavenumber of plain momentum diffusion with the slip law (theory.isobaric.viscous_slip_wavenumber)
+    r["kvs"] = viscous_slip_wavenumber(s, 401)["k_eff"]
+    r["tf_kvs"] = tau_of(two_field(kin, f["nu"][c], f["T"][c], g[c], r["kvs"])["lam"])
     r["cpu"] = time.process_time() - c0
     return r, ""
 
@@ -155,12 +162,15 @@ def main(argv=None):
           "(temperature quasi-static); 2f: the two-field mode; _c core values, _m gap means; ratios full/x; "
           "H_band: the gap "
           "above which the uniform core state would band (eta_k = 0); k_eff: the full eigenvector's own wavenumber "
-          "(int du'^2/int du^2)^(1/2), and the two-field mode (core values) at it")
+          "(int du'^2/int du^2)^(1/2), and the two-field mode (core values) at it; k_vs: the same wavenumber of plain "
+          "momentum diffusion eta = f2 T^(1/2) with the slip law as a Robin condition (predictive), and the two-field "
+          "mode at it")
     hdr = (f"{'psi':4s} {'e':>4s} {'nu_bar':>6s} {'wall':9s} {'u_w':>6s} {'nu_c':>5s} {'T_c':>8s} | {'full':>6s} | "
            f"{'t_D core':>8s} {'t_D mean':>8s} {'full/tD':>7s} | {'cp/cv c':>7s} {'cp/cv m':>7s} {'iso c_p':>7s} "
            f"{'iso all':>7s} {'no x-in':>7s} | {'visc_c':>6s} {'eta_k/eta c':>11s} {'qs_c':>6s} {'2f_c':>6s} "
            f"{'full/2f_c':>9s} {'H_band c':>8s} | {'visc_m':>6s} {'eta_k/eta m':>11s} {'2f_m':>6s} {'full/2f_m':>9s} | "
-           f"{'k_eff H/2pi':>11s} {'2f_c(k_eff)':>11s} {'full/2f':>7s}")
+           f"{'k_eff H/2pi':>11s} {'2f_c(k_eff)':>11s} {'full/2f':>7s} | {'k_vs H/2pi':>10s} {'2f_c(k_vs)':>10s} "
+           f"{'full/2f':>7s}")
     print(hdr)
     for r in rows:
         print(f"{r['lab']:4s} {r['e']:4.2f} {r['nub']:6.4f} {r['wall']:9s} {r['u_w']:6.4f} {r['nu_c']:5.3f} "
@@ -170,7 +180,8 @@ def main(argv=None):
               f"{r['tf_c']:6.0f} {r['full'] / r['tf_c']:9.2f} {r['Hb_c']:8.1f} | {r['visc_m']:6.0f} "
               f"{r['etak_m']:11.3f} "
               f"{r['tf_m']:6.0f} {r['full'] / r['tf_m']:9.2f} | {r['keff'] * H / (2 * math.pi):11.2f} "
-              f"{r['tf_keff']:11.0f} {r['full'] / r['tf_keff']:7.2f}")
+              f"{r['tf_keff']:11.0f} {r['full'] / r['tf_keff']:7.2f} | {r['kvs'] * H / (2 * math.pi):10.2f} "
+              f"{r['tf_kvs']:10.0f} {r['full'] / r['tf_kvs']:7.2f}")
     print("\n## Table 2: the full operator's slowest symmetric mode with single terms changed (tau in d/V), its "
           "capacity shares and its eigenvector")
     print("# c_T -> 0: heat capacity 3/2 nu -> 0; x-inertia x2; no stress fb: tau = f2(nu0) T0^(1/2) u' in the "
@@ -189,7 +200,8 @@ def main(argv=None):
         print("# " + note)
     # summary of the ratios
     for name, key in (("t_D core", "tD_core"), ("iso all (T alone)", "iso_all"), ("2f core", "tf_c"),
-                      ("2f gap mean", "tf_m"), ("2f core at k_eff", "tf_keff"), ("visc core", "visc_c")):
+                      ("2f gap mean", "tf_m"), ("2f core at k_eff", "tf_keff"), ("2f core at k_vs", "tf_kvs"),
+                      ("visc core", "visc_c")):
         q = np.array([r["full"] / r[key] for r in rows])
         print(f"# full/{name}: median {np.median(q):.2f}, range {q.min():.2f}-{q.max():.2f} over {q.size} cases")
     for name, f in (("full/(c_T -> 0)", lambda r: r["full"] / r["noCT"]),
@@ -198,6 +210,7 @@ def main(argv=None):
                     ("full/(no v u')", lambda r: r["full"] / r["noadv"]),
                     ("eta/eta_k core", lambda r: 1.0 / r["etak_c"]),
                     ("k_eff H/2pi", lambda r: r["keff"] * H / (2 * math.pi)),
+                    ("k_vs/k_eff", lambda r: r["kvs"] / r["keff"]),
                     ("capacity share u", lambda r: r["shares"]["u"]),
                     ("capacity share nu", lambda r: r["shares"]["nu"]),
                     ("capacity share T", lambda r: r["shares"]["T"]), ("c_p/c_v core", lambda r: r["cpcv_core"])):

@@ -11,7 +11,7 @@ from scipy.optimize import brentq
 from theory import couette, kinetic
 from theory.couette_problem import Kinetics
 from theory.isobaric import (LEVELS, heat_capacities, slowest_symmetric, switched_slowest_symmetric,
-                             two_field)
+                             two_field, viscous_slip_wavenumber)
 from theory.stability import _spectrum, discrete_operator
 
 PI5 = math.pi / 5
@@ -106,3 +106,12 @@ def test_temperature_model_is_the_full_operator_without_x_inertia(sheared):
     assert iso.real == pytest.approx(sw.real, rel=1e-2)
     # and the full mode is several times slower than this temperature mode
     assert switched_slowest_symmetric(sheared, 2)["lam"].real > 3 * sw.real
+
+
+def test_viscous_slip_wavenumber_limits(uniform):
+    # no slip: du = sin(2 pi y/H); perfect slip (stress-free walls): du = cos(pi y/H)
+    s, e, nu_bar, H = uniform
+    assert viscous_slip_wavenumber(s, 401)["k_eff"] == pytest.approx(2 * math.pi / H, rel=1e-3)
+    assert viscous_slip_wavenumber(s, 401, ell=1e6)["k_eff"] == pytest.approx(math.pi / H, rel=1e-3)
+    k = [viscous_slip_wavenumber(s, 201, ell=x)["k_eff"] for x in (1.0, 10.0, 100.0)]
+    assert k[0] > k[1] > k[2]

@@ -59,7 +59,8 @@ pressure change dsigma that total mass imposes, is strongly stabilizing), althou
 cores.  The full mode's capacity is x-momentum (61-84 %) and the mass it moves (16-31 %), the heat capacity
 1-11 %: it is a shear-redistribution mode, du' ~ cos(2 pi y/H) with the temperature following the shear heating,
 relaxing by momentum diffusion with the viscosity lowered by the thermal feedback (:func:`two_field`) and the
-wavenumber lowered by the wall slip.
+wavenumber lowered by the wall slip (:func:`viscous_slip_wavenumber`); the two-field mode at that wavenumber with
+the core's values is 1.1-1.8x slower than the full mode.
 """
 from __future__ import annotations
 
@@ -69,7 +70,7 @@ from theory.couette_problem import Kinetics
 from theory.walls import Wall
 
 __all__ = ["heat_capacities", "reduced_spectrum", "slowest_symmetric", "LEVELS", "two_field",
-           "switched_slowest_symmetric"]
+           "switched_slowest_symmetric", "viscous_slip_wavenumber"]
 
 
 def heat_capacities(nu, e, nu_s=None, nu_m=None, g0="thesis") -> dict:
@@ -469,3 +470,37 @@ def two_field(kin, nu, T, g, k, eps=1e-6) -> dict:
             "H_band": 2 * np.pi / np.sqrt(kc2) if kc2 > 0 else float("inf"),
             "lam_quasistatic": -k * k * eta_k / nu, "lam_viscous": -k * k * eta / nu,
             "lam_conduction": -k * k * float(f4) * np.sqrt(T) / (1.5 * nu)}
+
+
+def viscous_slip_wavenumber(sol, n: int = 401, ell=None) -> dict:
+    """Wavenumber of the slowest symmetric (du odd about H/2) mode of plain momentum diffusion across the steady
+    state with the slip law as a Robin condition: nu0 lambda du = (eta du')', eta = f2(nu0) T0^(1/2), and
+    du(0) = (u_w/tau) eta du'(0), du(H) = -(u_w/tau) eta du'(H) (the slip law u_w = S (tau/sigma) T_w^(1/2) at fixed
+    wall state).  k_eff = (int du'^2/int du^2)^(1/2): 2 pi/H without slip, -> pi/H at perfect slip.  ``ell``: the
+    factor u_w/tau of the Robin condition (None: the steady state's).  Returns k_eff and lambda."""
+    import scipy.linalg as sl
+
+    m = _Reduced(sol, n)
+    h = m.h
+    eta = m.k0["f2"] * np.sqrt(m.T0)
+    ef = 0.5 * (eta[1:] + eta[:-1])
+    A = np.zeros((n, n))
+    M = np.zeros((n, n))
+    i = np.arange(1, n - 1)
+    A[i, i - 1] = ef[:-1] / h ** 2
+    A[i, i + 1] = ef[1:] / h ** 2
+    A[i, i] = -(ef[:-1] + ef[1:]) / h ** 2
+    M[i, i] = m.nu0[1:-1]
+    ell = float(sol.u_w) / m.tau0 if ell is None else float(ell)  # du_w = (u_w/tau) dtau
+    A[0, 0], A[0, 1] = 1.0 + ell * ef[0] / h, -ell * ef[0] / h
+    A[-1, -1], A[-1, -2] = 1.0 + ell * ef[-1] / h, -ell * ef[-1] / h
+    lam, V = sl.eig(A, M)
+    ok = np.isfinite(lam)
+    lam, V = lam[ok], V[:, ok].real
+    for j in np.argsort(-lam.real):
+        du = V[:, j]
+        if np.linalg.norm(du + du[::-1]) < np.linalg.norm(du - du[::-1]):
+            dup = np.gradient(du, m.y)
+            k = np.sqrt(np.trapezoid(dup ** 2, m.y) / np.trapezoid(du ** 2, m.y))
+            return {"k_eff": float(k), "lam": complex(lam[j])}
+    return {"k_eff": float("nan"), "lam": complex("nan")}
