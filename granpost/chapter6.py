@@ -1596,7 +1596,7 @@ def _cpu_count() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 0)
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m granpost.chapter6", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     a = sub.add_parser("collect", help="case folders -> chapter6.h5")
@@ -1663,6 +1663,11 @@ def main(argv=None) -> int:
     m.add_argument("--dissipation-prefactor", type=float, default=None)
     m.add_argument("--g0", default="thesis")
     m.add_argument("--log-dir", help="keep the re-solves' logs here")
+    return ap
+
+
+def main(argv=None) -> int:
+    ap = _parser()
     args = ap.parse_args(argv)
     try:
         if args.cmd == "collect":
