@@ -889,13 +889,15 @@ def _plt():
     return plt
 
 
-def _color(e: float):
-    """One colour per e over the thesis's range, the same in every figure."""
-    return _plt().get_cmap("viridis")((float(e) - 0.15) / 0.88)
-
-
 MARKERS = {0.2: "v", 0.5: "o", 0.6: "s", 0.65: "<", 0.7: "D", 0.75: ">", 0.8: "^", 0.85: "h", 0.9: "p",
            0.92: "P", 0.98: "X"}
+
+
+def _color(e: float):
+    """One colour per e, the same in every figure: the sweep's e values (:data:`MARKERS`) evenly spaced along
+    viridis by rank (0.65 and 0.7 as far apart as 0.2 and 0.5), other e interpolated between them."""
+    es = sorted(MARKERS)
+    return _plt().get_cmap("viridis")(float(np.interp(float(e), es, np.linspace(0.0, 0.95, len(es)))))
 
 
 def _marker(e: float) -> str:
