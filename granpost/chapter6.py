@@ -1473,8 +1473,23 @@ def _git(*args) -> str:
         return ""
 
 
-def provenance(h5, config: dict | None = None) -> dict:
-    """Commit, configuration, date, LAMMPS CPU and wall time per case and in total, LAMMPS version."""
+def _dirty(exclude=None) -> bool:
+    """Uncommitted changes in the repository, outside ``exclude`` (the ship folder being written, when it is in the
+    repository: its own files are the output, not a change of the code that made them)."""
+    import os
+
+    spec = [":/"]
+    top = _git("rev-parse", "--show-toplevel")
+    if exclude is not None and top:
+        rel = os.path.relpath(Path(exclude).resolve(), Path(top).resolve())
+        if not rel.startswith(".."):
+            spec.append(f":(top,exclude){rel}")
+    return bool(_git("status", "--porcelain", "--", *spec))
+
+
+def provenance(h5, config: dict | None = None, exclude=None) -> dict:
+    """Commit, configuration, date, LAMMPS CPU and wall time per case and in total, LAMMPS version; ``dirty``:
+    uncommitted changes outside ``exclude`` (:func:`_dirty`)."""
     import platform
 
     cases = load(h5)
@@ -1485,7 +1500,7 @@ def provenance(h5, config: dict | None = None) -> dict:
                    wall_seconds=c["wall_seconds"], absent_seeds=c["absent_seeds"]) for n, c in sorted(cases.items())}
     cpu = float(np.nansum([np.nansum(c["cpu_seconds"]) for c in cases.values()]))
     wall = float(np.nansum([np.nansum(c["wall_seconds"]) for c in cases.values()]))
-    return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=bool(_git("status", "--porcelain")),
+    return dict(commit=_git("rev-parse", "HEAD") or "unknown", dirty=_dirty(exclude),
                 date=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), config=config or {},
                 parts=parts,
                 lammps_version=sorted({c["lammps_version"] for c in cases.values()}),
@@ -1538,7 +1553,7 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
         (outdir / "parts").mkdir(exist_ok=True)
         if Path(own).resolve() != (outdir / "parts" / f"{name}.h5").resolve():
             shutil.copyfile(own, outdir / "parts" / f"{name}.h5")
-        C._dump(provenance(own, config), outdir / "parts" / f"{name}.json")
+        C._dump(provenance(own, config, exclude=outdir), outdir / "parts" / f"{name}.json")
     dest = outdir / "chapter6.h5"
     if Path(h5).resolve() != dest.resolve():
         shutil.copyfile(h5, dest)
@@ -1557,7 +1572,7 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
             shutil.copyfile(linear, outdir / LINEAR_H5)
         linear = outdir / LINEAR_H5
     res = render(dest, outdir, g0=g0, homogeneous=homogeneous, linear=linear)
-    prov = provenance(dest, config)
+    prov = provenance(dest, config, exclude=outdir)
     if linear is not None:
         prov["linear_start"] = provenance_linear(linear)
     C._dump(prov, outdir / "provenance.json")
