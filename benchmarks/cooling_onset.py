@@ -4,6 +4,15 @@
     /work/wt/wrun python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
 
     /work/wt/wrun python benchmarks/cooling_onset.py --stability --psi 1.0472 --nu-bar 0.44 --es 0.2 0.35 0.5 0.6
+    /work/wt/wrun python benchmarks/cooling_onset.py --approach RUN_DIR --target-u1 0.468 --target-T 2.68e-6 \
+        --slope-err 0.38 [--fit-from 200] [--bin 100] [--late 1000]
+
+``--approach``: how far a linear start is from the theory start's state, by extrapolation: fits of the exponential
+approach y = y_inf + dy exp(-(t - t_a)/tau) to the first-slice slip u_1(t) and to ln T_mean(t) (approach_fit, bin
+means, errors from the residuals inflated for their lag-1 correlation), the time at which each fit reaches the
+theory start's late value (reach_time; inf when the fitted asymptote misses it) and the time at which the fitted
+ln T_mean's slope over the last ``--late`` d/V rises to -2 ``--slope-err``, i.e. when --onset's criterion would stop
+calling the run decaying (not_decaying_time); quantiles over parameter draws from the fit's covariance.
 
 ``--stability``: the theory's side of the onset at each e (H = 18): the steady solution's slip u_w and bulk shear
 1 - 2 u_w for both walls (theory.couette; the corrected wall with its pi/5 fit), and the largest growth rate of the
@@ -169,6 +178,135 @@ def print_onset(runs, late: float) -> None:
         print(f"#   {init} start: {onset_bracket(v)}")
 
 
+def approach_fit(t, y, bin_width: float = 100.0) -> dict:
+    """Least-squares fit of an exponential approach y(t) = y_inf + dy exp(-(t - t_a)/tau) to the bin means of y
+    (bins of ``bin_width`` d/V; t_a = the first bin's centre, dy = y(t_a) - y_inf).  Unweighted, the covariance
+    scaled by the residual variance (bins are treated as independent) and then inflated by (1 + r)/(1 - r), r the
+    lag-1 autocorrelation of the residuals (clipped to [0, 0.95]), for bins that are not.  Returns the parameters
+    y_inf, dy, tau, their covariance ``cov`` (that order), the errors, t_a, the last bin's centre t_b, chi2/dof."""
+    from scipy.optimize import curve_fit
+
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    k = np.floor((t - t[0]) / bin_width).astype(int)
+    n = np.bincount(k)
+    ok = n >= max(2, int(0.5 * np.median(n[n > 0])))   # drop a short last bin
+    tb, yb = (np.bincount(k, w)[ok] / n[ok] for w in (t, y))
+    if len(tb) < 5:
+        raise ValueError(f"approach_fit: {len(tb)} bins of {bin_width:g} d/V, need >= 5")
+    ta = tb[0]
+
+    def f(x, y_inf, dy, tau):
+        return y_inf + dy * np.exp(-(x - ta) / tau)
+
+    span = tb[-1] - ta
+    p0 = (yb[-1], yb[0] - yb[-1], 0.5 * span)
+    p, cov = curve_fit(f, tb, yb, p0=p0, bounds=([-np.inf, -np.inf, 1e-3 * span], [np.inf, np.inf, 1e3 * span]),
+                       maxfev=20000)
+    res = yb - f(tb, *p)
+    r = float(np.corrcoef(res[:-1], res[1:])[0, 1]) if len(res) > 3 else 0.0
+    r = min(max(r, 0.0), 0.95) if np.isfinite(r) else 0.0
+    cov = cov * (1 + r) / (1 - r)
+    err = np.sqrt(np.diag(cov))
+    return dict(y_inf=float(p[0]), dy=float(p[1]), tau=float(p[2]), cov=cov, y_inf_err=float(err[0]),
+                dy_err=float(err[1]), tau_err=float(err[2]), t_a=float(ta), t_b=float(tb[-1]), n_bins=int(len(tb)),
+                r1=r, chi2_dof=float((res ** 2).sum() / max(len(tb) - 3, 1)))
+
+
+def _draws(fit: dict, n: int, seed: int) -> np.ndarray:
+    """``n`` parameter draws (y_inf, dy, tau) from the fit's normal approximation; tau kept > 0."""
+    rng = np.random.default_rng(seed)
+    d = rng.multivariate_normal([fit["y_inf"], fit["dy"], fit["tau"]], fit["cov"], size=n)
+    d[:, 2] = np.maximum(d[:, 2], 1e-9)
+    return d
+
+
+def _quantiles(x: np.ndarray) -> dict:
+    """Median and 16/84 % points of ``x`` (inf allowed: a draw that never gets there), and the inf fraction."""
+    s = np.sort(x)
+    q = {f"q{int(100 * a)}": float(s[min(int(a * len(s)), len(s) - 1)]) for a in (0.16, 0.5, 0.84)}
+    q["never"] = float(np.mean(~np.isfinite(x)))
+    return q
+
+
+def reach_time(fit: dict, target: float, n_draw: int = 4000, seed: int = 0) -> dict:
+    """Time at which the fitted approach reaches ``target``: t_a - tau ln((target - y_inf)/dy) when that ratio is in
+    (0, 1) (the target lies between y(t_a) and the asymptote), inf when the asymptote falls short of it; t_a when the
+    target was passed before t_a.  Best fit and the quantiles over parameter draws from its covariance."""
+    d = _draws(fit, n_draw, seed)
+    best = np.array([[fit["y_inf"], fit["dy"], fit["tau"]]])
+
+    def tt(P):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = (target - P[:, 0]) / P[:, 1]
+            out = np.where(ratio >= 1.0, fit["t_a"], fit["t_a"] - P[:, 2] * np.log(ratio))
+        return np.where(ratio > 0.0, out, np.inf)
+
+    return dict(best=float(tt(best)[0]), **_quantiles(tt(d)))
+
+
+def not_decaying_time(fit: dict, slope_err: float, window: float = 1000.0, t_start: float | None = None,
+                      t_max: float = 1e6, n_draw: int = 4000, seed: int = 0) -> dict:
+    """For a fit of ln T_mean: the first t >= ``t_start`` (default: the last fitted bin) at which the model's log-log
+    slope over the detector's window [t - window, t], (ln T(t) - ln T(t - window)) / ln(t / (t - window)), reaches
+    -2 ``slope_err`` -- i.e. when --onset's criterion (slope + 2 errors < 0 = decaying) would stop calling the run
+    decaying, given a late-window slope error ``slope_err``.  inf if not before ``t_max``.  Best fit and quantiles."""
+    t0 = fit["t_b"] if t_start is None else t_start
+    g = np.geomspace(max(t0, window * 1.001), t_max, 1500)
+
+    @np.errstate(over="ignore", invalid="ignore")
+    def first(P):
+        y_inf, dy, tau = (P[:, i][:, None] for i in range(3))
+        lnT = lambda x: y_inf + dy * np.exp(-(x - fit["t_a"]) / tau)  # noqa: E731
+        s = (lnT(g) - lnT(g - window)) / np.log(g / (g - window))
+        ok = s >= -2.0 * slope_err
+        # the model slope only tends to 0 at late t: the first grid point from which it stays above the threshold
+        last_bad = np.where(~ok, np.arange(len(g))[None, :], -1).max(axis=1)
+        return np.where(last_bad + 1 < len(g), g[np.minimum(last_bad + 1, len(g) - 1)], np.inf)
+
+    best = first(np.array([[fit["y_inf"], fit["dy"], fit["tau"]]]))[0]
+    return dict(best=float(best), **_quantiles(first(_draws(fit, n_draw, seed))))
+
+
+def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fit_from: float, bin_width: float,
+                   window: float) -> None:
+    """Per run: exponential fits of the first-slice slip u_1(t) and of ln T_mean(t) from ``fit_from`` d/V, their
+    asymptotes against the theory start's late values, and the extrapolated times (reach_time, not_decaying_time)."""
+    print(f"# approach of the linear start to the theory start's state: y = y_inf + dy exp(-(t - t_a)/tau) fitted to "
+          f"{bin_width:g}-d/V bin means from t = {fit_from:g} (benchmarks/cooling_onset.py approach_fit; errors from "
+          f"the residuals, inflated for their lag-1 correlation r1); targets (the theory start's late values): u_1 = "
+          f"{target_u1:g}, T_mean = {target_T:.3g}; t_nd: when the model's slope over the last {window:g} d/V reaches "
+          f"-2 x {slope_err:g} (the theory start's late slope error), i.e. --onset would stop calling it decaying; "
+          f"times as best [16 %, 84 %] of 4000 parameter draws, 'never' = fraction of draws whose asymptote misses")
+    print(f"{'run':28s} {'e':>5s} {'t_end':>6s} {'qty':>6s} {'now':>9s} {'y_inf':>20s} {'tau':>16s} {'r1':>5s} "
+          f"{'t_reach':>28s} {'t_nd':>26s}")
+    for run in runs:
+        sc = json.loads((run / "scene.json").read_text())
+        st = json.loads((run / "run.json").read_text())
+        S = load_series(run, len(st["chunks"]), sc)
+        t = np.asarray(S["t"])
+        vx = np.asarray(S["ux"], float)
+        u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+        m = t >= fit_from
+        name = (run.parent.name if run.name == "run" else run.name)[:28]
+        fmt = lambda q, x: "never" if not np.isfinite(x) else f"{x:.0f}"  # noqa: E731
+        for qty, y, tgt, tr in (("u_1", u1, target_u1, lambda v: v), ("T_mean", np.log(np.asarray(S["T_mean"])),
+                                                                        math.log(target_T), math.exp)):
+            fit = approach_fit(t[m], y[m], bin_width)
+            now = y[t >= t[-1] - bin_width].mean()
+            rt = reach_time(fit, tgt)
+            rt_s = f"{fmt(0, rt['best'])} [{fmt(0, rt['q16'])}, {fmt(0, rt['q84'])}] n{rt['never']:.2f}"
+            if qty == "T_mean":
+                nd = not_decaying_time(fit, slope_err, window)
+                nd_s = f"{fmt(0, nd['best'])} [{fmt(0, nd['q16'])}, {fmt(0, nd['q84'])}] n{nd['never']:.2f}"
+                yi = (f"{tr(fit['y_inf']):.3g} (x/ {math.exp(fit['y_inf_err']):.2f})" if fit["y_inf_err"] < 20
+                      else f"{tr(fit['y_inf']):.3g} (unbounded)")
+            else:
+                nd_s = "-"
+                yi = f"{fit['y_inf']:.3f} +- {fit['y_inf_err']:.3f}"
+            print(f"{name:28s} {float(sc['e']):5.2f} {t[-1]:6.0f} {qty:>6s} {tr(now):9.3g} {yi:>20s} "
+                  f"{fit['tau']:7.0f}+-{fit['tau_err']:7.0f} {fit['r1']:5.2f} {rt_s:>28s} {nd_s:>26s}")
+
+
 def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
     from theory import couette
 
@@ -243,7 +381,19 @@ def main(argv=None):
     ap.add_argument("--onset", action="store_true", help="late verdict per run and the onset bracket per start")
     ap.add_argument("--late", type=float, default=1000.0, help="--onset: the late fit window (d/V)")
     ap.add_argument("--plot", type=Path, help="--onset: T_mean(t) and u_1(t) of the runs as a PNG")
+    ap.add_argument("--approach", action="store_true",
+                    help="exponential fits of u_1(t), ln T_mean(t) and their extrapolated times (print_approach)")
+    ap.add_argument("--target-u1", type=float, help="--approach: the theory start's late first-slice slip")
+    ap.add_argument("--target-T", type=float, help="--approach: the theory start's late T_mean")
+    ap.add_argument("--slope-err", type=float, help="--approach: the theory start's late-window slope error")
+    ap.add_argument("--fit-from", type=float, default=200.0, help="--approach: start of the fit (d/V)")
+    ap.add_argument("--bin", type=float, default=100.0, help="--approach: bin width (d/V)")
     a = ap.parse_args(argv)
+    if a.approach:
+        if None in (a.target_u1, a.target_T, a.slope_err):
+            ap.error("--approach needs --target-u1, --target-T and --slope-err")
+        print_approach(a.runs, a.target_u1, a.target_T, a.slope_err, a.fit_from, a.bin, a.late)
+        return
     if a.stability:
         theory_onset(a.es, a.psi, a.nu_bar)
         return

@@ -1,0 +1,57 @@
+"""benchmarks/cooling_onset.py's exponential-approach extrapolation (approach_fit, reach_time, not_decaying_time)
+on synthetic series with known parameters: no LAMMPS."""
+import math
+
+import numpy as np
+import pytest
+
+from benchmarks.cooling_onset import approach_fit, not_decaying_time, reach_time
+
+
+def _series(y_inf, dy, tau, t_end=4000.0, noise=0.0, seed=1):
+    t = np.arange(200.0, t_end, 0.5)
+    y = y_inf + dy * np.exp(-(t - 250.0) / tau)   # t_a = first bin centre of 100-d/V bins from 200 = 250 (approx.)
+    return t, y + np.random.default_rng(seed).normal(0.0, noise, t.size)
+
+
+def test_fit_recovers_parameters_within_errors():
+    t, y = _series(0.48, -0.35, 1500.0, noise=0.05)
+    f = approach_fit(t, y, 100.0)
+    assert abs(f["y_inf"] - 0.48) < 3 * f["y_inf_err"] + 1e-3
+    assert abs(f["tau"] - 1500.0) < 3 * f["tau_err"] + 1.0
+    assert f["y_inf_err"] < 0.05 and f["tau_err"] < 400.0
+    # a fit over a third of the span knows the asymptote far worse
+    f2 = approach_fit(t[t < 1500], y[t < 1500], 100.0)
+    assert f2["y_inf_err"] > 2 * f["y_inf_err"]
+
+
+def test_reach_time_matches_the_closed_form():
+    t, y = _series(0.5, -0.4, 1000.0)            # noiseless
+    f = approach_fit(t, y, 100.0)
+    target = 0.45
+    exact = f["t_a"] - f["tau"] * math.log((target - f["y_inf"]) / f["dy"])
+    r = reach_time(f, target)
+    assert r["best"] == pytest.approx(exact, rel=1e-9)
+    # the model itself: y = 0.5 - 0.4 exp(-(t - 250)/1000) reaches 0.45 at t = 250 + 1000 ln 8
+    assert r["best"] == pytest.approx(250.0 + 1000.0 * math.log(8.0), rel=2e-3)
+    assert r["never"] < 0.01
+    # an asymptote short of the target: never
+    assert math.isinf(reach_time(f, 0.55)["best"])
+
+
+def test_not_decaying_time_is_where_the_window_slope_meets_minus_two_errors():
+    # ln T = ln 1e-5 + 3 exp(-(t - 250)/2000): decays from 2e-4 towards 1e-5
+    t, lnT = _series(math.log(1e-5), 3.0, 2000.0)
+    f = approach_fit(t, lnT, 100.0)
+    sig, W = 0.3, 1000.0
+    nd = not_decaying_time(f, sig, W)
+    tn = nd["best"]
+    assert np.isfinite(tn) and tn > f["t_b"]
+
+    def s(x):
+        ln = lambda u: f["y_inf"] + f["dy"] * np.exp(-(u - f["t_a"]) / f["tau"])  # noqa: E731
+        return (ln(x) - ln(x - W)) / math.log(x / (x - W))
+
+    assert s(tn) >= -2 * sig and s(tn / 1.02) < -2 * sig   # the crossing, to the grid's resolution
+    # a larger slope error is reached earlier
+    assert not_decaying_time(f, 2 * sig, W)["best"] < tn
