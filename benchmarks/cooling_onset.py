@@ -120,6 +120,22 @@ def onset_bracket(verdicts: list[dict]) -> str:
     return f"onset = {0.5 * (lo + hi):.3g} +- {0.5 * (hi - lo):.2g} (late T decays at e <= {lo:g}, not at e >= {hi:g})"
 
 
+def common_slope(verdicts: list[dict]) -> dict:
+    """Are the late slopes of one start's runs one slope?  Their inverse-variance weighted mean, its error, chi2 of
+    the runs about it and its dof, and the probability of a chi2 at least that large (scipy.stats.chi2.sf).  A
+    common slope resolved below zero with chi2/dof ~ 1 says every run decays at the same rate, so a split of the
+    --onset verdicts (slope + 2 errors < 0 or not) between them is noise, not an onset."""
+    from scipy.stats import chi2 as chi2_dist
+
+    s = np.array([r["h"]["slope"] for r in verdicts], float)
+    w = 1.0 / np.array([r["h"]["slope_err"] for r in verdicts], float) ** 2
+    m = float((w * s).sum() / w.sum())
+    c2 = float((w * (s - m) ** 2).sum())
+    dof = len(s) - 1
+    return dict(mean=m, err=float(w.sum() ** -0.5), chi2=c2, dof=dof,
+                p=float(chi2_dist.sf(c2, dof)) if dof > 0 else float("nan"))
+
+
 def plot_onset(runs, out: Path, bin_width: float = 25.0) -> None:
     """T_mean(t) (log-log) and the first-slice slip u_1(t) of every run, solid linear / dashed theory start, one
     colour per e (bins of ``bin_width`` d/V)."""
@@ -176,6 +192,11 @@ def print_onset(runs, late: float) -> None:
         by.setdefault(r["init"], []).append(r)
     for init, v in sorted(by.items()):
         print(f"#   {init} start: {onset_bracket(v)}")
+        if len(v) > 1:
+            c = common_slope(v)
+            es = ", ".join(f"{r['e']:g}" for r in sorted(v, key=lambda r: r["e"]))
+            print(f"#   {init} start, common late slope (weighted mean over e = {es}): {c['mean']:.3f} +- "
+                  f"{c['err']:.3f}, chi2 {c['chi2']:.1f} / {c['dof']} dof (p = {c['p']:.2g})")
 
 
 def approach_fit(t, y, bin_width: float = 100.0) -> dict:

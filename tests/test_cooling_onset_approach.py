@@ -55,3 +55,20 @@ def test_not_decaying_time_is_where_the_window_slope_meets_minus_two_errors():
     assert s(tn) >= -2 * sig and s(tn / 1.02) < -2 * sig   # the crossing, to the grid's resolution
     # a larger slope error is reached earlier
     assert not_decaying_time(f, 2 * sig, W)["best"] < tn
+
+
+def test_common_slope_weighted_mean_and_chi2():
+    from benchmarks.cooling_onset import common_slope
+
+    v = [{"h": {"slope": s, "slope_err": e}} for s, e in ((0.05, 0.09), (-0.14, 0.06), (-0.02, 0.04), (-0.12, 0.03))]
+    c = common_slope(v)
+    w = np.array([0.09, 0.06, 0.04, 0.03]) ** -2.0
+    s = np.array([0.05, -0.14, -0.02, -0.12])
+    assert c["mean"] == pytest.approx((w * s).sum() / w.sum())
+    assert c["err"] == pytest.approx(w.sum() ** -0.5)
+    assert c["chi2"] == pytest.approx((w * (s - c["mean"]) ** 2).sum()) and c["dof"] == 3
+    # identical slopes: chi2 0, p 1; one far outlier: p small
+    same = common_slope([{"h": {"slope": -0.1, "slope_err": 0.05}}] * 3)
+    assert same["chi2"] == pytest.approx(0.0, abs=1e-12) and same["p"] == pytest.approx(1.0)
+    odd = common_slope([{"h": {"slope": -0.1, "slope_err": 0.05}}] * 3 + [{"h": {"slope": 1.0, "slope_err": 0.05}}])
+    assert odd["p"] < 1e-6
