@@ -8,7 +8,8 @@
         --slope-err 0.38 [--fit-from 200] [--bin 100] [--late 1000]
 
 ``--approach``: how far a linear start is from the theory start's state, by extrapolation: fits of the exponential
-approach y = y_inf + dy exp(-(t - t_a)/tau) to the first-slice slip u_1(t) and to ln T_mean(t) (approach_fit, bin
+approach y = y_inf + dy exp(-(t - t_a)/tau) to the first-slice slip u_1(t), to ln T_mean(t) and to the core shear
+g_c(t) (core_shear; approach_fit, bin
 means, errors from the residuals inflated for their lag-1 correlation), the time at which each fit reaches the
 theory start's late value (reach_time; inf when the fitted asymptote misses it) and the time at which the fitted
 ln T_mean's slope over the last ``--late`` d/V rises to -2 ``--slope-err``, i.e. when --onset's criterion would stop
@@ -288,14 +289,26 @@ def not_decaying_time(fit: dict, slope_err: float, window: float = 1000.0, t_sta
     return dict(best=float(best), **_quantiles(first(_draws(fit, n_draw, seed))))
 
 
+def core_shear(S: dict, sc: dict) -> np.ndarray:
+    """Per sample the core shear rate g_c: slope of the slice velocity u over the slices with |y - H/2| <= 4.5 (as in
+    windows(); 1/H = uniform shear, 0 = plug)."""
+    vx = np.asarray(S["ux"], float)
+    ns = vx.shape[1]
+    lo, hi = float(sc["deck"]["slice_lo"]), float(sc["deck"]["slice_hi"])
+    yc = lo + (np.arange(ns) + 0.5) * (hi - lo) / ns
+    core = np.abs(yc - 0.5 * float(sc["H"])) <= 4.5
+    return np.polyfit(yc[core], vx[:, core].T, 1)[0]
+
+
 def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fit_from: float, bin_width: float,
-                   window: float) -> None:
-    """Per run: exponential fits of the first-slice slip u_1(t) and of ln T_mean(t) from ``fit_from`` d/V, their
-    asymptotes against the theory start's late values, and the extrapolated times (reach_time, not_decaying_time)."""
+                   window: float, target_gc: float = 0.001) -> None:
+    """Per run: exponential fits of the first-slice slip u_1(t), of ln T_mean(t) and of the core shear g_c(t) from
+    ``fit_from`` d/V, their asymptotes against the theory start's late values, and the extrapolated times
+    (reach_time, not_decaying_time)."""
     print(f"# approach of the linear start to the theory start's state: y = y_inf + dy exp(-(t - t_a)/tau) fitted to "
           f"{bin_width:g}-d/V bin means from t = {fit_from:g} (benchmarks/cooling_onset.py approach_fit; errors from "
           f"the residuals, inflated for their lag-1 correlation r1); targets (the theory start's late values): u_1 = "
-          f"{target_u1:g}, T_mean = {target_T:.3g}; t_nd: when the model's slope over the last {window:g} d/V reaches "
+          f"{target_u1:g}, T_mean = {target_T:.3g}, core shear g_c = {target_gc:g}; t_nd: when the model's slope over the last {window:g} d/V reaches "
           f"-2 x {slope_err:g} (the theory start's late slope error), i.e. --onset would stop calling it decaying; "
           f"times as best [16 %, 84 %] of 4000 parameter draws, 'never' = fraction of draws whose asymptote misses")
     print(f"{'run':28s} {'e':>5s} {'t_end':>6s} {'qty':>6s} {'now':>9s} {'y_inf':>20s} {'tau':>16s} {'r1':>5s} "
@@ -311,7 +324,8 @@ def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fi
         name = (run.parent.name if run.name == "run" else run.name)[:28]
         fmt = lambda q, x: "never" if not np.isfinite(x) else f"{x:.0f}"  # noqa: E731
         for qty, y, tgt, tr in (("u_1", u1, target_u1, lambda v: v), ("T_mean", np.log(np.asarray(S["T_mean"])),
-                                                                        math.log(target_T), math.exp)):
+                                                                        math.log(target_T), math.exp),
+                                ("g_c", core_shear(S, sc), target_gc, lambda v: v)):
             fit = approach_fit(t[m], y[m], bin_width)
             now = y[t >= t[-1] - bin_width].mean()
             rt = reach_time(fit, tgt)
@@ -323,7 +337,7 @@ def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fi
                       else f"{tr(fit['y_inf']):.3g} (unbounded)")
             else:
                 nd_s = "-"
-                yi = f"{fit['y_inf']:.3f} +- {fit['y_inf_err']:.3f}"
+                yi = f"{fit['y_inf']:.4f} +- {fit['y_inf_err']:.4f}"
             print(f"{name:28s} {float(sc['e']):5.2f} {t[-1]:6.0f} {qty:>6s} {tr(now):9.3g} {yi:>20s} "
                   f"{fit['tau']:7.0f}+-{fit['tau_err']:7.0f} {fit['r1']:5.2f} {rt_s:>28s} {nd_s:>26s}")
 
@@ -409,11 +423,13 @@ def main(argv=None):
     ap.add_argument("--slope-err", type=float, help="--approach: the theory start's late-window slope error")
     ap.add_argument("--fit-from", type=float, default=200.0, help="--approach: start of the fit (d/V)")
     ap.add_argument("--bin", type=float, default=100.0, help="--approach: bin width (d/V)")
+    ap.add_argument("--target-gc", type=float, default=0.001,
+                    help="--approach: core shear counted as a plug (the theory starts' late g_c <= 0.0001; 1/H = 0.056)")
     a = ap.parse_args(argv)
     if a.approach:
         if None in (a.target_u1, a.target_T, a.slope_err):
             ap.error("--approach needs --target-u1, --target-T and --slope-err")
-        print_approach(a.runs, a.target_u1, a.target_T, a.slope_err, a.fit_from, a.bin, a.late)
+        print_approach(a.runs, a.target_u1, a.target_T, a.slope_err, a.fit_from, a.bin, a.late, a.target_gc)
         return
     if a.stability:
         theory_onset(a.es, a.psi, a.nu_bar)
