@@ -72,3 +72,16 @@ def test_common_slope_weighted_mean_and_chi2():
     assert same["chi2"] == pytest.approx(0.0, abs=1e-12) and same["p"] == pytest.approx(1.0)
     odd = common_slope([{"h": {"slope": -0.1, "slope_err": 0.05}}] * 3 + [{"h": {"slope": 1.0, "slope_err": 0.05}}])
     assert odd["p"] < 1e-6
+
+
+def test_core_shear_is_the_core_slope_of_the_slice_velocity():
+    from benchmarks.cooling_onset import core_shear
+
+    H, ns = 18.0, 18
+    sc = {"H": H, "deck": {"slice_lo": 0.0, "slice_hi": H}}
+    yc = (np.arange(ns) + 0.5) * H / ns
+    # sample 0: uniform shear 1/H; sample 1: a plug at 1/2 with slipping edge slices; sample 2: core shear 0.01
+    ux = np.array([yc / H, np.where(np.abs(yc - H / 2) <= 4.5, 0.5, np.where(yc < H / 2, 0.1, 0.9)),
+                   0.5 + 0.01 * (yc - H / 2) + np.where(np.abs(yc - H / 2) > 4.5, 0.3 * np.sign(yc - H / 2), 0.0)])
+    g = core_shear({"ux": ux}, sc)
+    assert g == pytest.approx([1 / H, 0.0, 0.01], abs=1e-12)
