@@ -146,6 +146,8 @@ def plot_onset(runs, out: Path, bin_width: float = 25.0) -> None:
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.6))
+    es = [float(json.loads((r / "scene.json").read_text())["e"]) for r in runs]
+    e_lo, e_span = min(es), max(max(es) - min(es), 1e-9)
     for run in runs:
         sc = json.loads((run / "scene.json").read_text())
         st = json.loads((run / "run.json").read_text())
@@ -157,7 +159,7 @@ def plot_onset(runs, out: Path, bin_width: float = 25.0) -> None:
         n = np.bincount(k)
         ok = n > 0
         tb, Tb, ub = (np.bincount(k, w)[ok] / n[ok] for w in (t, np.asarray(S["T_mean"]), u1))
-        col = plt.get_cmap("viridis")((float(sc["e"]) - 0.45) / 0.3)
+        col = plt.get_cmap("viridis")(0.85 * (float(sc["e"]) - e_lo) / e_span)   # one colour per e over the runs' range
         ls = "-" if sc["init"] == "linear" else "--"
         lab = f"e={float(sc['e']):g} {sc['init']}"
         a.plot(tb, Tb, ls, color=col, label=lab)
