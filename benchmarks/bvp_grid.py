@@ -15,7 +15,7 @@ converged / passed its checks (must be 0), agreement of sigma, tau where both co
 timing (wall and CPU, solver and baseline, same run, with the load average).
 ``--compare A.json B.json``: do two runs' outcomes agree case by case (status, message, solves, sigma)?
 
-Usage: /work/wt/wrun python benchmarks/bvp_grid.py [--workers 2] [--g0 thesis] [--quick] [--json out.json]
+Usage: ./run python benchmarks/bvp_grid.py [--workers 2] [--g0 thesis] [--quick] [--json out.json]
 """
 from __future__ import annotations
 

@@ -1,10 +1,10 @@
 """Issue 14, question 3: the onset of homogeneous cooling at low e -- energy-balance detector per time window.
 
-    /work/wt/wrun python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
-    /work/wt/wrun python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
+    ./run python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
+    ./run python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
 
-    /work/wt/wrun python benchmarks/cooling_onset.py --stability --psi 1.0472 --nu-bar 0.44 --es 0.2 0.35 0.5 0.6
-    /work/wt/wrun python benchmarks/cooling_onset.py --approach RUN_DIR --target-u1 0.468 --target-T 2.68e-6 \
+    ./run python benchmarks/cooling_onset.py --stability --psi 1.0472 --nu-bar 0.44 --es 0.2 0.35 0.5 0.6
+    ./run python benchmarks/cooling_onset.py --approach RUN_DIR --target-u1 0.468 --target-T 2.68e-6 \
         --slope-err 0.38 [--fit-from 200] [--bin 100] [--late 1000]
 
 ``--approach``: how far a linear start is from the theory start's state, by extrapolation: fits of the exponential
@@ -56,14 +56,25 @@ from lammps_inputs.steady import haff_check
 from lammps_inputs.formats import SPHERE_VOLUME, TOP_WALL_VELOCITY
 
 
-def windows(run: Path, width: float):
+def run_series(run: Path):
+    """(scene, run.json, series, t, first-slice slip u_1 = (u_bottom slice + 1 - u_top slice)/2) of a run folder."""
     sc = json.loads((run / "scene.json").read_text())
     st = json.loads((run / "run.json").read_text())
     S = load_series(run, len(st["chunks"]), sc)
-    t = np.asarray(S["t"])
+    vx = np.asarray(S["ux"], float)
+    return sc, st, S, np.asarray(S["t"]), 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+
+
+def windows(run: Path, width: float):
+    """(scene, run.json, rows of :func:`window_rows`) of a run folder."""
+    sc, st, S, t, u1 = run_series(run)
+    return sc, st, window_rows(sc, S, t, u1, width)
+
+
+def window_rows(sc: dict, S: dict, t, u1, width: float) -> list[dict]:
+    """Per window of ``width`` d/V: haff_check, T_mean, u_1, mid-gap u, core shear, <u^2>, wall-slice nu, core T."""
     c, vx = np.asarray(S["count"], float), np.asarray(S["ux"], float)
     ns = c.shape[1]
-    u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
     umid = vx[:, ns // 2]
     P = np.asarray(S["tau_top"]) * TOP_WALL_VELOCITY
     H = float(sc["H"])
@@ -85,7 +96,7 @@ def windows(run: Path, width: float):
                              g_c=float(np.polyfit(yc[core], u[core], 1)[0]), u2=float((cm * u * u).sum() / cm.sum()),
                              nu1=float(nu[m, 0].mean()), Tc=float(Ts[m, ns // 2].mean())))
         t0 += width
-    return sc, st, rows
+    return rows
 
 
 DECAYING = ("wall_fed_decay", "free_cooling_not_haff", "haff_cooling")
@@ -93,14 +104,11 @@ DECAYING = ("wall_fed_decay", "free_cooling_not_haff", "haff_cooling")
 
 def late_verdict(run: Path, late: float) -> dict:
     """haff_check over the run's last ``late`` d/V and the flow's shape there (first-slice slip, core shear)."""
-    sc, st, rows = windows(run, late)
-    S = load_series(run, len(st["chunks"]), sc)
-    t = np.asarray(S["t"])
+    sc, st, S, t, u1 = run_series(run)
+    rows = window_rows(sc, S, t, u1, late)
     m = t >= t[-1] - late
     h = haff_check(t[m], np.asarray(S["T_mean"])[m], np.asarray(S["E_flow"])[m],
                    np.asarray(S["tau_top"])[m] * TOP_WALL_VELOCITY, t_min=0.0, fit_from=0.0)
-    vx = np.asarray(S["ux"], float)
-    u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
     return dict(e=float(sc["e"]), psi=float(sc["psi"]), init=str(sc["init"]), t0=float(t[m][0]), t1=float(t[-1]),
                 h=h, u1_first=float(u1[t < 100].mean()), u1_late=float(u1[m].mean()),
                 g_c=rows[-1]["g_c"] if rows else math.nan, T_late=float(np.mean(np.asarray(S["T_mean"])[m])),
@@ -149,12 +157,7 @@ def plot_onset(runs, out: Path, bin_width: float = 25.0) -> None:
     es = [float(json.loads((r / "scene.json").read_text())["e"]) for r in runs]
     e_lo, e_span = min(es), max(max(es) - min(es), 1e-9)
     for run in runs:
-        sc = json.loads((run / "scene.json").read_text())
-        st = json.loads((run / "run.json").read_text())
-        S = load_series(run, len(st["chunks"]), sc)
-        t = np.asarray(S["t"])
-        vx = np.asarray(S["ux"], float)
-        u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+        sc, st, S, t, u1 = run_series(run)
         k = np.floor(t / bin_width).astype(int)
         n = np.bincount(k)
         ok = n > 0
@@ -316,12 +319,7 @@ def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fi
     print(f"{'run':28s} {'e':>5s} {'t_end':>6s} {'qty':>6s} {'now':>9s} {'y_inf':>20s} {'tau':>16s} {'r1':>5s} "
           f"{'t_reach':>28s} {'t_nd':>26s}")
     for run in runs:
-        sc = json.loads((run / "scene.json").read_text())
-        st = json.loads((run / "run.json").read_text())
-        S = load_series(run, len(st["chunks"]), sc)
-        t = np.asarray(S["t"])
-        vx = np.asarray(S["ux"], float)
-        u1 = 0.5 * (vx[:, 0] + 1.0 - vx[:, -1])
+        sc, st, S, t, u1 = run_series(run)
         m = t >= fit_from
         name = (run.parent.name if run.name == "run" else run.name)[:28]
         fmt = lambda q, x: "never" if not np.isfinite(x) else f"{x:.0f}"  # noqa: E731

@@ -5,7 +5,7 @@ Printed per case and g0: sigma, tau/sigma, u_w, nu at the wall and at mid-gap, T
 thesis g0 the largest differences max|d nu|, max|d u|, max|d T|/max T over the gap; Torquato's solutions that
 cross nu_f = 0.49 are solved as two-piece problems (pieces column) with their mesh-refinement error.
 
-Usage: nice -n 10 /work/wt/wrun python benchmarks/g0_effect.py     (output: benchmarks/results/g0_effect.txt)
+Usage: nice -n 10 ./run python benchmarks/g0_effect.py     (output: benchmarks/results/g0_effect.txt)
 """
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ e = 0.2, 0.5, 0.6, psi = pi/5 and pi/3 (ROOT/<case>/run/run.json, read only): st
 criteria met), cooling (not steady and T falling: the runner's Haff analysis finds T decaying) or not steady;
 unfinished runs are reported as pending.
 
-Usage: nice -n 10 /work/wt/wrun python benchmarks/low_e_slip.py [--dem /work/sweep/results]
+Usage: nice -n 10 ./run python benchmarks/low_e_slip.py [--dem /work/sweep/results]
 (output: benchmarks/results/low_e_slip.txt)
 """
 from __future__ import annotations

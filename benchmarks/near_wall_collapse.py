@@ -1,6 +1,6 @@
 """Issue 14, question 2: why the near-wall slices of Fig. 6.5 sit above f1, and which definition collapses them.
 
-    /work/wt/wrun python benchmarks/near_wall_collapse.py RUN_DIR [RUN_DIR ...] [--thickness 1 0.5 0.25]
+    ./run python benchmarks/near_wall_collapse.py RUN_DIR [RUN_DIR ...] [--thickness 1 0.5 0.25]
 
 RUN_DIR: a finished lammps_inputs run folder with production dumps (atoms + contacts).  Each run is
 coarse-grained by granpost.profile.profile_run at slice thicknesses 1, 0.5, 0.25 d (same frames; block errors

@@ -1,6 +1,6 @@
 """Issue 14, question 6: how much flowing-sphere material sits in the wall pockets, and which nu_bar the theory gets.
 
-    /work/wt/wrun python benchmarks/pocket_content.py RUN_DIR [RUN_DIR ...]
+    ./run python benchmarks/pocket_content.py RUN_DIR [RUN_DIR ...]
 
 RUN_DIR is a finished lammps_inputs run folder (scene.json, run.json, dump/atoms.*.gz of the production window).
 Per production frame, each flowing sphere (radius R, centre height y_c) contributes the exact volume of its cap

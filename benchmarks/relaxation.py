@@ -1,6 +1,6 @@
 """Issue 14, question 4 (part): relaxation time of the slow mode in long runs, against the thermal diffusion time.
 
-    /work/wt/wrun python benchmarks/relaxation.py RUN_DIR [RUN_DIR ...] [--bin 20] [--skip 50]
+    ./run python benchmarks/relaxation.py RUN_DIR [RUN_DIR ...] [--bin 20] [--skip 50]
 
 RUN_DIR: a finished lammps_inputs run folder (scene.json, run.json, chunks/).  From the runner's own per-slice
 series (lammps_inputs.runner.load_series: centre-binned slices of 1 d over [-1/2, H + 1/2]) and averaged in

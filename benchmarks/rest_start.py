@@ -1,7 +1,7 @@
 """Issue 14, question 5: where a rest start goes -- a second steady state or a long transient (its lifetime).
 
-    /work/wt/wrun python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
-    /work/wt/wrun python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --kn 1126 --Lx 10 --Lz 5 --T 3000]   # make + run
+    ./run python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
+    ./run python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --kn 1126 --Lx 10 --Lz 5 --T 3000]   # make + run
 
 ``--run``: a rest start of the thesis gap (H = 18, psi = pi/5) in a box Lx x Lz at the full thesis scene's realized
 nu_bar (benchmarks._scenes.density), k_n = ``--kn`` (default 1126: the protocol runs' soft stiffness at e = 0.9;

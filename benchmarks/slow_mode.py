@@ -1,6 +1,6 @@
 """Issue 14, question 4: the DEM's slow relaxation against the slowest linear modes of the theory.
 
-    /work/wt/wrun python benchmarks/slow_mode.py [--refine 2] [--modes 6]
+    ./run python benchmarks/slow_mode.py [--refine 2] [--modes 6]
 
 For each case the steady Couette solution (theory.couette) is linearized in time (theory.stability.discrete_operator:
 the time-dependent 1-D mass, x-momentum and fluctuation-energy balances, y-momentum without inertia, the same wall

@@ -1,6 +1,6 @@
 r"""Issue 14, question 4: why the theory's (and the DEM's) slow symmetric mode is 5-25x slower than heat conduction.
 
-    /work/wt/wrun python benchmarks/slow_mode_mechanism.py [--walls corrected richman] [--n 201]
+    ./run python benchmarks/slow_mode_mechanism.py [--walls corrected richman] [--n 201]
 
 Cases: the slow-mode sweep's (benchmarks/slow_mode_sweep.py, slow_mode_sweep.txt): H = 18, psi = pi/5 at e = 0.7,
 0.8, 0.9, 0.92, 0.98 and psi = pi/3 at e = 0.7, 0.8, 0.92, 0.98, each at the nu_bar that script used (the DEM's

@@ -1,6 +1,6 @@
 """Issue 14, question 4: the slow mode's relaxation time against e, psi and the start, beside the theory's slowest modes.
 
-    /work/wt/wrun python benchmarks/slow_mode_sweep.py RUN_DIR [RUN_DIR ...] [--bin 20] [--skip 100] [--plot F]
+    ./run python benchmarks/slow_mode_sweep.py RUN_DIR [RUN_DIR ...] [--bin 20] [--skip 100] [--plot F]
         [--cache DIR] [--theory-only]
 
 RUN_DIR: lammps_inputs run folders (scene.json, run.json, chunks/*.npz; a Chapter 6 case folder with run/ inside and
@@ -44,6 +44,7 @@ from scipy.optimize import curve_fit
 from benchmarks._figures import save_figure
 from benchmarks.relaxation import bin_series
 from lammps_inputs.runner import load_series
+from theory.stability import mode_parity
 from lammps_inputs.steady import autocorr_time
 
 OBSERVABLES = ("T_mean", "slip", "X", "tau_w", "sigma_w")
@@ -162,19 +163,6 @@ def theory_nu_bar(case: Path, sc: dict) -> tuple[float, str]:
                 return float(json.loads(h.attrs["parameters"])["nu_bar"]), "_nudem"
     lab = psi_label(float(sc["psi"]))
     return float(sc["nu_bar"]) * (1.0 + POCKET_SHIFT.get(lab, 0.0)), "scene+pockets"
-
-
-def mode_parity(vec: np.ndarray, y: np.ndarray, sol) -> str:
-    """+ when the mode keeps the steady state's symmetry (nu, T even, u - 1/2 odd about H/2), - otherwise."""
-    n = y.size
-    v = (vec * np.exp(-1j * np.angle(vec[np.argmax(np.abs(vec))]))).real
-    f = sol.sample(y)
-    H = float(sol.parameters["H"])
-    s = [v[:n] / f["nu"], v[n:2 * n], v[2 * n:3 * n] / f["T"]]
-    R = [np.interp(H - y, y, s[0]), -np.interp(H - y, y, s[1]), np.interp(H - y, y, s[2])]
-    even = math.sqrt(sum(float(np.sum((p + r) ** 2)) for p, r in zip(s, R)))
-    odd = math.sqrt(sum(float(np.sum((p - r) ** 2)) for p, r in zip(s, R)))
-    return "+" if even > odd else "-"
 
 
 def theory_slowest(e: float, psi: float, nu_bar: float, wall: str) -> dict:

@@ -39,8 +39,8 @@ echo "## Sections 1 and 3: Chapter 6 sweep (theory starts) and the other starts,
 echo "# other runs: $(echo "$OTHER" | awk 'NF{print $1}' | paste -sd' ')"
 NS=$(wc -l < <(ls -d $SWEEP/e0.*))
 LAB=$(printf 'theory%.0s,' $(seq $NS))$(echo "$OTHER" | awk 'NF{print $2}' | paste -sd,)
-/work/wt/wrun python benchmarks/slow_mode_sweep.py $(ls -d $SWEEP/e0.*) $(echo "$OTHER" | awk 'NF{print $1}') --labels $LAB --cache $CACHE --plot benchmarks/results/slow_mode_sweep.png
+./run python benchmarks/slow_mode_sweep.py $(ls -d $SWEEP/e0.*) $(echo "$OTHER" | awk 'NF{print $1}') --labels $LAB --cache $CACHE --plot benchmarks/results/slow_mode_sweep.png
 echo
 echo "## Section 2: e >= 0.9, bins 10 d/V, fits from t = 20 (tau(400) column: from t = 100)"
-/work/wt/wrun python benchmarks/slow_mode_sweep.py $(ls -d $SWEEP/e0.9*) /work/scratch/protocol/runs/pi5_e0.9_theory-corrected_kn1126_nc50_T1000_s1_to2500 --labels theory,theory,theory,theory,theory,theory,theory,theory,theory-p --bin 10 --skip 20 --late-skip 100 --cache $CACHE
+./run python benchmarks/slow_mode_sweep.py $(ls -d $SWEEP/e0.9*) /work/scratch/protocol/runs/pi5_e0.9_theory-corrected_kn1126_nc50_T1000_s1_to2500 --labels theory,theory,theory,theory,theory,theory,theory,theory,theory-p --bin 10 --skip 20 --late-skip 100 --cache $CACHE
 } > $OUT 2> /dev/null

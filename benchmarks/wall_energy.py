@@ -1,8 +1,8 @@
 """Issue 14, question 1: the wall energy balance and slip, measured, against (6.15)-(6.19) under each reading.
 
-    /work/wt/wrun python benchmarks/wall_energy.py run CASE [CASE ...] [-o DIR]   # one LAMMPS process at a time
-    /work/wt/wrun python benchmarks/wall_energy.py table RUN_DIR [RUN_DIR ...]     # measured runs (with wallpower)
-    /work/wt/wrun python benchmarks/wall_energy.py slip RUN_DIR [RUN_DIR ...]      # slip only, any finished run
+    ./run python benchmarks/wall_energy.py run CASE [CASE ...] [-o DIR]   # one LAMMPS process at a time
+    ./run python benchmarks/wall_energy.py table RUN_DIR [RUN_DIR ...]     # measured runs (with wallpower)
+    ./run python benchmarks/wall_energy.py slip RUN_DIR [RUN_DIR ...]      # slip only, any finished run
 
 A CASE is ``key=value`` pairs joined by commas: ``psi`` (pi5, pi3), ``e``, ``H`` (gap, d), ``T`` (run length, d/V),
 ``prod`` (production window, d/V), ``seed``, ``fr`` (fr_tol; 0.05 puts k_n at the k_n/sigma floor), ``start``

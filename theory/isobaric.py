@@ -348,19 +348,6 @@ def _switched_equations(params, y, stress_feedback: bool, advect_u: float, X_ref
     return Switched(params, y)
 
 
-def _parity(vec, y, sol) -> str:
-    """+ when a mode of the full operator keeps the steady symmetry (nu, T even, u - 1/2 odd about H/2)."""
-    n = y.size
-    v = (vec * np.exp(-1j * np.angle(vec[np.argmax(np.abs(vec))]))).real
-    f = sol.sample(y)
-    H = float(sol.parameters["H"])
-    s = [v[:n] / f["nu"], v[n:2 * n], v[2 * n:3 * n] / f["T"]]
-    R = [np.interp(H - y, y, s[0]), -np.interp(H - y, y, s[1]), np.interp(H - y, y, s[2])]
-    even = sum(float(np.sum((p + r) ** 2)) for p, r in zip(s, R))
-    odd = sum(float(np.sum((p - r) ** 2)) for p, r in zip(s, R))
-    return "+" if even > odd else "-"
-
-
 def switched_slowest_symmetric(sol, refine: int = 2, capacity_T: float = 1.0, inertia_u: float = 1.0,
                                stress_feedback: bool = True, advect_u: float = 1.0, k: int = 16) -> dict:
     """Slowest symmetric mode of the linearized equations of :mod:`theory.stability` (about the collocation
@@ -372,7 +359,7 @@ def switched_slowest_symmetric(sol, refine: int = 2, capacity_T: float = 1.0, in
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
-    from theory.stability import _hstep, _jacobian
+    from theory.stability import _hstep, _jacobian, mode_parity, nearest_modes
 
     y = np.unique(np.asarray(sol.y, float))
     if refine > 1:
@@ -387,15 +374,8 @@ def switched_slowest_symmetric(sol, refine: int = 2, capacity_T: float = 1.0, in
     b[n:2 * n] *= inertia_u
     b[2 * n:3 * n] *= capacity_T
     B = sp.diags(b).tocsc()
-    s0 = 0.02 / float(sol.parameters["H"])
-    lu = sla.splu((J - s0 * B).tocsc())
-    op = sla.LinearOperator(J.shape, matvec=lambda x: lu.solve(B @ x), dtype=float)
-    mu, V = sla.eigs(op, k=min(k, J.shape[0] - 2), which="LM", tol=1e-10, maxiter=5000)
-    keep = np.abs(mu) > 1e-12
-    lam, V = s0 + 1.0 / mu[keep], V[:, keep]
-    o = np.argsort(-lam.real)
-    lam, V = lam[o], V[:, o]
-    i = next((i for i in range(lam.size) if _parity(V[:, i], y, sol) == "+"), None)
+    lam, V = nearest_modes(J, B, sol.parameters["H"], k)
+    i = next((i for i in range(lam.size) if mode_parity(V[:, i], y, sol) == "+"), None)
     if i is None:
         return {"lam": complex("nan")}
     x = (V[:, i] * np.exp(-1j * np.angle(V[np.argmax(np.abs(V[:, i])), i]))).real

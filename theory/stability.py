@@ -228,21 +228,41 @@ def _operator(sol, refine: int = 1, steady: bool = False):
     return J, sp.diags(np.diag(eq.B(X0[:n]))).tocsc(), eq.y, float(res), eq, X0
 
 
-def _spectrum(sol, refine, k=16, steady=True):
-    """The k eigenvalues of J x = lambda B x nearest the shift sigma0 = 0.02/H (shift-invert Arnoldi on
-    (J - sigma0 B)^-1 B; the algebraic rows give mu = 0, i.e. infinite lambda, and drop out), rightmost first;
-    the steady residual, the number of nodes and the translation content of the rightmost mode."""
+def nearest_modes(J, B, H: float, k: int = 16):
+    """(lambda, V): the k eigenpairs of J x = lambda B x nearest the shift sigma0 = 0.02/H (shift-invert Arnoldi
+    on (J - sigma0 B)^-1 B; the algebraic rows give mu = 0, i.e. infinite lambda, and drop out), rightmost first."""
     import scipy.sparse.linalg as sla
 
-    J, B, y, res, eq, X0 = _operator(sol, refine, steady=steady)
-    s0 = 0.02 / float(sol.parameters["H"])
+    s0 = 0.02 / float(H)
     lu = sla.splu((J - s0 * B).tocsc())
     op = sla.LinearOperator(J.shape, matvec=lambda x: lu.solve(B @ x), dtype=float)
     mu, V = sla.eigs(op, k=min(k, J.shape[0] - 2), which="LM", tol=1e-10, maxiter=5000)
     keep = np.abs(mu) > 1e-12
     lam, V = s0 + 1.0 / mu[keep], V[:, keep]
     o = np.argsort(-lam.real)
-    return lam[o], res, y.size, translation_fraction(eq, X0, V[:, o[0]])
+    return lam[o], V[:, o]
+
+
+def mode_parity(vec: np.ndarray, y: np.ndarray, sol) -> str:
+    """+ when a mode keeps the steady state's symmetry (nu, T even, u - 1/2 odd about H/2), - otherwise."""
+    n = y.size
+    v = (vec * np.exp(-1j * np.angle(vec[np.argmax(np.abs(vec))]))).real
+    f = sol.sample(y)
+    H = float(sol.parameters["H"])
+    s = [v[:n] / f["nu"], v[n:2 * n], v[2 * n:3 * n] / f["T"]]
+    R = [np.interp(H - y, y, s[0]), -np.interp(H - y, y, s[1]), np.interp(H - y, y, s[2])]
+    even = sum(float(np.sum((p + r) ** 2)) for p, r in zip(s, R))
+    odd = sum(float(np.sum((p - r) ** 2)) for p, r in zip(s, R))
+    return "+" if even > odd else "-"
+
+
+def _spectrum(sol, refine, k=16, steady=True):
+    """The k eigenvalues of J x = lambda B x nearest the shift sigma0 = 0.02/H (shift-invert Arnoldi on
+    (J - sigma0 B)^-1 B; the algebraic rows give mu = 0, i.e. infinite lambda, and drop out), rightmost first;
+    the steady residual, the number of nodes and the translation content of the rightmost mode."""
+    J, B, y, res, eq, X0 = _operator(sol, refine, steady=steady)
+    lam, V = nearest_modes(J, B, sol.parameters["H"], k)
+    return lam, res, y.size, translation_fraction(eq, X0, V[:, 0])
 
 
 def translation_fraction(eq, X0, mode):
