@@ -550,9 +550,7 @@ def test_merge_takes_the_last_part_and_recalibrates_over_the_union(tmp_path):
     """Extending a shipped sweep (granpost.chapter6 merge): the last part's group wins, every part is recorded, the
     calibrated theory of every group (the one from the earlier part too) is re-solved (real theory solves) with
     the fit over the merged groups, and render draws the merged file."""
-    shipped = ROOT / "docs/results/thesis/chapter6.h5"
-    if not shipped.exists():
-        pytest.skip("no shipped sweep")
+    shipped = ROOT / "docs/results/thesis/parts/thesis.h5"  # committed: the shipped 28-run sweep
     pi5 = ["e0.700_psipi5", "e0.800_psipi5", "e0.920_psipi5"]
     a = _subset(shipped, tmp_path / "a.h5", pi5)
     b = _subset(shipped, tmp_path / "b.h5", ["e0.800_psipi5"], scale_R={"e0.800_psipi5": 2.0})
