@@ -1538,7 +1538,8 @@ def ship(h5, outdir, config: dict | None = None, g0: str = "thesis", homogeneous
     import shutil
 
     outdir = Path(outdir)
-    bad = calibration_mismatches(load(h5), fit_slip_correction(load(h5)))
+    cases = load(h5)
+    bad = calibration_mismatches(cases, fit_slip_correction(cases))
     if bad:
         raise ValueError(f"{h5}: calibrated theory not solved with the fit it is shipped with (python -m "
                          f"granpost.chapter6 merge ... recalibrates): " + "; ".join(bad[:4]))
