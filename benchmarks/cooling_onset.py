@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from lammps_inputs.runner import load_series
-from lammps_inputs.steady import haff_check
+from lammps_inputs.steady import fit_line, haff_check, haff_rate_theory
 from lammps_inputs.formats import SPHERE_VOLUME, TOP_WALL_VELOCITY
 
 
@@ -203,6 +203,62 @@ def print_onset(runs, late: float) -> None:
             es = ", ".join(f"{r['e']:g}" for r in sorted(v, key=lambda r: r["e"]))
             print(f"#   {init} start, common late slope (weighted mean over e = {es}): {c['mean']:.3f} +- "
                   f"{c['err']:.3f}, chi2 {c['chi2']:.1f} / {c['dof']} dof (p = {c['p']:.2g})")
+
+
+def haff_rates(t, T, frac: float = 0.5) -> dict:
+    """Haff rate r = d(T_mean^-1/2)/dt over the late window [frac t_end, t_end] and over the one before it,
+    [frac^2 t_end, frac t_end] (Haff's law T = T0/(1 + r t T0^1/2)^2 is a line in T^-1/2): windows of equal share of
+    ln t, so a power-law decay keeps its rate (persistence p = r_late/r_early = 1) while a state levelling to a floor
+    T_f loses it (p -> 0 once the windows lie beyond the approach).  Errors: lammps_inputs.steady.fit_line (residuals,
+    autocorrelation), p's propagated from both."""
+    t, T = np.asarray(t, float), np.asarray(T, float)
+    out = {}
+    for name, lo, hi in (("late", frac * t[-1], t[-1]), ("early", frac * frac * t[-1], frac * t[-1])):
+        m = (t >= lo) & (t <= hi) & (T > 0)
+        if m.sum() < 20:
+            raise ValueError(f"haff_rates: {m.sum()} samples in [{lo:.0f}, {hi:.0f}] d/V, need >= 20")
+        r, _, err = fit_line(t[m], T[m] ** -0.5, float(np.mean(np.diff(t[m]))))
+        out[name], out[name + "_err"], out[name + "_window"] = r, err, (float(t[m][0]), float(t[m][-1]))
+    p = out["late"] / out["early"]
+    out["persistence"] = p
+    out["persistence_err"] = abs(p) * float(np.hypot(out["late_err"] / out["late"], out["early_err"] / out["early"]))
+    if out["late"] - 2.0 * out["late_err"] <= 0.0:
+        out["verdict"] = "not_decaying"          # no resolved rise of T^-1/2 over the late window
+    elif out["persistence"] + 2.0 * out["persistence_err"] < 0.5:
+        out["verdict"] = "levelling"             # the rate more than halves within a doubling of t: a floor ahead
+    else:
+        out["verdict"] = "power_law_decay"       # the rate persists: no floor within the run
+    return out
+
+
+def print_rates(runs, frac: float) -> None:
+    """Per run: haff_rates, the uniform-gas Haff rate at the scene's e and nu_bar, the late T_mean, slip and P/D; per
+    start the onset bracket of 'power_law_decay' against the rest (onset_bracket)."""
+    print(f"# Haff-rate persistence per run: r = d(T_mean^-1/2)/dt (1/d) over [{frac:g} t_end, t_end] (late) and "
+          f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (1: power-law decay T ~ t^-2, no floor; "
+          f"-> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
+          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), levelling (p + 2 err < 1/2), "
+          f"power_law_decay; P/D of haff_check over the late window; load average {os.getloadavg()[0]:.1f}")
+    print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late':>9s} {'r_early':>17s} {'r_late':>17s} "
+          f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} verdict")
+    by = {}
+    for run in runs:
+        sc, st, S, t, u1 = run_series(run)
+        T = np.asarray(S["T_mean"], float)
+        r = haff_rates(t, T, frac)
+        m = t >= frac * t[-1]
+        h = haff_check(t[m], T[m], np.asarray(S["E_flow"])[m], np.asarray(S["tau_top"])[m] * TOP_WALL_VELOCITY,
+                       t_min=0.0, fit_from=0.0)
+        rH = haff_rate_theory(float(sc["e"]), float(sc["nu_bar"]))
+        name = run.parent.name if run.name == "run" else run.name
+        print(f"{name[:30]:30s} {float(sc['e']):5.2f} {sc['init']:>7s} {t[-1]:6.0f} {T[m].mean():9.3e} "
+              f"{r['early']:8.5f}+-{r['early_err']:7.5f} {r['late']:8.5f}+-{r['late_err']:7.5f} "
+              f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
+              f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} {r['verdict']}")
+        key = (round(float(sc["psi"]), 4), str(sc["init"]))
+        by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=r["verdict"] == "power_law_decay"))
+    for (psi, init), v in sorted(by.items()):
+        print(f"#   psi = {psi:.4f}, {init} start, power-law decay: {onset_bracket(v)}")
 
 
 def approach_fit(t, y, bin_width: float = 100.0) -> dict:
@@ -416,6 +472,9 @@ def main(argv=None):
     ap.add_argument("--onset", action="store_true", help="late verdict per run and the onset bracket per start")
     ap.add_argument("--late", type=float, default=1000.0, help="--onset: the late fit window (d/V)")
     ap.add_argument("--plot", type=Path, help="--onset: T_mean(t) and u_1(t) of the runs as a PNG")
+    ap.add_argument("--rates", action="store_true",
+                    help="Haff-rate persistence per run over windows of equal share of ln t (print_rates)")
+    ap.add_argument("--frac", type=float, default=0.5, help="--rates: the late window is [frac t_end, t_end]")
     ap.add_argument("--approach", action="store_true",
                     help="exponential fits of u_1(t), ln T_mean(t) and their extrapolated times (print_approach)")
     ap.add_argument("--target-u1", type=float, help="--approach: the theory start's late first-slice slip")
@@ -438,6 +497,11 @@ def main(argv=None):
         if a.case is None or a.e is None:
             ap.error("--run needs --case CASE_JSON and --e")
         run_start(a.run, a.case, a.e, a.T, a.init)
+        return
+    if a.rates:
+        if not 0.0 < a.frac < 1.0:
+            ap.error(f"--frac must lie in (0, 1) (got {a.frac:g})")
+        print_rates(a.runs, a.frac)
         return
     if a.onset:
         print_onset(a.runs, a.late)

@@ -85,3 +85,27 @@ def test_core_shear_is_the_core_slope_of_the_slice_velocity():
                    0.5 + 0.01 * (yc - H / 2) + np.where(np.abs(yc - H / 2) > 4.5, 0.3 * np.sign(yc - H / 2), 0.0)])
     g = core_shear({"ux": ux}, sc)
     assert g == pytest.approx([1 / H, 0.0, 0.01], abs=1e-12)
+
+
+def test_haff_rates_tell_a_power_law_from_a_floor():
+    """Haff's law keeps its T^-1/2 rate over windows of equal share of ln t; an approach to a floor loses it."""
+    from benchmarks.cooling_onset import haff_rates
+
+    rng = np.random.default_rng(3)
+    t = np.arange(1.0, 20000.0, 0.5)
+    T0, r = 2e-4, 0.04
+    haff = T0 / (1.0 + r * t * T0 ** 0.5) ** 2 * (1.0 + rng.normal(0.0, 0.2, t.size))
+    h = haff_rates(t, haff)
+    assert h["late"] == pytest.approx(r, rel=0.05) and h["early"] == pytest.approx(r, rel=0.05)
+    assert abs(h["persistence"] - 1.0) < 3 * h["persistence_err"] + 0.02
+    assert h["verdict"] == "power_law_decay"
+    assert h["late_window"][0] == pytest.approx(10000.0, abs=1.0)
+    # an exponential approach to T_f with tau = 1500 d/V: the late rate is ~exp(-5000/1500) of the early one
+    floor = (2e-6 + 2e-4 * np.exp(-t / 1500.0)) * (1.0 + rng.normal(0.0, 0.2, t.size))
+    assert haff_rates(t, floor)["verdict"] in ("levelling", "not_decaying")
+    # a steady T with white noise: the one-sided 2-error test calls ~2 % of seeds decaying
+    calls = [haff_rates(t, 3e-4 * (1.0 + np.random.default_rng(s).normal(0.0, 0.2, t.size)))["verdict"]
+             for s in range(20)]
+    assert calls.count("not_decaying") >= 17
+    with pytest.raises(ValueError, match="need >= 20"):
+        haff_rates(t[:30], haff[:30])
