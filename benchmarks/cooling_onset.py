@@ -231,7 +231,46 @@ def haff_rates(t, T, frac: float = 0.5) -> dict:
     return out
 
 
-def print_rates(runs, frac: float) -> None:
+def plot_rates(rows: list[dict], out: Path, bin_width: float = 250.0) -> None:
+    """Left: T_mean^-1/2 against t per run (a line for Haff's law, flat at a floor), solid linear / dashed theory
+    start, one colour per e; right: the late rate r against e per (psi, start) with its error."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from benchmarks._figures import save_figure
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.6))
+    es = sorted({r["e"] for r in rows})
+    cmap = plt.get_cmap("viridis")
+    col = {e: cmap(0.9 * i / max(len(es) - 1, 1)) for i, e in enumerate(es)}
+    for r in rows:
+        k = np.floor(r["t"] / bin_width).astype(int)
+        n = np.bincount(k)
+        ok = n > 0
+        tb, Tb = (np.bincount(k, w)[ok] / n[ok] for w in (r["t"], r["T"]))
+        ls = "-" if r["init"] == "linear" else "--"
+        a.plot(tb, Tb ** -0.5, ls, color=col[r["e"]], lw=1.2,
+               label=f"e={r['e']:g} {r['init']}{' ' + r['tag'] if r['tag'] else ''}")
+    a.set_xlabel(r"$tV/d$")
+    a.set_ylabel(r"$(T_{mean}/V^2)^{-1/2}$")
+    a.legend(fontsize=6, ncol=2)
+    mk = {"linear": "o", "theory": "s"}
+    for (psi, init) in sorted({(r["psi"], r["init"]) for r in rows}):
+        v = [r for r in rows if (r["psi"], r["init"]) == (psi, init)]
+        b.errorbar([r["e"] for r in v], [r["late"] for r in v], yerr=[2 * r["late_err"] for r in v], fmt=mk[init],
+                   capsize=3, ls="none", label=f"psi = {psi:.3f}, {init} start (2 errors)")
+    b.axhline(0.0, color="0.5", lw=1)
+    b.set_xlabel("e")
+    b.set_ylabel(r"late Haff rate $d(T^{-1/2})/dt$ over $[t/2, t]$ (1/d)")
+    b.legend(fontsize=7)
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+    save_figure(fig, out)
+
+
+def print_rates(runs, frac: float, plot: Path | None = None) -> None:
     """Per run: haff_rates, the uniform-gas Haff rate at the scene's e and nu_bar, the late T_mean, slip and P/D; per
     start the onset bracket of 'power_law_decay' against the rest (onset_bracket)."""
     print(f"# Haff-rate persistence per run: r = d(T_mean^-1/2)/dt (1/d) over [{frac:g} t_end, t_end] (late) and "
@@ -241,7 +280,7 @@ def print_rates(runs, frac: float) -> None:
           f"power_law_decay; P/D of haff_check over the late window; load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late':>9s} {'r_early':>17s} {'r_late':>17s} "
           f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} verdict")
-    by = {}
+    by, rows = {}, []
     for run in runs:
         sc, st, S, t, u1 = run_series(run)
         T = np.asarray(S["T_mean"], float)
@@ -257,8 +296,12 @@ def print_rates(runs, frac: float) -> None:
               f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} {r['verdict']}")
         key = (round(float(sc["psi"]), 4), str(sc["init"]))
         by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=r["verdict"] == "power_law_decay"))
+        rows.append(dict(e=float(sc["e"]), psi=key[0], init=key[1], t=t, T=T, late=r["late"], late_err=r["late_err"],
+                         tag=name.rsplit("_", 1)[-1] if name.rsplit("_", 1)[-1].startswith("s") else ""))
     for (psi, init), v in sorted(by.items()):
         print(f"#   psi = {psi:.4f}, {init} start, power-law decay: {onset_bracket(v)}")
+    if plot:
+        plot_rates(rows, plot)
 
 
 def approach_fit(t, y, bin_width: float = 100.0) -> dict:
@@ -471,7 +514,7 @@ def main(argv=None):
     ap.add_argument("--theory", action="store_true")
     ap.add_argument("--onset", action="store_true", help="late verdict per run and the onset bracket per start")
     ap.add_argument("--late", type=float, default=1000.0, help="--onset: the late fit window (d/V)")
-    ap.add_argument("--plot", type=Path, help="--onset: T_mean(t) and u_1(t) of the runs as a PNG")
+    ap.add_argument("--plot", type=Path, help="--onset: T_mean(t) and u_1(t) of the runs as a PNG; --rates: T_mean^-1/2(t) and the late rates")
     ap.add_argument("--rates", action="store_true",
                     help="Haff-rate persistence per run over windows of equal share of ln t (print_rates)")
     ap.add_argument("--frac", type=float, default=0.5, help="--rates: the late window is [frac t_end, t_end]")
@@ -501,7 +544,7 @@ def main(argv=None):
     if a.rates:
         if not 0.0 < a.frac < 1.0:
             ap.error(f"--frac must lie in (0, 1) (got {a.frac:g})")
-        print_rates(a.runs, a.frac)
+        print_rates(a.runs, a.frac, a.plot)
         return
     if a.onset:
         print_onset(a.runs, a.late)

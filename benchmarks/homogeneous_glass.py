@@ -9,6 +9,7 @@ that I, twice: our theory (sigma d/K of the run, Jenkins-Zhang e_eff with e_t = 
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
 import numpy as np
@@ -34,7 +35,9 @@ def main(argv=None) -> int:
     from lammps_inputs.homogeneous import _material, effective_e
     from theory.materials import glass
 
-    dirs = (argv if argv is not None else sys.argv[1:])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+", help="finished run folders of benchmarks.homogeneous_sweep --set glass")
+    dirs = [str(d) for d in ap.parse_args(argv).runs]
     for d in dirs:
         r = summary_row(measure_point(d))
         ours = _material(effective_e(r["e"], r["mu"]), r["mu"])
