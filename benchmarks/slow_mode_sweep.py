@@ -84,6 +84,23 @@ def binned_observables(path: Path, width: float, cache: Path | None) -> dict:
             return d
     S = load_series(run, n_chunks, sc)
     t = np.asarray(S["t"])
+    per, dy_cm = observable_series(S, sc)
+    out = {}
+    for k, q in per.items():
+        tb, out[k] = bin_series(t, q, width)
+    out["t"] = tb
+    out["dy_cm"] = dy_cm
+    out["t_sample"] = t
+    if key is not None:
+        cache.mkdir(parents=True, exist_ok=True)
+        np.savez(key, **out)
+    out["scene"] = sc
+    return out
+
+
+def observable_series(S: dict, sc: dict) -> tuple[dict, np.ndarray]:
+    """Per sample of the runner's series ``S`` (load_series) of the scene ``sc``: the module docstring's
+    observables {name: array} and the centre-of-mass offset dy_cm = y_cm - H/2."""
     c, vx = np.asarray(S["count"], float), np.asarray(S["ux"], float)
     ns = c.shape[1]
     lo, hi = float(sc["deck"]["slice_lo"]), float(sc["deck"]["slice_hi"])
@@ -98,17 +115,7 @@ def binned_observables(path: Path, width: float, cache: Path | None) -> dict:
         "tau_w": 0.5 * (np.asarray(S["tau_bottom"]) + np.asarray(S["tau_top"])),
         "sigma_w": 0.5 * (np.asarray(S["sigma_bottom"]) + np.asarray(S["sigma_top"])),
     }
-    out = {}
-    for k, q in per.items():
-        tb, out[k] = bin_series(t, q, width)
-    out["t"] = tb
-    out["dy_cm"] = (c * yc).sum(axis=1) / M - 0.5 * float(sc["H"])
-    out["t_sample"] = t
-    if key is not None:
-        cache.mkdir(parents=True, exist_ok=True)
-        np.savez(key, **out)
-    out["scene"] = sc
-    return out
+    return per, (c * yc).sum(axis=1) / M - 0.5 * float(sc["H"])
 
 
 def relax_fit_errors(t: np.ndarray, q: np.ndarray) -> dict:
