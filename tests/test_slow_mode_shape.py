@@ -112,3 +112,21 @@ def test_theory_mode_thesis_case_and_its_recovery():
     f = common_tau_fit(t, Z, noise_level(Z))
     assert overlaps(f["A"], th["P"], NS)["total"] > 0.98
     assert f["tau"] == pytest.approx(th["tau_s"], rel=0.15)
+
+
+def test_noise_ceiling_is_the_overlap_an_exact_shape_reaches():
+    """With the true shape and noisy data the overlap falls below 1 by the noise alone; the ceiling the benchmark
+    prints, sqrt(1 - sum var A/|A|^2) from the bootstrap variance, predicts it."""
+    A = _known_mode()
+    cos, ceil = [], []
+    for seed in range(4):
+        rng = np.random.default_rng(20 + seed)
+        t, Z = _series(A, 700.0, 0.15, rng)
+        sigma = noise_level(Z)
+        use = np.ones(A.size, bool)
+        f = common_tau_fit(t, Z, sigma, use)
+        var = block_bootstrap(t, Z, sigma, use, f, 40, seed=seed)["A"].var(axis=0, ddof=1)
+        cos.append(overlaps(f["A"], A, NS)["total"])
+        ceil.append(math.sqrt(max(1 - var.sum() / float(f["A"] @ f["A"]), 0.0)))
+    assert np.mean(ceil) < 0.97  # the noise matters here
+    assert np.mean(cos) == pytest.approx(np.mean(ceil), abs=0.03)
