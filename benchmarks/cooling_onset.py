@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from lammps_inputs.runner import load_series
-from lammps_inputs.steady import fit_line, haff_check, haff_rate_theory
+from lammps_inputs.steady import fit_line, haff_check, haff_rate_theory, mean_err
 from lammps_inputs.formats import SPHERE_VOLUME, TOP_WALL_VELOCITY
 
 
@@ -278,7 +278,7 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
           f"-> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
           f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), levelling (p + 2 err < 1/2), "
           f"power_law_decay; P/D of haff_check over the late window; load average {os.getloadavg()[0]:.1f}")
-    print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late':>9s} {'r_early':>17s} {'r_late':>17s} "
+    print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
           f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} verdict")
     by, rows = {}, []
     for run in runs:
@@ -290,7 +290,8 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
                        t_min=0.0, fit_from=0.0)
         rH = haff_rate_theory(float(sc["e"]), float(sc["nu_bar"]))
         name = run.parent.name if run.name == "run" else run.name
-        print(f"{name[:30]:30s} {float(sc['e']):5.2f} {sc['init']:>7s} {t[-1]:6.0f} {T[m].mean():9.3e} "
+        Tl, Tl_err = mean_err(T[m], 8)
+        print(f"{name[:30]:30s} {float(sc['e']):5.2f} {sc['init']:>7s} {t[-1]:6.0f} {Tl:9.3e}+-{Tl_err:8.2e} "
               f"{r['early']:8.5f}+-{r['early_err']:7.5f} {r['late']:8.5f}+-{r['late_err']:7.5f} "
               f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
               f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} {r['verdict']}")
