@@ -254,7 +254,8 @@ def plot_rates(rows: list[dict], out: Path, bin_width: float = 250.0) -> None:
         a.plot(tb, Tb ** -0.5, ls, color=col[r["e"]], lw=1.2,
                label=f"e={r['e']:g} {r['init']}{' ' + r['tag'] if r['tag'] else ''}")
     a.set_xlabel(r"$tV/d$")
-    a.set_ylabel(r"$(T_{mean}/V^2)^{-1/2}$")
+    a.set_yscale("log")
+    a.set_ylabel(r"$(T_{mean}/V^2)^{-1/2}$ (log scale: flat at a floor, rising without one)")
     a.legend(fontsize=6, ncol=2)
     mk = {"linear": "o", "theory": "s"}
     for (psi, init) in sorted({(r["psi"], r["init"]) for r in rows}):
@@ -277,10 +278,10 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
           f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (1: power-law decay T ~ t^-2, no floor; "
           f"-> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
           f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), levelling (p + 2 err < 1/2), "
-          f"power_law_decay; P/D of haff_check over the late window; load average {os.getloadavg()[0]:.1f}")
+          f"power_law_decay; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
-          f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} verdict")
-    by, rows = {}, []
+          f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} {'T_th':>9s} verdict")
+    by, rows, T_th = {}, [], {}
     for run in runs:
         sc, st, S, t, u1 = run_series(run)
         T = np.asarray(S["T_mean"], float)
@@ -289,12 +290,16 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
         h = haff_check(t[m], T[m], np.asarray(S["E_flow"])[m], np.asarray(S["tau_top"])[m] * TOP_WALL_VELOCITY,
                        t_min=0.0, fit_from=0.0)
         rH = haff_rate_theory(float(sc["e"]), float(sc["nu_bar"]))
+        key_th = (float(sc["e"]), float(sc["psi"]), float(sc["nu_bar"]), float(sc["H"]))
+        if key_th not in T_th:
+            T_th[key_th] = theory_T_mean(*key_th)
         name = run.parent.name if run.name == "run" else run.name
         Tl, Tl_err = mean_err(T[m], 8)
         print(f"{name[:30]:30s} {float(sc['e']):5.2f} {sc['init']:>7s} {t[-1]:6.0f} {Tl:9.3e}+-{Tl_err:8.2e} "
               f"{r['early']:8.5f}+-{r['early_err']:7.5f} {r['late']:8.5f}+-{r['late_err']:7.5f} "
               f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
-              f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} {r['verdict']}")
+              f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} "
+              f"{T_th[key_th]:9.3e} {r['verdict']}")
         key = (round(float(sc["psi"]), 4), str(sc["init"]))
         by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=r["verdict"] == "power_law_decay"))
         rows.append(dict(e=float(sc["e"]), psi=key[0], init=key[1], t=t, T=T, late=r["late"], late_err=r["late_err"],
@@ -440,6 +445,21 @@ def print_approach(runs, target_u1: float, target_T: float, slope_err: float, fi
                 yi = f"{fit['y_inf']:.4f} +- {fit['y_inf_err']:.4f}"
             print(f"{name:28s} {float(sc['e']):5.2f} {t[-1]:6.0f} {qty:>6s} {tr(now):9.3g} {yi:>20s} "
                   f"{fit['tau']:7.0f}+-{fit['tau_err']:7.0f} {fit['r1']:5.2f} {rt_s:>28s} {nd_s:>26s}")
+
+
+def theory_T_mean(e: float, psi: float, nu_bar: float, H: float, wall: str = "corrected") -> float:
+    """Mass-weighted gap mean of T of the theory's steady solution (theory.couette; nan if it does not converge):
+    the steady temperature the theory gives the state whose DEM floor --rates measures."""
+    import warnings
+
+    from theory import couette
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = couette.solve(e, psi, nu_bar, H, wall)
+    if not s.converged:
+        return math.nan
+    return float(np.trapezoid(s.nu * s.T, s.y) / np.trapezoid(s.nu, s.y))
 
 
 def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
