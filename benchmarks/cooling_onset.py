@@ -224,6 +224,8 @@ def haff_rates(t, T, frac: float = 0.5) -> dict:
     out["persistence_err"] = abs(p) * float(np.hypot(out["late_err"] / out["late"], out["early_err"] / out["early"]))
     if out["late"] - 2.0 * out["late_err"] <= 0.0:
         out["verdict"] = "not_decaying"          # no resolved rise of T^-1/2 over the late window
+    elif out["early"] + 2.0 * out["early_err"] < 0.0:
+        out["verdict"] = "fluctuating"           # T rose before it fell: no monotonic decay over both windows
     elif out["persistence"] + 2.0 * out["persistence_err"] < 0.5:
         out["verdict"] = "levelling"             # the rate more than halves within a doubling of t: a floor ahead
     else:
@@ -277,8 +279,8 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
     print(f"# Haff-rate persistence per run: r = d(T_mean^-1/2)/dt (1/d) over [{frac:g} t_end, t_end] (late) and "
           f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (1: power-law decay T ~ t^-2, no floor; "
           f"-> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
-          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), levelling (p + 2 err < 1/2), "
-          f"power_law_decay; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
+          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), fluctuating (early r + 2 err < 0: T rose, then fell), "
+          f"levelling (p + 2 err < 1/2), power_law_decay; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
           f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} {'T_th':>9s} verdict")
     by, rows, T_th = {}, [], {}

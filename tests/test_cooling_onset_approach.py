@@ -107,5 +107,8 @@ def test_haff_rates_tell_a_power_law_from_a_floor():
     calls = [haff_rates(t, 3e-4 * (1.0 + np.random.default_rng(s).normal(0.0, 0.2, t.size)))["verdict"]
              for s in range(20)]
     assert calls.count("not_decaying") >= 17
+    # T rising over [t/4, t/2], then falling over [t/2, t]: a fluctuation about a level, not a monotonic decay
+    bump = 2e-6 * (1.0 + 0.5 * np.sin(np.pi * (t - 5000.0) / 15000.0)) * (1.0 + rng.normal(0.0, 0.2, t.size))
+    assert haff_rates(t, bump)["verdict"] == "fluctuating"
     with pytest.raises(ValueError, match="need >= 20"):
         haff_rates(t[:30], haff[:30])
