@@ -2,11 +2,18 @@
 
     ./run python benchmarks/rest_start.py REST_RUN [--reference RUN ...] [--bin 100] [--plot F]
     ./run python benchmarks/rest_start.py --run OUT_DIR [--e 0.9 --kn 1126 --Lx 10 --Lz 5 --T 3000]   # make + run
+              [--wall hex|disordered --seed 1]
 
 ``--run``: a rest start of the thesis gap (H = 18, psi = pi/5) in a box Lx x Lz at the full thesis scene's realized
 nu_bar (benchmarks._scenes.density), k_n = ``--kn`` (default 1126: the protocol runs' soft stiffness at e = 0.9;
 713 at e = 0.7), fixed length T,
-chunks of 100 d/V (resumable: rerun the same command).
+chunks of 100 d/V (resumable: rerun the same command; a larger ``--T`` on a finished folder continues it, its
+end-of-run production dumps moving to superseded/).  ``--wall``: the glued layers, ``hex`` (default, the thesis's
+lattice) or ``disordered`` (lammps_inputs.geometry: random non-overlapping glued spheres at the lattice's count density,
+at pi/5 a compressed hard-disk liquid; seeded by ``--seed``, which also seeds the flow's initial positions).  Both use
+the same nu_bar, N (pi/6)/V_acc with the centre pocket depth measured on the scene's own layers, so a disordered
+scene (deeper random pockets, delta_c ~ 0.112 against the lattice's 0.103) gets the sphere or two more that fill
+them; the slab concentration differs by ~0.1 %.
 
 REST_RUN, RUN: lammps_inputs run folders (benchmarks/dem_protocol.py; scene.json, run.json, chunks/).  From the
 runner's per-slice series (lammps_inputs.runner.load_series: centre-binned slices of 1 d over [-1/2, H + 1/2]),
@@ -144,7 +151,8 @@ def table(run: Path, width: float, label: str):
     B = {k: bin_series(t, v, width)[1] for k, v in obs.items()}
     B["tau_b/t"] = B["tau_b"] / B["tau_t"]  # ratio of bin means (a per-sample ratio is dominated by noise)
     names.append("tau_b/t")
-    print(f"# {label}: {run.name}  (e = {sc['e']:g}, psi = {sc['psi']:.4f}, init {sc['init']}, k_n = {sc['kn']:g}, "
+    print(f"# {label}: {run.name}  (e = {sc['e']:g}, psi = {sc['psi']:.4f}, wall {sc.get('wall', 'hex')}, init {sc['init']}, "
+          f"k_n = {sc['kn']:g}, N = {sc.get('N', '?')}, nu_bar = {sc.get('nu_bar', math.nan):.4f}, "
           f"t_end = {t[-1]:.0f}, bins of {width:g} d/V)")
     print(f"{'t':>6s} " + " ".join(f"{k:>10s}" for k in names))
     for i in range(tb.size):
@@ -153,20 +161,29 @@ def table(run: Path, width: float, label: str):
     return sc, tb, B, yc, nub
 
 
-def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float, kn: float = 1126.0) -> dict:
-    """Make (once) and run the rest-start scene of ``--run``."""
+def rest_params(e: float, Lx: float, Lz: float, T: float, kn: float = 1126.0, wall: str = "hex", seed: int = 1) -> dict:
+    """Scene parameters (lammps_inputs.scene) of the rest start of ``--run``: psi = pi/5, H = 18, the full thesis
+    scene's nu_bar (benchmarks._scenes.density) whatever the wall."""
     from benchmarks._scenes import density
-    from lammps_inputs import runner, scene
 
     psi = math.pi / 5
+    return dict(e=e, H=18.0, Lx=Lx, Lz=Lz, psi=psi, init="rest", theory_wall="richman", seed=seed, kn=kn, nc=50.0,
+                t_max=T, t_production=10.0, steady_window=100.0, steady_check=False, production_samples=2,
+                chunk_time=100.0, wall=wall, **density(psi, (Lx * Lz) / 200.0))
+
+
+def run_rest(out: Path, e: float, Lx: float, Lz: float, T: float, kn: float = 1126.0, wall: str = "hex",
+             seed: int = 1) -> dict:
+    """Make (once) and run the rest-start scene of ``--run``; a folder holding another wall or seed is refused."""
+    from lammps_inputs import runner, scene
+
     if not (out / "scene.json").exists():
-        scale = (Lx * Lz) / 200.0
-        p = dict(e=e, H=18.0, Lx=Lx, Lz=Lz, psi=psi, init="rest", theory_wall="richman", seed=1, kn=kn, nc=50.0,
-                 t_max=T, t_production=10.0, steady_window=100.0, steady_check=False, production_samples=2,
-                 chunk_time=100.0, **density(psi, scale))
-        scene.make_scene(p, out)
+        scene.make_scene(rest_params(e, Lx, Lz, T, kn, wall, seed), out)
+    sc = json.loads((out / "scene.json").read_text())
+    if sc["wall"] != wall or int(sc["seed"]) != seed:
+        raise ValueError(f"{out} holds a scene with wall {sc['wall']!r}, seed {sc['seed']} (asked {wall!r}, {seed})")
     with open(out / "runner.log", "a") as logf:
-        st = runner.run(out, log=lambda m: (logf.write(m + "\n"), logf.flush()))
+        st = runner.run(out, t_max=T, log=lambda m: (logf.write(m + "\n"), logf.flush()))
     print(f"{out.name}: {st['status']}, {st['step']} steps, LAMMPS cpu {st['cpu_seconds']:.0f} s", flush=True)
     return st
 
@@ -180,6 +197,8 @@ def main(argv=None):
     ap.add_argument("--Lx", type=float, default=10.0)
     ap.add_argument("--Lz", type=float, default=5.0)
     ap.add_argument("--T", type=float, default=3000.0)
+    ap.add_argument("--wall", choices=("hex", "disordered"), default="hex", help="glued layers of --run")
+    ap.add_argument("--seed", type=int, default=1, help="scene seed of --run (walls if disordered, initial positions)")
     ap.add_argument("--reference", type=Path, nargs="*", default=[])
     ap.add_argument("--bin", type=float, default=100.0)
     ap.add_argument("--skip", type=float, default=200.0)
@@ -188,7 +207,7 @@ def main(argv=None):
     ap.add_argument("--windows", default="", help='rates of dy_cm and u_mid per window, e.g. "500-3000,3000-6000"')
     a = ap.parse_args(argv)
     if a.run:
-        run_rest(a.run, a.e, a.Lx, a.Lz, a.T, a.kn)
+        run_rest(a.run, a.e, a.Lx, a.Lz, a.T, a.kn, a.wall, a.seed)
         return
     sc, tb, B, yc, nub = table(a.rest, a.bin, "rest start")
     m = tb >= a.skip

@@ -53,7 +53,9 @@ between the wall spheres"; two exact readings are implemented (``nu_definition``
 
 Disordered walls (``wall="disordered"``): random non-overlapping glued spheres touching the flat wall
 (centres at y = -0.5 / H + 0.5), as many as the hexagonal lattice of that ``psi`` puts in the box (same
-count density), placed by random sequential addition in the box fitted for the hex lattice; seeded.
+count density), in the box fitted for the hex lattice, seeded: by random sequential addition where the glued area
+fraction is below 0.45 (psi >~ 0.79, e.g. pi/3: 0.30), else (pi/5: 0.656) as a hard-disk liquid, melted at area
+fraction 0.45 and compressed back (MC from the lattice itself does not melt it at that density).
 Their holes are random: some may be larger than the ``psi = pi/3`` hole, ``notes`` report the deepest pocket.
 
 Initial state: sites of an FCC lattice fitted to the periodic box in ``0.5 <= y <= H - 0.5`` (occupancy 0.8
@@ -78,7 +80,7 @@ from theory.packing import NU_RCP
 from .formats import SPHERE_VOLUME
 
 __all__ = ["Geometry", "build_geometry", "hex_lattice", "hex_cell", "fit_box", "pocket_depth", "hex_pocket_depth",
-           "centre_pocket_depth", "hex_centre_pocket_depth", "nu_bar_of",
+           "centre_pocket_depth", "hex_centre_pocket_depth", "nu_bar_of", "layer_psi6",
            "PSI_MIN", "PSI_MAX", "NU_MAX"]
 
 PSI_MIN = math.pi / 6.0
@@ -341,20 +343,21 @@ class _Checkerboard:
         return idx[first]
 
     @staticmethod
-    def clear(points: np.ndarray, new: np.ndarray, mv: np.ndarray, box: np.ndarray) -> np.ndarray:
+    def clear(points: np.ndarray, new: np.ndarray, mv: np.ndarray, box: np.ndarray, diameter: float = 1.0) -> np.ndarray:
         """Whether each proposed centre ``new[i]`` (of particle ``mv[i]`` among ``points``) keeps a distance
-        >= 1 (one diameter) from every other point (periodic ``box``)."""
+        >= ``diameter`` (default one sphere diameter) from every other point (periodic ``box``)."""
         dd, kk = cKDTree(points, boxsize=box).query(new, k=2)
         other = np.where(kk[:, 0] == mv, dd[:, 1], dd[:, 0])
-        return other >= 1.0
+        return other >= diameter
 
 
-def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rng: np.random.Generator) -> np.ndarray:
-    """Hard-disk Monte Carlo (diameter 1) in a periodic box on a :class:`_Checkerboard` (4 passes a sweep);
-    never creates an overlap."""
+def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rng: np.random.Generator,
+              diameter: float = 1.0) -> np.ndarray:
+    """Hard-disk Monte Carlo (disks of ``diameter``) in a periodic box on a :class:`_Checkerboard` (4 passes a
+    sweep); never creates an overlap."""
     pos = xz.copy()
     box = np.array([Lx, Lz])
-    cell = 1.0 + 2.0 * step
+    cell = diameter + 2.0 * step
     ncx, ncz = int(Lx // cell), int(Lz // cell)
     if ncx < 2 or ncz < 2:
         raise ValueError(f"box {Lx:.3f} x {Lz:.3f} too small for a disordered wall")
@@ -369,24 +372,67 @@ def _mc_disks(xz: np.ndarray, Lx: float, Lz: float, sweeps: int, step: float, rn
             ang = rng.random(len(mv)) * 2 * math.pi
             r = step * np.sqrt(rng.random(len(mv)))
             new = (pos[mv] + np.column_stack([r * np.cos(ang), r * np.sin(ang)])) % box
-            ok = board.clear(pos, new, mv, box)
+            ok = board.clear(pos, new, mv, box, diameter)
             pos[mv[ok]] = new[ok]
     return pos
 
 
-def _disordered_layer(xz_hex: np.ndarray, Lx: float, Lz: float, rng: np.random.Generator,
-                      sweeps: int = 150) -> np.ndarray:
-    """Random layer with the count of the hexagonal one: RSA below area fraction 0.45, else the lattice
-    melted by hard-disk Monte Carlo (2-D disks freeze near area fraction 0.70: above that -> ValueError)."""
+def _push_apart(xz: np.ndarray, Lx: float, Lz: float, diameter: float, it_max: int = 5000) -> np.ndarray:
+    """Remove every overlap of disks of ``diameter`` (periodic box): each pair closer than ``diameter`` is pushed
+    apart along its line of centres by a quarter of (its overlap + 1e-3), repeated until no pair is closer; far
+    below jamming (area fraction < 0.7 against 0.84) this converges in a few hundred passes.  ValueError if not."""
+    pos = xz.copy()
+    box = np.array([Lx, Lz])
+    for _ in range(it_max):
+        pr = cKDTree(pos, boxsize=box).query_pairs(diameter, output_type="ndarray")
+        if len(pr) == 0:
+            return pos
+        v = pos[pr[:, 1]] - pos[pr[:, 0]]
+        v -= box * np.round(v / box)
+        r = np.linalg.norm(v, axis=1)
+        o = (0.25 * (diameter + 1e-3 - r) / r)[:, None] * v
+        dp = np.zeros_like(pos)
+        np.add.at(dp, pr[:, 1], o)
+        np.add.at(dp, pr[:, 0], -o)
+        pos = (pos + dp) % box
+    raise ValueError(f"could not remove the overlaps of a disordered wall layer ({len(pr)} pairs left)")
+
+
+#: area fraction at which a dense disordered layer is melted before it is compressed to its own density
+_PHI_MELT = 0.45
+
+
+def _compressed_liquid_layer(xz_hex: np.ndarray, Lx: float, Lz: float, rng: np.random.Generator,
+                             melt_sweeps: int = 200, stages: int = 10, stage_sweeps: int = 10,
+                             final_sweeps: int = 300) -> np.ndarray:
+    """A hard-disk liquid layer at the lattice's count: the lattice's disks shrunk to area fraction 0.45 (a liquid
+    far from 2-D freezing, ~0.70) and melted by hard-disk MC, then grown back to diameter 1 in ``stages`` steps
+    (overlaps pushed apart, MC at each diameter) and equilibrated at diameter 1.  Hard-disk MC started from the
+    lattice itself does not melt it at the pi/5 density (area fraction 0.656): after 150 sweeps the layer kept
+    its orientation, global |psi_6| ~ 0.7 (lattice 1, an uncorrelated layer of 54 disks ~ 0.14)."""
+    n = len(xz_hex)
+    A = Lx * Lz
+    sig0 = math.sqrt(_PHI_MELT * 4.0 * A / (n * math.pi))
+    gap = lambda d: max(0.02, min(0.3, 0.9 * (1.0 / math.sqrt(n / A) - d)))  # noqa: E731  (MC step)
+    pos = _mc_disks(xz_hex % np.array([Lx, Lz]), Lx, Lz, melt_sweeps, gap(sig0), rng, sig0)
+    for d in np.linspace(sig0, 1.0, stages + 1)[1:]:
+        pos = _push_apart(pos, Lx, Lz, float(d))
+        pos = _mc_disks(pos, Lx, Lz, stage_sweeps, gap(float(d)), rng, float(d))
+    return _mc_disks(pos, Lx, Lz, final_sweeps, gap(1.0), rng, 1.0)
+
+
+def _disordered_layer(xz_hex: np.ndarray, Lx: float, Lz: float, rng: np.random.Generator) -> np.ndarray:
+    """Random layer with the count of the hexagonal one: RSA below area fraction 0.45 (RSA jams at 0.547), else a
+    compressed hard-disk liquid (:func:`_compressed_liquid_layer`; 2-D disks freeze near area fraction 0.70:
+    above 0.68 -> ValueError)."""
     n = len(xz_hex)
     phi = n * math.pi / 4.0 / (Lx * Lz)
     if phi > 0.68:
         raise ValueError(f"psi too small for a disordered wall: glued area fraction {phi:.3f} > 0.68 (a random "
                          f"layer of hard disks crystallizes above ~0.70); use psi >= ~0.60 or wall='hex'")
-    if phi < 0.45:
+    if phi < _PHI_MELT:
         return _rsa_disks(n, Lx, Lz, rng)
-    free = 1.0 / math.sqrt(n / (Lx * Lz)) - 1.0          # mean gap of the lattice
-    return _mc_disks(xz_hex % np.array([Lx, Lz]), Lx, Lz, sweeps, max(0.05, min(0.5, 0.9 * free)), rng)
+    return _compressed_liquid_layer(xz_hex, Lx, Lz, rng)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -677,14 +723,28 @@ def _walls(psi, Lx_req, Lz_req, wall, nu_definition, pocket_grid, rng, notes) ->
         dtp = pocket_depth(xz_t, Lx_r, Lz_r, n_grid=max(pocket_grid, 0.04))
         delta_m = 0.5 * (db + dtp)
     deep = [_deepest_hole_centre(q, Lx_r, Lz_r) for q in (xz_b, xz_t)]
-    notes.append(f"disordered walls: {n_x * n_z} glued spheres per wall (random sequential addition, or the lattice "
-                 f"melted by hard-disk MC; hex count density of psi); centre pocket depths bottom {cb:.4f}, top "
+    notes.append(f"disordered walls: {n_x * n_z} glued spheres per wall (random sequential addition, or a "
+                 f"compressed hard-disk liquid; hex count density of psi); centre pocket depths bottom {cb:.4f}, top "
                  f"{ct:.4f} (mean used); lowest flowing centre over the largest hole y = {deep[0]:.3f} (bottom; top "
-                 f"mirrored {deep[1]:.3f})")
+                 f"mirrored {deep[1]:.3f}); bond order global / local |psi_6| bottom "
+                 + " / ".join(f"{v:.3f}" for v in layer_psi6(xz_b, Lx_r, Lz_r)) + ", top "
+                 + " / ".join(f"{v:.3f}" for v in layer_psi6(xz_t, Lx_r, Lz_r)) + " (hex lattice 1 / 1)")
     if min(deep) <= -0.5 + 1e-9:
         notes.append("some holes of the disordered walls are large enough for flowing spheres to reach the flat "
                      "walls (centre at y = -0.5); they may be trapped there")
     return _Walls(s, n_x, n_z, Lx_r, Lz_r, xz_b, xz_t, 0.5 * (cb + ct), delta_m)
+
+
+def layer_psi6(q: np.ndarray, Lx: float, Lz: float) -> tuple[float, float]:
+    """Bond-orientational order of a glued layer (horizontal centres ``q``, periodic): global |<psi_6>| and the mean
+    local |psi_6| over each centre's 6 nearest neighbours (both 1 on the hexagonal lattice; the global value of an
+    uncorrelated layer of n disks ~ 1/sqrt(n))."""
+    box = np.array([Lx, Lz])
+    _, k = cKDTree(q, boxsize=box).query(q, k=7)
+    v = q[k[:, 1:]] - q[:, None, :]
+    v -= box * np.round(v / box)
+    loc = np.exp(6j * np.arctan2(v[..., 1], v[..., 0])).mean(axis=1)
+    return float(abs(loc.mean())), float(np.abs(loc).mean())
 
 
 def _deepest_hole_centre(q: np.ndarray, Lx: float, Lz: float) -> float:

@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from lammps_inputs.geometry import (PSI_MAX, PSI_MIN, _images, build_geometry, centre_pocket_depth, hex_cell,
-                                    hex_centre_pocket_depth, hex_pocket_depth, nu_bar_of)
+                                    hex_centre_pocket_depth, hex_pocket_depth, layer_psi6, nu_bar_of)
 
 PI5, PI3 = math.pi / 5, math.pi / 3
 
@@ -69,6 +69,11 @@ def test_disordered_walls(psi):
         # disordered: nearest-neighbour distances scatter (the lattice has them all equal to s)
         d, _ = cKDTree(w[:, [0, 2]], boxsize=[g.Lx, g.Lz]).query(w[:, [0, 2]], k=2)
         assert d[:, 1].std() > 0.02
+        # and without the lattice's bond orientation (the hex layer has 1 / 1; at pi/5, area fraction 0.656, MC from
+        # the lattice left it at about 0.7 / 0.75; an uncorrelated layer of n disks has global ~ 1/sqrt(n) = 0.07)
+        glob, loc = layer_psi6(w[:, [0, 2]], g.Lx, g.Lz)
+        assert glob < 0.4 and loc < 0.65, (glob, loc)
+    assert layer_psi6(h.pos_bottom[:, [0, 2]], h.Lx, h.Lz) == pytest.approx((1.0, 1.0))
     assert not np.allclose(g.pos_bottom, build_geometry(psi, N=1000, wall="disordered", seed=4).pos_bottom)
 
 
