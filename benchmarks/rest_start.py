@@ -104,7 +104,8 @@ def rate_lifetime(sc, run: Path, skip: float) -> tuple[float, float]:
 
 def window_rates(run: Path, windows: str) -> None:
     """Per window "a-b" (d/V): the mean decay rate of dy_cm (-> tau = -mean/rate) and of the mid-gap velocity offset
-    u_mid (-> the time to reach the symmetric u_mid = 0 at that rate), steady.fit_line errors."""
+    u_mid (-> the time to reach the symmetric u_mid = 0 at that rate), steady.fit_line errors; the walls' shear
+    stress ratio (of the window means), T_mean and the two slips averaged over the window."""
     from lammps_inputs.steady import fit_line
 
     _, t, obs, _ = asymmetry_series(run)
@@ -121,6 +122,9 @@ def window_rates(run: Path, windows: str) -> None:
             tail = (f"tau = -mean/rate = {-y.mean() / r:.3g} +- {abs(y.mean() / r) * e / abs(r):.2g}" if k == "dy_cm"
                     else f"time to u_mid = 0 at this rate {-y.mean() / r:.3g} d/V")
             out.append(f"{k}: mean {y.mean():.4f}, rate {r:.3g} +- {e:.2g} per d/V -> {tail}")
+        tb, tt_ = obs["tau_b"][m], obs["tau_t"][m]
+        out.append(f"tau_b/tau_t = {tb.mean() / tt_.mean():.3f} (ratio of the window means), T_mean "
+                   f"{obs['T_mean'][m].mean():.3g}, slips u_b {obs['u_b'][m].mean():.4f}, u_t {obs['u_t'][m].mean():.4f}")
         print(f"# {run.name} t = {a:.0f}-{b:.0f}: " + "; ".join(out))
 
 
