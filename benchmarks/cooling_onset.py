@@ -116,17 +116,24 @@ def late_verdict(run: Path, late: float) -> dict:
 
 
 def onset_bracket(verdicts: list[dict]) -> str:
-    """'onset = 0.625 +- 0.025 (decays at e <= 0.6, not at e >= 0.65)' from the late verdicts of one start."""
-    v = sorted(verdicts, key=lambda r: r["e"])
-    dec = [r["e"] for r in v if r["decaying"]]
-    steady = [r["e"] for r in v if not r["decaying"]]
+    """'onset = 0.625 +- 0.025 (decays at e <= 0.6, not at e >= 0.65)' from the late verdicts of one start; runs at
+    one e (seeds) that disagree make that e 'mixed', which the bracket spans: it runs from the largest e at which
+    every run decays to the smallest e at which none does."""
+    by_e: dict[float, list[bool]] = {}
+    for r in verdicts:
+        by_e.setdefault(round(r["e"], 6), []).append(bool(r["decaying"]))
+    dec = sorted(e for e, v in by_e.items() if all(v))
+    steady = sorted(e for e, v in by_e.items() if not any(v))
+    mixed = sorted(e for e, v in by_e.items() if any(v) and not all(v))
     if not dec or not steady:
-        es = ", ".join(f"{x:g}" for x in dec + steady)
-        return f"not bracketed: {'every' if dec else 'no'} run decays (e = {es})"
+        es = ", ".join(f"{x:g}" for x in sorted(by_e))
+        return f"not bracketed: {'every' if dec and not steady and not mixed else 'no'} run decays (e = {es})"
     lo, hi = max(dec), min(steady)
-    if lo > hi:
-        return f"not monotonic in e: decaying at e = {dec}, not decaying at e = {steady}"
-    return f"onset = {0.5 * (lo + hi):.3g} +- {0.5 * (hi - lo):.2g} (late T decays at e <= {lo:g}, not at e >= {hi:g})"
+    if lo > hi or any(not lo < m < hi for m in mixed):
+        return (f"not monotonic in e: decaying at e = {dec}, not decaying at e = {steady}"
+                + (f", mixed at e = {mixed}" if mixed else ""))
+    out = f"onset = {0.5 * (lo + hi):.3g} +- {0.5 * (hi - lo):.2g} (late T decays at e <= {lo:g}, not at e >= {hi:g}"
+    return out + (f"; runs disagree at e = {', '.join(f'{m:g}' for m in mixed)})" if mixed else ")")
 
 
 def common_slope(verdicts: list[dict]) -> dict:

@@ -17,7 +17,7 @@ P="python benchmarks/cooling_onset.py"
 {
   echo "# ./run bash benchmarks/cooling_onset_rates.sh  (RUNS=$RUNS; $(date -u +%F\ %H:%M) UTC)"
   for psi in pi5 pi3; do
-    runs=$(ls -d $RUNS/${psi}r_e* | sort -t_ -k2,2 -k3,3)
+    runs=$(ls -d $RUNS/${psi}r_e*/run.json | xargs -n1 dirname | sort -t_ -k2,2 -k3,3)  # made runs only
     echo "#"
     echo "# psi = $psi: --rates"
     $P --rates $runs --plot ${OUT}_${psi}.png 2>/dev/null

@@ -112,3 +112,14 @@ def test_haff_rates_tell_a_power_law_from_a_floor():
     assert haff_rates(t, bump)["verdict"] == "fluctuating"
     with pytest.raises(ValueError, match="need >= 20"):
         haff_rates(t[:30], haff[:30])
+
+
+def test_onset_bracket_spans_an_e_whose_seeds_disagree():
+    from benchmarks.cooling_onset import onset_bracket
+
+    v = [dict(e=e, decaying=d) for e, d in ((0.2, True), (0.25, True), (0.25, True), (0.3, True), (0.3, False),
+                                            (0.35, False), (0.4, False))]
+    assert onset_bracket(v).startswith("onset = 0.3 +- 0.05") and "disagree at e = 0.3" in onset_bracket(v)
+    assert onset_bracket([dict(e=0.3, decaying=True), dict(e=0.35, decaying=False)]).startswith("onset = 0.325 +- 0.025")
+    assert onset_bracket([dict(e=0.3, decaying=False), dict(e=0.35, decaying=True)]).startswith("not monotonic")
+    assert onset_bracket([dict(e=0.3, decaying=True), dict(e=0.4, decaying=True)]).startswith("not bracketed: every")
