@@ -117,23 +117,23 @@ def late_verdict(run: Path, late: float) -> dict:
 
 def onset_bracket(verdicts: list[dict]) -> str:
     """'onset = 0.625 +- 0.025 (decays at e <= 0.6, not at e >= 0.65)' from the late verdicts of one start; runs at
-    one e (seeds) that disagree make that e 'mixed', which the bracket spans: it runs from the largest e at which
-    every run decays to the smallest e at which none does."""
-    by_e: dict[float, list[bool]] = {}
+    one e (seeds) that disagree, or a run whose verdict is undetermined (decaying None), make that e 'mixed', which
+    the bracket spans: it runs from the largest e at which every run decays to the smallest e at which none does."""
+    by_e: dict[float, list] = {}
     for r in verdicts:
-        by_e.setdefault(round(r["e"], 6), []).append(bool(r["decaying"]))
-    dec = sorted(e for e, v in by_e.items() if all(v))
-    steady = sorted(e for e, v in by_e.items() if not any(v))
-    mixed = sorted(e for e, v in by_e.items() if any(v) and not all(v))
+        by_e.setdefault(round(r["e"], 6), []).append(r["decaying"])
+    dec = sorted(e for e, v in by_e.items() if all(x is True for x in v))
+    steady = sorted(e for e, v in by_e.items() if all(x is False for x in v))
+    mixed = sorted(e for e in by_e if e not in dec and e not in steady)
+    lists = (f"decaying at e = {dec or '-'}, not decaying at e = {steady or '-'}"
+             + (f", mixed or undetermined at e = {mixed}" if mixed else ""))
     if not dec or not steady:
-        es = ", ".join(f"{x:g}" for x in sorted(by_e))
-        return f"not bracketed: {'every' if dec and not steady and not mixed else 'no'} run decays (e = {es})"
+        return f"not bracketed: {lists}"
     lo, hi = max(dec), min(steady)
     if lo > hi or any(not lo < m < hi for m in mixed):
-        return (f"not monotonic in e: decaying at e = {dec}, not decaying at e = {steady}"
-                + (f", mixed at e = {mixed}" if mixed else ""))
+        return f"not monotonic in e: {lists}"
     out = f"onset = {0.5 * (lo + hi):.3g} +- {0.5 * (hi - lo):.2g} (late T decays at e <= {lo:g}, not at e >= {hi:g}"
-    return out + (f"; runs disagree at e = {', '.join(f'{m:g}' for m in mixed)})" if mixed else ")")
+    return out + (f"; mixed or undetermined at e = {', '.join(f'{m:g}' for m in mixed)})" if mixed else ")")
 
 
 def common_slope(verdicts: list[dict]) -> dict:
@@ -215,9 +215,13 @@ def print_onset(runs, late: float) -> None:
 def haff_rates(t, T, frac: float = 0.5) -> dict:
     """Haff rate r = d(T_mean^-1/2)/dt over the late window [frac t_end, t_end] and over the one before it,
     [frac^2 t_end, frac t_end] (Haff's law T = T0/(1 + r t T0^1/2)^2 is a line in T^-1/2): windows of equal share of
-    ln t, so a power-law decay keeps its rate (persistence p = r_late/r_early = 1) while a state levelling to a floor
-    T_f loses it (p -> 0 once the windows lie beyond the approach).  Errors: lammps_inputs.steady.fit_line (residuals,
-    autocorrelation), p's propagated from both."""
+    ln t.  For T ~ t^-a the persistence p = r_late/r_early is 2^(a/2 - 1): 1 for Haff's a = 2, above 1 for a steeper
+    decay (often an approach still under way), and it falls towards 0 once the windows lie beyond an approach to a
+    floor (only resolved when the approach time is below ~t_end/8).  Errors: lammps_inputs.steady.fit_line
+    (residuals, autocorrelation), p's propagated from both.  Verdicts: not_decaying (late r - 2 err <= 0);
+    fluctuating (T rose over the early window, r_early + 2 err < 0, then fell: undetermined); levelling (the early
+    rate resolved and the late one below half of it by 2 errors of the difference); else power_law_decay (no floor
+    reached within the run)."""
     t, T = np.asarray(t, float), np.asarray(T, float)
     out = {}
     for name, lo, hi in (("late", frac * t[-1], t[-1]), ("early", frac * frac * t[-1], frac * t[-1])):
@@ -229,11 +233,12 @@ def haff_rates(t, T, frac: float = 0.5) -> dict:
     p = out["late"] / out["early"]
     out["persistence"] = p
     out["persistence_err"] = abs(p) * float(np.hypot(out["late_err"] / out["late"], out["early_err"] / out["early"]))
+    halved = out["late"] - 0.5 * out["early"] + 2.0 * float(np.hypot(out["late_err"], 0.5 * out["early_err"])) < 0.0
     if out["late"] - 2.0 * out["late_err"] <= 0.0:
         out["verdict"] = "not_decaying"          # no resolved rise of T^-1/2 over the late window
     elif out["early"] + 2.0 * out["early_err"] < 0.0:
-        out["verdict"] = "fluctuating"           # T rose before it fell: no monotonic decay over both windows
-    elif out["persistence"] + 2.0 * out["persistence_err"] < 0.5:
+        out["verdict"] = "fluctuating"           # T rose before it fell: undetermined
+    elif out["early"] - 2.0 * out["early_err"] > 0.0 and halved:
         out["verdict"] = "levelling"             # the rate more than halves within a doubling of t: a floor ahead
     else:
         out["verdict"] = "power_law_decay"       # the rate persists: no floor within the run
@@ -273,7 +278,7 @@ def plot_rates(rows: list[dict], out: Path, bin_width: float = 250.0) -> None:
                    capsize=3, ls="none", label=f"psi = {psi:.3f}, {init} start (2 errors)")
     b.axhline(0.0, color="0.5", lw=1)
     b.set_xlabel("e")
-    b.set_ylabel(r"late Haff rate $d(T^{-1/2})/dt$ over $[t/2, t]$ (1/d)")
+    b.set_ylabel(r"late Haff rate $d(T^{-1/2})/dt$ over the late window (1/d)")
     b.legend(fontsize=7)
     for ax in (a, b):
         ax.grid(alpha=0.3)
@@ -284,12 +289,13 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
     """Per run: haff_rates, the uniform-gas Haff rate at the scene's e and nu_bar, the late T_mean, slip and P/D; per
     start the onset bracket of 'power_law_decay' against the rest (onset_bracket)."""
     print(f"# Haff-rate persistence per run: r = d(T_mean^-1/2)/dt (1/d) over [{frac:g} t_end, t_end] (late) and "
-          f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (1: power-law decay T ~ t^-2, no floor; "
-          f"-> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
-          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), fluctuating (early r + 2 err < 0: T rose, then fell), "
-          f"levelling (p + 2 err < 1/2), power_law_decay; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
+          f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (T ~ t^-a: p = 2^(a/2-1), 1 for Haff's a = 2, > 1 steeper, "
+          f"e.g. an approach under way; -> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
+          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), fluctuating (early r + 2 err < 0: T rose, then fell; "
+          f"undetermined, 'mixed' in the bracket), levelling (early r resolved, late r below half of it by 2 errors), "
+          f"power_law_decay (no floor within the run); slope: haff_check's log-log slope of T_mean over the late window; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
-          f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} {'T_th':>9s} verdict")
+          f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} {'T_th':>9s} {'slope':>11s} verdict")
     by, rows, T_th = {}, [], {}
     for run in runs:
         sc, st, S, t, u1 = run_series(run)
@@ -308,9 +314,10 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
               f"{r['early']:8.5f}+-{r['early_err']:7.5f} {r['late']:8.5f}+-{r['late_err']:7.5f} "
               f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
               f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} "
-              f"{T_th[key_th]:9.3e} {r['verdict']}")
+              f"{T_th[key_th]:9.3e} {h['slope']:6.2f}+-{h['slope_err']:4.2f} {r['verdict']}")
         key = (round(float(sc["psi"]), 4), str(sc["init"]))
-        by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=r["verdict"] == "power_law_decay"))
+        dec = None if r["verdict"] == "fluctuating" else r["verdict"] == "power_law_decay"   # None: undetermined
+        by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=dec))
         rows.append(dict(e=float(sc["e"]), psi=key[0], init=key[1], t=t, T=T, late=r["late"], late_err=r["late_err"],
                          tag=name.rsplit("_", 1)[-1] if name.rsplit("_", 1)[-1].startswith("s") else ""))
     for (psi, init), v in sorted(by.items()):

@@ -10,6 +10,7 @@
 # (seed 2: a copy with "seed": 2), then per e and start, e.g.
 #   ./run python benchmarks/cooling_onset.py --run $RUNS/pi5r_e0.3_theory_nc50 --case CASE5 --e 0.3 --T 10000 --init theory
 #   ./run python benchmarks/cooling_onset.py --run $RUNS/pi5r_e0.3_linear_nc50 --case CASE5 --e 0.3 --T 50000
+set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${RUNS:-/work/scratch/s5-q3onset/runs}
 OUT=benchmarks/results/cooling_onset_rates
@@ -17,13 +18,13 @@ P="python benchmarks/cooling_onset.py"
 {
   echo "# ./run bash benchmarks/cooling_onset_rates.sh  (RUNS=$RUNS; $(date -u +%F\ %H:%M) UTC)"
   for psi in pi5 pi3; do
-    runs=$(ls -d $RUNS/${psi}r_e*/run.json | xargs -n1 dirname | sort -t_ -k2,2 -k3,3)  # made runs only
+    runs=$(for f in "$RUNS"/${psi}r_e*/run.json; do dirname "$f"; done | awk -F/ '{print $NF" "$0}' | sort -t_ -k2,2 -k3,3 | cut -d" " -f2)  # made runs, by e then start
     echo "#"
     echo "# psi = $psi: --rates"
-    $P --rates $runs --plot ${OUT}_${psi}.png 2>/dev/null
+    $P --rates $runs --plot ${OUT}_${psi}.png
     echo "#"
-    echo "# psi = $psi: the last windows of 2500 d/V (haff_check per window, the flow's shape)"
-    $P --window 2500 $runs 2>/dev/null | awk 'NR<=2 || $0 ~ /^#/ {print; next} {k=$1; last[k]=$0; prev[k]=p[k]; p[k]=$0; if(!(k in seen)){seen[k]=1; order[++n]=k}} END {for(i=1;i<=n;i++){if(prev[order[i]]!="") print prev[order[i]]; print last[order[i]]}}'
+    echo "# psi = $psi: windows of 2500 d/V (haff_check per window, the flow's shape)"
+    $P --window 2500 $runs
   done
 } > $OUT.txt
 echo "# wrote $OUT.txt"

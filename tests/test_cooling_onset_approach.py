@@ -119,7 +119,10 @@ def test_onset_bracket_spans_an_e_whose_seeds_disagree():
 
     v = [dict(e=e, decaying=d) for e, d in ((0.2, True), (0.25, True), (0.25, True), (0.3, True), (0.3, False),
                                             (0.35, False), (0.4, False))]
-    assert onset_bracket(v).startswith("onset = 0.3 +- 0.05") and "disagree at e = 0.3" in onset_bracket(v)
+    assert onset_bracket(v).startswith("onset = 0.3 +- 0.05") and "undetermined at e = 0.3" in onset_bracket(v)
+    # an undetermined run (decaying None) is mixed too; mixed-only e values are listed, not called 'no run decays'
+    assert onset_bracket(v + [dict(e=0.35, decaying=None)]).startswith("onset = 0.325 +- 0.075 (late T decays at e <= 0.25, not at e >= 0.4; mixed or undetermined at e = 0.3, 0.35)")
+    assert "mixed or undetermined at e = [0.3]" in onset_bracket([dict(e=0.3, decaying=True), dict(e=0.3, decaying=False)])
     assert onset_bracket([dict(e=0.3, decaying=True), dict(e=0.35, decaying=False)]).startswith("onset = 0.325 +- 0.025")
     assert onset_bracket([dict(e=0.3, decaying=False), dict(e=0.35, decaying=True)]).startswith("not monotonic")
-    assert onset_bracket([dict(e=0.3, decaying=True), dict(e=0.4, decaying=True)]).startswith("not bracketed: every")
+    assert onset_bracket([dict(e=0.3, decaying=True), dict(e=0.4, decaying=True)]).startswith("not bracketed: decaying at e = [0.3, 0.4], not decaying at e = -")
