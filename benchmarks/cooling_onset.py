@@ -296,7 +296,7 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
           f"power_law_decay (no floor within the run); slope: haff_check's log-log slope of T_mean over the late window; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
           f"{'p':>12s} {'r_late/r_H':>10s} {'P/D':>12s} {'u_1':>6s} {'T_th':>9s} {'slope':>11s} verdict")
-    by, rows, T_th = {}, [], {}
+    rows, T_th = [], {}
     for run in runs:
         sc, st, S, t, u1 = run_series(run)
         T = np.asarray(S["T_mean"], float)
@@ -315,12 +315,12 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
               f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
               f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} "
               f"{T_th[key_th]:9.3e} {h['slope']:6.2f}+-{h['slope_err']:4.2f} {r['verdict']}")
-        key = (round(float(sc["psi"]), 4), str(sc["init"]))
         dec = None if r["verdict"] == "fluctuating" else r["verdict"] == "power_law_decay"   # None: undetermined
-        by.setdefault(key, []).append(dict(e=float(sc["e"]), decaying=dec))
-        rows.append(dict(e=float(sc["e"]), psi=key[0], init=key[1], t=t, T=T, late=r["late"], late_err=r["late_err"],
+        rows.append(dict(e=float(sc["e"]), psi=round(float(sc["psi"]), 4), init=str(sc["init"]), t=t, T=T,
+                         late=r["late"], late_err=r["late_err"], decaying=dec,
                          tag=name.rsplit("_", 1)[-1] if name.rsplit("_", 1)[-1].startswith("s") else ""))
-    for (psi, init), v in sorted(by.items()):
+    for psi, init in sorted({(x["psi"], x["init"]) for x in rows}):
+        v = [x for x in rows if (x["psi"], x["init"]) == (psi, init)]
         print(f"#   psi = {psi:.4f}, {init} start, power-law decay: {onset_bracket(v)}")
     if plot:
         plot_rates(rows, plot)
