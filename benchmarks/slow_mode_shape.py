@@ -326,7 +326,11 @@ def theory_mode(e: float, psi: float, nu_bar: float, wall: str, edges: np.ndarra
     P, Ns = slice_mode(y, f["nu"], f["u"], f["T"], vec[:n], vec[n:2 * n], vec[2 * n:3 * n], edges)
     ns = edges.size - 1
     yc = 0.5 * (edges[1:] + edges[:-1])
-    st = pattern_stats(P, ns, yc, Ns)
+    # the slices' mass in the DEM's convention (count over the full slice width: the in-gap mean times in-gap width /
+    # width), so that dX weights the wall slices as the DEM's X does and the mapped mode conserves mass (sum dc = 0)
+    w_in = np.minimum(edges[1:], y[-1]) - np.maximum(edges[:-1], y[0])
+    counts = Ns * w_in / np.diff(edges)
+    st = pattern_stats(P, ns, yc, counts)
     rel, core, y0, duw = composition(vec, y, s)
     ob = theory_observables(s, y, vec)
     # per unit X amplitude (the slice-mapped dX, as the DEM's)
@@ -334,7 +338,8 @@ def theory_mode(e: float, psi: float, nu_bar: float, wall: str, edges: np.ndarra
              "slip_native": float(vec[n]) / st["dX"]}
     return {"ok": bool(res < 0.1), "residual": float(res), "tau_s": float(-1.0 / m["lam"].real), "P": P, "stats": st,
             "native": {"shares": dict(zip(FIELDS, rel)), "T_zero": y0 / H, "duw": duw, "core_T2": core},
-            "per_X": per_X, "u_w": float(s.u_w)}
+            "per_X": per_X, "u_w": float(s.u_w), "sol": s, "y": y, "vec": vec, "N_slices": Ns,
+            "counts": counts}
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -396,7 +401,8 @@ def analyse_run(path: Path, a, theory_cache: dict) -> dict:
                 A=A, var=var[:3 * ns], fit=fit, coherence=coh, block=block, tau_err=float(np.std(tau_b, ddof=1)), snr=snr, resolved=resolved,
                 stats=st, stats_err=st_err, dom=dom, per_X=per_X,
                 per_X_err={k: float(np.nanstd(v, ddof=1)) for k, v in per_X_b.items()}, single=single, theory=th,
-                comp=comp, n_bins=int(m.sum()), span=float(tw[-1] - tw[0]))
+                comp=comp, n_bins=int(m.sum()), span=float(tw[-1] - tw[0]), qref=qref, edges=edges,
+                A_full=fit["A"], boot_A=boot["A"], scene=sc)
 
 
 def _pm(v, e, f="{:.2f}"):
@@ -505,13 +511,17 @@ def print_summary(rows):
         ts = [th[w]["tau_s"] if th[w].get("ok") else math.nan for w in WALLS]
         cos = {w: {k: g(lambda r: (r["comp"][w]["cos"][k], r["comp"][w]["cos_err"][k])) for k in
                    ("total",) + FIELDS + ("inner", "nu_inner")} for w in WALLS if all(w in r["comp"] for r in rs)}
-        ceil = float(np.mean([r["comp"]["corrected"]["ceil"]["total"] for r in rs]))
+        ceils = [r["comp"][w]["ceil"]["total"] for r in rs for w in WALLS[:1] if w in r["comp"]]
+        ceil = float(np.mean(ceils)) if ceils else math.nan  # the corrected wall's theory may not converge (pi/3)
         sh = {f: g(lambda r: (r["stats"]["shares"][f], r["stats_err"]["shares"][f])) for f in FIELDS}
         ev = g(lambda r: (r["stats"]["even_u"], r["stats_err"]["even_u"]))
         t0 = g(lambda r: (r["stats"]["T_zero"], r["stats_err"]["T_zero"]))
         dw = g(lambda r: (r["stats"]["duw"], r["stats_err"]["duw"]))
         sx = g(lambda r: (r["per_X"]["slip"], r["per_X_err"]["slip"]))
         tst = [th[w]["stats"] for w in WALLS if th[w].get("ok")]
+        if not tst:
+            print(f"{e:4.2f} {len(rs):1d} {tau[0]:5.0f}+-{tau[1]:<4.0f} no converged theory mode at this case")
+            continue
         c_, r_ = cos.get("corrected", {}), cos.get("richman", {})
         pc = lambda d, k: _pm(*d[k]) if k in d else "-"  # noqa: E731
         print(f"{e:4.2f} {len(rs):1d} {tau[0]:5.0f}+-{tau[1]:<4.0f} {ts[0]:4.0f}/{ts[1]:<4.0f} "

@@ -8,7 +8,7 @@ PY=${PY:-./run python}
 CASES=$(for e in 0.650 0.750 0.850 0.900; do for s in 1 2; do echo "$RUNS/e${e}_psipi5_s$s"; done; done)
 {
   echo "# Issue 14 question 4: DEM shape of the slow symmetric mode against the theory's slowest symmetric eigenvector"
-  echo "# (helper s6-modeshape, $(date -u +%F)). Runs: $RUNS/e0.{650,750,850,900}_psipi5_s{1,2} (Chapter 6 sweep's"
+  echo "# (helper s6-modeshape; rerun by s7-q4wall after the fix of the theory dX wall-slice weights, $(date -u +%F)). Runs: $RUNS/e0.{650,750,850,900}_psipi5_s{1,2} (Chapter 6 sweep's"
   echo "# extra cases, finished, 2850-6850 d/V). Made by benchmarks/slow_mode_shape_results.sh."
   echo
   echo "######## window t >= 200 d/V (the result)"
