@@ -150,44 +150,72 @@ def slice_temperature(sl: dict) -> np.ndarray:
 
 def load_series(rundir: Path, n_chunks: int, scene: dict, cache: dict | None = None) -> dict:
     """The time series of chunks 0..n_chunks-1, joined by timestep (samples where both files have data).
-    ``cache`` (a dict the caller keeps across calls, e.g. the runner between chunks): chunk files already read
-    are taken from it, keyed by their path, modification time and size (a rewritten chunk is read again)."""
-    parts = []
+
+    Each chunk's samples are turned into the series' quantities once (``chunk_series``: every quantity is a function
+    of its own sample) and the chunks joined by step (``_Series``: each kind of sample de-duplicated on its own
+    steps, the first chunk holding a step keeping it).  ``cache`` (a dict the caller keeps across calls, e.g. the
+    runner between chunks): the chunks' quantities are kept in it, keyed by the file's path, modification time and
+    size (a rewritten chunk is read again), and the joined series under "series": a call with more chunks appends
+    the new ones to it, so that a call costs the new chunks only, not the run's length.  The arrays returned with a
+    cache are read-only views of the series kept."""
+    d = scene["deck"]
+    A = scene["wall_area"]
+    slice_volume = A * (d["slice_hi"] - d["slice_lo"]) / d["n_slices"]
+    keys, parts = [], []
     for k in range(n_chunks):
         f = rundir / "chunks" / f"data.{k}.npz"
-        if f.exists():
-            fs = f.stat()
-            key = (str(f), fs.st_mtime_ns, fs.st_size)
-            d = cache.get(key) if cache is not None else None
-            if d is None:
-                d = dict(np.load(f))
-                if cache is not None:
-                    cache[key] = d
-        else:
-            d = parse_chunk(rundir, k, scene["deck"]["n_slices"])
-        parts.append(d)
+        raw = None if f.exists() else parse_chunk(rundir, k, d["n_slices"])   # parse_chunk writes f
+        fs = f.stat()
+        key = (str(f), fs.st_mtime_ns, fs.st_size, A, slice_volume)
+        p = cache.get(key) if cache is not None else None
+        if p is None:
+            try:
+                p = chunk_series(dict(np.load(f)) if raw is None else raw, A, slice_volume)
+            except ValueError as e:
+                raise ValueError(f"{rundir}: {e}") from None
+            if cache is not None:
+                cache[key] = p
+        keys.append(key)
+        parts.append(p)
     if not parts:
         return {}
-    ts_step = np.concatenate([p["ts_step"] for p in parts])
-    ts = np.concatenate([p["ts"] for p in parts])
-    sl_step = np.concatenate([p["sl_step"] for p in parts])
-    keys = _deck.SLICE_COLUMNS[2:]
-    missing = [k for k in keys if k not in parts[0]]
-    if missing:
-        raise ValueError(f"{rundir}: chunk data lack the slice columns {missing} (a run made before the deck wrote "
-                         f"them: remake the scene)")
-    sl = {k: np.concatenate([p[k] for p in parts]) for k in keys}
-    # de-duplicate (a chunk's first ave/chunk sample repeats the previous chunk's last one)
-    _, i_ts = np.unique(ts_step, return_index=True)
-    _, i_sl = np.unique(sl_step, return_index=True)
-    ts_step, ts = ts_step[i_ts], ts[i_ts]
-    sl_step = sl_step[i_sl]
-    sl = {k: v[i_sl] for k, v in sl.items()}
-    common, a, b = np.intersect1d(ts_step, sl_step, return_indices=True)
-    ts = ts[a]
-    sl = {k: v[b] for k, v in sl.items()}
-    dt = scene["dt"]
-    A = scene["wall_area"]
+    ser = cache.get("series") if cache is not None else None
+    if ser is not None and ser.dt == scene["dt"] and ser.keys == keys[:len(ser.keys)]:
+        try:
+            ser = ser.extend(keys[len(ser.keys):], parts[len(ser.keys):])
+        except BaseException:
+            cache.pop("series", None)        # half extended: rebuilt by the next call
+            raise
+    else:
+        ser = _Series(keys, parts, scene["dt"])
+    if cache is not None:
+        cache["series"] = ser
+    return ser.series(readonly=cache is not None)
+
+
+#: the series :func:`load_series` returns, in its order (``mop_*`` and ``vir_*`` follow when every chunk has them)
+SERIES_KEYS = ("step", "t", "T_mean", "T_flow", "T_global", "E_flow", "bot_fx", "bot_fy", "top_fx", "top_fy",
+               "tau_bottom", "tau_top", "sigma_bottom", "sigma_top", "bot_flat_fy", "top_flat_fy", "count", "ux",
+               "T_slice")
+
+
+def _ts_quantities(ts: np.ndarray, A: float) -> dict:
+    """The quantities of the fix ave/time rows ``ts`` (one per sample, columns ``TS_COLUMNS``)."""
+    col = {n: ts[:, i] for i, n in enumerate(_deck.TS_COLUMNS)}
+    # force of the flow on each wall = on its glued spheres + on its flat plane (= - force of plane on flow)
+    bfx = col["bot_glued_fx"] - col["bot_flat_fx"]
+    bfy = col["bot_glued_fy"] - col["bot_flat_fy"]
+    tfx = col["top_glued_fx"] - col["top_flat_fx"]
+    tfy = col["top_glued_fy"] - col["top_flat_fy"]
+    return {"T_flow": col["T_flow_lmp"] / SPHERE_MASS,
+            "bot_fx": bfx / A, "bot_fy": bfy / A, "top_fx": tfx / A, "top_fy": tfy / A,
+            # stresses: compression positive, shear positive when transmitted from the moving top wall
+            "tau_bottom": bfx / A, "tau_top": -tfx / A, "sigma_bottom": -bfy / A, "sigma_top": tfy / A,
+            "bot_flat_fy": -col["bot_flat_fy"] / A, "top_flat_fy": -col["top_flat_fy"] / A}
+
+
+def _slice_quantities(sl: dict, A: float) -> dict:
+    """The quantities of the fix ave/chunk samples ``sl`` (columns ``SLICE_COLUMNS[2:]``, [n_samples, n_slices])."""
     c = sl["count"]
     ntot = c.sum(axis=1)
     # local temperature per slice (granular units: <|V|^2>/3, shear variance removed), mass-weighted space average
@@ -199,49 +227,172 @@ def load_series(rundir: Path, n_chunks: int, scene: dict, cache: dict | None = N
     n1 = np.maximum(ntot, 1)
     vmean2 = sum(((c * sl[k]).sum(axis=1) / n1) ** 2 for k in ("vx", "vy", "vz"))
     T_global = ((c * sl["v2"]).sum(axis=1) / n1 - vmean2) / 3.0
-    col = {n: ts[:, i] for i, n in enumerate(_deck.TS_COLUMNS)}
-    # force of the flow on each wall = on its glued spheres + on its flat plane (= - force of plane on flow)
-    bfx = col["bot_glued_fx"] - col["bot_flat_fx"]
-    bfy = col["bot_glued_fy"] - col["bot_flat_fy"]
-    tfx = col["top_glued_fx"] - col["top_flat_fx"]
-    tfy = col["top_glued_fy"] - col["top_flat_fy"]
-    return {
-        "step": common, "t": common * dt, "T_mean": T_mean, "T_flow": col["T_flow_lmp"] / SPHERE_MASS,
-        "T_global": T_global, "E_flow": E_flow,
-        "bot_fx": bfx / A, "bot_fy": bfy / A, "top_fx": tfx / A, "top_fy": tfy / A,
-        # stresses: compression positive, shear positive when transmitted from the moving top wall
-        "tau_bottom": bfx / A, "tau_top": -tfx / A, "sigma_bottom": -bfy / A, "sigma_top": tfy / A,
-        "bot_flat_fy": -col["bot_flat_fy"] / A, "top_flat_fy": -col["top_flat_fy"] / A,
-        "count": c, "ux": np.where(c > 0, sl["vx"], 0.0), "T_slice": Ts, **_mop_series(parts, common),
-        **_virial_series(parts, common, A * (scene["deck"]["slice_hi"] - scene["deck"]["slice_lo"]) / scene["deck"]["n_slices"]),
-    }
+    return {"T_mean": T_mean, "T_global": T_global, "E_flow": E_flow, "count": c,
+            "ux": np.where(c > 0, sl["vx"], 0.0), "T_slice": Ts}
 
 
-def _virial_series(parts: list, steps: np.ndarray, slice_volume: float) -> dict:
+def _mop_quantities(p: dict) -> dict:
+    """Method-of-planes stresses per sample (sigma_yy, sigma_xy = -P_xy, kinetic + configurational) and the plane
+    heights."""
+    return {"mop_coord": p["mop_coord"], "mop_sigma_yy": p["mop_kin_yy"] + p["mop_conf_yy"],
+            "mop_sigma_xy": -(p["mop_kin_xy"] + p["mop_conf_xy"])}
+
+
+def _virial_quantities(p: dict, slice_volume: float) -> dict:
     """Slice stresses (compression positive, sigma_xy = -P_xy) from the per-atom virial sums and velocity moments,
     averaged over each sample interval: ``P_ab = (m sum v_a v_b - sum w_ab)/V`` (u_y = 0 in a steady Couette flow,
-    so no mean-flow term), or {} for a run without them."""
-    if not all("vir_step" in p for p in parts):
-        return {}
-    st = np.concatenate([p["vir_step"] for p in parts])
-    _, i = np.unique(st, return_index=True)
-    take = np.searchsorted(st[i], steps)
-    g = {k: np.concatenate([p[k] for p in parts])[i][take] for k in parts[0] if k.startswith("vir_") and k != "vir_step"}
-    return {"vir_sigma_yy": (SPHERE_MASS * g["vir_vyvy"] - g["vir_wyy"]) / slice_volume,
-            "vir_sigma_xy": -(SPHERE_MASS * g["vir_vxvy"] - g["vir_wxy"]) / slice_volume}
+    so no mean-flow term)."""
+    return {"vir_sigma_yy": (SPHERE_MASS * p["vir_vyvy"] - p["vir_wyy"]) / slice_volume,
+            "vir_sigma_xy": -(SPHERE_MASS * p["vir_vxvy"] - p["vir_wxy"]) / slice_volume}
 
 
-def _mop_series(parts: list, steps: np.ndarray) -> dict:
-    """Method-of-planes stresses at the sample steps (sigma_yy, sigma_xy = -P_xy, kinetic + configurational),
-    or {} for a run without them."""
-    if not all("mop_step" in p for p in parts):
-        return {}
-    st = np.concatenate([p["mop_step"] for p in parts])
-    _, i = np.unique(st, return_index=True)
-    take = np.searchsorted(st[i], steps)
-    g = {k: np.concatenate([p[k] for p in parts])[i][take] for k in parts[0] if k.startswith("mop_")}
-    return {"mop_y": g["mop_coord"][0], "mop_sigma_yy": g["mop_kin_yy"] + g["mop_conf_yy"],
-            "mop_sigma_xy": -(g["mop_kin_xy"] + g["mop_conf_xy"])}
+def chunk_series(d: dict, A: float, slice_volume: float) -> dict:
+    """One chunk's samples (``parse_chunk``'s arrays) turned into the quantities of :func:`load_series`, per source:
+    {"ts", "sl", "mop", "vir"} -> (steps, {name: array per sample}) (``mop``/``vir`` None when the chunk lacks
+    them).  Every quantity is a function of its own sample alone, so the series of a run is these, joined by step."""
+    missing = [k for k in _deck.SLICE_COLUMNS[2:] if k not in d]
+    if missing:
+        raise ValueError(f"chunk data lack the slice columns {missing} (a run made before the deck wrote them: "
+                         f"remake the scene)")
+    return {"ts": (d["ts_step"], _ts_quantities(d["ts"], A)),
+            "sl": (d["sl_step"], _slice_quantities({k: d[k] for k in _deck.SLICE_COLUMNS[2:]}, A)),
+            "mop": (d["mop_step"], _mop_quantities(d)) if "mop_step" in d else None,
+            "vir": (d["vir_step"], _virial_quantities(d, slice_volume)) if "vir_step" in d else None}
+
+
+class _Grow:
+    """An array growing along its first axis (capacity doubled when full): ``view()`` is its first ``n`` rows."""
+
+    def __init__(self, x: np.ndarray):
+        self.a, self.n = np.empty(x.shape, x.dtype), 0
+        self.append(x)
+
+    def append(self, x: np.ndarray):
+        need = self.n + len(x)
+        if need > len(self.a):
+            b = np.empty((max(need, 2 * len(self.a)),) + self.a.shape[1:], self.a.dtype)
+            b[:self.n] = self.a[:self.n]
+            self.a = b
+        self.a[self.n:need] = x
+        self.n = need
+
+    def view(self, readonly: bool = True) -> np.ndarray:
+        v = self.a[:self.n]
+        if readonly:
+            v.flags.writeable = False
+        return v
+
+
+class _Source:
+    """The samples of one kind (ts, slices, mop, virial) of a run: its steps, sorted and each once (the first
+    chunk holding a step keeps its sample: a chunk's first ave/chunk sample repeats the previous chunk's last
+    one), and the quantities per step."""
+
+    def __init__(self, steps: np.ndarray, q: dict):
+        self.steps, self.q = _Grow(steps), {k: _Grow(v) for k, v in q.items()}
+
+    @classmethod
+    def of(cls, parts: list) -> "_Source":
+        """From the chunks' (steps, quantities) in chunk order (np.unique: sorted, first occurrence kept)."""
+        steps, i = np.unique(np.concatenate([p[0] for p in parts]), return_index=True)
+        return cls(steps, {k: np.concatenate([p[1][k] for p in parts])[i] for k in parts[0][1]})
+
+    def new_rows(self, steps: np.ndarray):
+        """Indices into a later chunk's ``steps`` of the samples it adds (first occurrence, sorted), or None when
+        it holds a step before the last one held that is not held yet (it would not append)."""
+        u, i = np.unique(steps, return_index=True)
+        S = self.steps.view()
+        if not len(S):
+            return i
+        old = u <= S[-1]
+        if old.any():
+            j = np.searchsorted(S, u[old])
+            if not np.array_equal(S[j], u[old]):   # j <= len(S) - 1 here (u[old] <= S[-1])
+                return None
+        return i[~old]
+
+    def append(self, steps: np.ndarray, q: dict, rows: np.ndarray):
+        self.steps.append(steps[rows])
+        for k, g in self.q.items():
+            g.append(q[k][rows])
+
+
+class _Series:
+    """The joined series of chunks 0..n-1, grown chunk by chunk: the output of :func:`load_series` is a view of it.
+
+    Each source is de-duplicated on its own steps; the series holds the steps both the ts and the slice samples
+    have (np.intersect1d), the mop and virial samples taken at those steps (np.searchsorted: the first one at or
+    after).  Steps only grow from chunk to chunk, so a new chunk adds rows after the last one: the steps joined
+    already are those up to the smaller of the two sources' last steps (``self.joined``); a chunk that does not
+    append (a step before a source's last one, not held yet) rebuilds the whole from the chunks' quantities."""
+
+    def __init__(self, keys: list, parts: list, dt: float):
+        self.keys, self.parts, self.dt = list(keys), list(parts), dt
+        self.src = {"ts": _Source.of([p["ts"] for p in parts]), "sl": _Source.of([p["sl"] for p in parts])}
+        for k in ("mop", "vir"):      # only when every chunk has them
+            if all(p[k] is not None for p in parts):
+                self.src[k] = _Source.of([p[k] for p in parts])
+        self.out, self.joined = None, None
+        self._join()
+
+    def extend(self, keys: list, parts: list) -> "_Series":
+        """This series with the later chunks ``parts`` (file keys ``keys``) appended, one by one (or rebuilt when
+        one does not append: see the class)."""
+        out = self
+        for key, p in zip(keys, parts):
+            out = out._extend_one(key, p)
+        return out
+
+    def _extend_one(self, key, p: dict) -> "_Series":
+        rows = {}
+        for name, src in self.src.items():
+            if p[name] is None:          # mop / virial: kept only while every chunk has them
+                continue
+            rows[name] = src.new_rows(p[name][0])
+            if rows[name] is None:
+                return _Series(self.keys + [key], self.parts + [p], self.dt)
+        for name in list(self.src):
+            if name in rows:
+                self.src[name].append(*p[name], rows[name])
+            else:
+                del self.src[name]
+        self.keys.append(key)
+        self.parts.append(p)
+        self._join()
+        return self
+
+    def _join(self):
+        ts, sl = self.src["ts"].steps.view(), self.src["sl"].steps.view()
+        a0 = 0 if self.joined is None else int(np.searchsorted(ts, self.joined, "right"))
+        b0 = 0 if self.joined is None else int(np.searchsorted(sl, self.joined, "right"))
+        common, a, b = np.intersect1d(ts[a0:], sl[b0:], return_indices=True)
+        a, b = a + a0, b + b0
+        new = {"step": common, "t": common * self.dt}
+        new.update({k: g.view()[a] for k, g in self.src["ts"].q.items()})
+        new.update({k: g.view()[b] for k, g in self.src["sl"].q.items()})
+        for name in ("mop", "vir"):
+            if name in self.src:
+                take = np.searchsorted(self.src[name].steps.view(), common)
+                new.update({k: g.view()[take] for k, g in self.src[name].q.items()})
+        if self.out is None:
+            self.out = {k: _Grow(v) for k, v in new.items()}
+        else:
+            for k in list(self.out):
+                if k in new:
+                    self.out[k].append(new[k])
+                else:
+                    del self.out[k]
+        if len(ts) and len(sl):
+            self.joined = min(ts[-1], sl[-1])
+
+    def series(self, readonly: bool = True) -> dict:
+        v = {k: g.view(readonly) for k, g in self.out.items()}
+        s = {k: v[k] for k in SERIES_KEYS}
+        if "mop_coord" in v:
+            s.update(mop_y=v["mop_coord"][0], mop_sigma_yy=v["mop_sigma_yy"], mop_sigma_xy=v["mop_sigma_xy"])
+        if "vir_sigma_yy" in v:
+            s.update(vir_sigma_yy=v["vir_sigma_yy"], vir_sigma_xy=v["vir_sigma_xy"])
+        return s
 
 
 def production_profile(s: dict, scene: dict, t0: float) -> dict:
@@ -336,7 +487,8 @@ class Runner:
         # (as scene.auto_chunk_time does for the scene's own window; the criterion is tested after every chunk)
         sample = int(self.scene["deck"]["sample_every"])
         self.chunk_steps = int(self.scene["deck"]["chunk_steps"])
-        self._chunk_cache: dict = {}     # chunk files read by load_series during this run (not re-read per chunk)
+        self._chunk_cache: dict = {}     # the chunks' series kept by load_series during this run (each read once)
+        self._ts_written: dict = {}      # what write_timeseries wrote last (a chunk appends its rows to the file)
         if self.scene["params"].get("chunk_time") is None:
             quarter = int(0.25 * float(p["steady_window"]) / self.scene["dt"] / sample) * sample
             self.chunk_steps = max(sample, min(self.chunk_steps, quarter))
@@ -419,7 +571,8 @@ class Runner:
             self._account(st, info)
             s = load_series(self.dir, len(st["chunks"]), self.scene, cache=self._chunk_cache)
             msg, remaining = self._after_transient_chunk(st, s) if phase_ran == "transient" else ("", None)
-            write_timeseries(self.dir / "timeseries.csv", s, st["production"]["t0"] if "production" in st else None)
+            write_timeseries(self.dir / "timeseries.csv", s, st["production"]["t0"] if "production" in st else None,
+                             state=self._ts_written)
             r1 = resource.getrusage(resource.RUSAGE_SELF)
             st["runner_cpu_seconds"] = st.get("runner_cpu_seconds", 0.0) + (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
             self._log_chunk(st, info, phase_ran, s, msg, remaining)
@@ -461,7 +614,7 @@ class Runner:
         st["restart_overhead"] = 1.0 - loop / (st["wall_seconds"] + st.get("runner_cpu_seconds", 0.0))
 
     def _end_transient_at_t_max(self, st):
-        s = load_series(self.dir, len(st["chunks"]), self.scene) if st["chunks"] else None
+        s = load_series(self.dir, len(st["chunks"]), self.scene, cache=self._chunk_cache) if st["chunks"] else None
         last = st.get("last_criterion") or {}
         status = "not_steady"
         if not self.p.get("steady_check", True):   # fixed-length protocol: report the criterion at its end
@@ -573,9 +726,9 @@ class Runner:
 
     def _finish(self, st):
         sc = self.scene
-        s = load_series(self.dir, len(st["chunks"]), sc)
+        s = load_series(self.dir, len(st["chunks"]), sc, cache=self._chunk_cache)
         t0 = st["production"]["t0"]
-        write_timeseries(self.dir / "timeseries.csv", s, t0)
+        write_timeseries(self.dir / "timeseries.csv", s, t0)     # the product: one atomic rewrite
         prof = production_profile(s, sc, t0)
         sel = s["t"] > t0 + 1e-12
         vir = mop_profile(s, sel, source="vir")

@@ -241,25 +241,26 @@ def test_kill_and_resume_gives_the_same_result(runs, tmp_path):
 
 @pytest.mark.lammps
 def test_series_cache_reads_each_chunk_file_once(runs):
-    """The runner keeps the chunk files it has read (load_series cache): the same series as a fresh read, each
-    file read once, a rewritten file read again. (The kill-and-resume test above checks the cached run's
+    """The runner keeps the chunks it has read (load_series cache: each chunk's quantities, and the joined series):
+    the same series as a fresh read, each file read once, a rewritten file read again. (The kill-and-resume test above checks the cached run's
     timeseries.csv byte for byte against a resumed one.)"""
     d = runs["linear"]["dir"]
     sc = json.loads((d / "scene.json").read_text())
     n = len(runs["linear"]["state"]["chunks"])
     cache = {}
+    files = lambda: sum(isinstance(k, tuple) for k in cache)  # noqa: E731  (the joined series is under "series")
     a = runner.load_series(d, n, sc, cache=cache)
-    assert len(cache) == n
+    assert files() == n
     b = runner.load_series(d, n, sc)
     for k, v in b.items():
         if isinstance(v, np.ndarray):
             np.testing.assert_array_equal(a[k], v)
     runner.load_series(d, n, sc, cache=cache)
-    assert len(cache) == n
+    assert files() == n
     f = d / "chunks" / "data.0.npz"
     os.utime(f, ns=(f.stat().st_atime_ns, f.stat().st_mtime_ns + 1000))
     runner.load_series(d, n, sc, cache=cache)
-    assert len(cache) == n + 1
+    assert files() == n + 1
 
 
 def test_lammps_failure_raises_with_log_path(tmp_path):
