@@ -164,8 +164,11 @@ def load_series(rundir: Path, n_chunks: int, scene: dict, cache: dict | None = N
     keys, parts = [], []
     for k in range(n_chunks):
         f = rundir / "chunks" / f"data.{k}.npz"
-        raw = None if f.exists() else parse_chunk(rundir, k, d["n_slices"])   # parse_chunk writes f
-        fs = f.stat()
+        try:
+            fs, raw = f.stat(), None
+        except FileNotFoundError:
+            raw = parse_chunk(rundir, k, d["n_slices"])     # it writes f
+            fs = f.stat()
         key = (str(f), fs.st_mtime_ns, fs.st_size, A, slice_volume)
         p = cache.get(key) if cache is not None else None
         if p is None:

@@ -118,12 +118,18 @@ def test_series_and_appended_timeseries_equal_full_recomputation(series_run):
     assert np.array_equal(cols["production"] == 1, cols["step"] > st["production"]["step0"]) and cols["production"].sum() > 10
 
 
-def test_series_has_every_source_and_equals_reference_without_cache(series_run):
+def test_series_has_every_source_and_equals_reference_without_cache(series_run, tmp_path):
     d, sc, n = series_run["dir"], series_run["scene"], len(series_run["state"]["chunks"])
     s = runner.load_series(d, n, sc)
     assert {"mop_y", "mop_sigma_yy", "vir_sigma_yy"} <= set(s)
     _same(load_series_reference(d, n, sc), s, "no cache")
     assert s["t"].flags.writeable                      # without a cache: the caller's own arrays
+    c = tmp_path / "copy"                              # a chunk not parsed yet: read from LAMMPS's files
+    shutil.copytree(d / "chunks", c / "chunks")
+    (c / "chunks" / "data.3.npz").unlink()
+    s = runner.load_series(c, n, sc, cache={})
+    assert (c / "chunks" / "data.3.npz").exists()
+    _same(load_series_reference(d, n, sc), s, "chunk 3 parsed")
 
 
 def test_series_cache_rebuilds_on_rewritten_or_out_of_order_chunks(series_run, tmp_path):
