@@ -57,6 +57,7 @@ with the numbers; the runner puts it into ``run.json``'s ``reason``.
 from __future__ import annotations
 
 import numpy as np
+import scipy.fft as _fft
 
 from .formats import SPHERE_MASS, SPHERE_VOLUME
 
@@ -86,8 +87,11 @@ def autocorr_time(x: np.ndarray, dt: float) -> float:
         return float(dt)
     x = x[:, keep] / np.sqrt(var[keep])
     n = len(x)
-    f = np.fft.rfft(x, n=2 * n, axis=0)
-    acf = np.fft.irfft(f * np.conj(f), axis=0)[:n].mean(axis=1) / n
+    # zero padding to >= 2n makes the circular correlation the linear one; any longer padding gives the same acf
+    # (to rounding), so the FFT length is the next fast one: 2n itself can be a large prime times 2 (up to 8x slower)
+    m = _fft.next_fast_len(2 * n, real=True)
+    f = np.fft.rfft(x, n=m, axis=0)
+    acf = np.fft.irfft(f * np.conj(f), n=m, axis=0)[:n].mean(axis=1) / n
     acf = acf / acf[0]
     neg = np.nonzero(acf[1:] <= 0)[0]
     k = neg[0] + 1 if len(neg) else n
