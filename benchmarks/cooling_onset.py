@@ -218,7 +218,9 @@ def haff_rates(t, T, frac: float = 0.5) -> dict:
     ln t.  For T ~ t^-a the persistence p = r_late/r_early is 2^(a/2 - 1): 1 for Haff's a = 2, above 1 for a steeper
     decay (often an approach still under way), and it falls towards 0 once the windows lie beyond an approach to a
     floor (only resolved when the approach time is below ~t_end/8).  Errors: lammps_inputs.steady.fit_line
-    (residuals, autocorrelation), p's propagated from both.  Verdicts: not_decaying (late r - 2 err <= 0);
+    (residuals, autocorrelation), p's propagated from both.  Verdicts: unresolved (late r - 2 err <= 0, but its
+    2-error band also holds a resolved early rate: the late window cannot tell a floor from the decay going on;
+    undetermined); not_decaying (late r - 2 err <= 0);
     fluctuating (T rose over the early window, r_early + 2 err < 0, then fell: undetermined); levelling (the early
     rate resolved and the late one below half of it by 2 errors of the difference); else power_law_decay (no floor
     reached within the run)."""
@@ -234,11 +236,14 @@ def haff_rates(t, T, frac: float = 0.5) -> dict:
     out["persistence"] = p
     out["persistence_err"] = abs(p) * float(np.hypot(out["late_err"] / out["late"], out["early_err"] / out["early"]))
     halved = out["late"] - 0.5 * out["early"] + 2.0 * float(np.hypot(out["late_err"], 0.5 * out["early_err"])) < 0.0
-    if out["late"] - 2.0 * out["late_err"] <= 0.0:
+    early_resolved = out["early"] - 2.0 * out["early_err"] > 0.0
+    if out["late"] - 2.0 * out["late_err"] <= 0.0 and early_resolved and out["late"] + 2.0 * out["late_err"] >= out["early"]:
+        out["verdict"] = "unresolved"            # the late rate's noise spans both 0 and the early rate
+    elif out["late"] - 2.0 * out["late_err"] <= 0.0:
         out["verdict"] = "not_decaying"          # no resolved rise of T^-1/2 over the late window
     elif out["early"] + 2.0 * out["early_err"] < 0.0:
         out["verdict"] = "fluctuating"           # T rose before it fell: undetermined
-    elif out["early"] - 2.0 * out["early_err"] > 0.0 and halved:
+    elif early_resolved and halved:
         out["verdict"] = "levelling"             # the rate more than halves within a doubling of t: a floor ahead
     else:
         out["verdict"] = "power_law_decay"       # the rate persists: no floor within the run
@@ -291,7 +296,7 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
     print(f"# Haff-rate persistence per run: r = d(T_mean^-1/2)/dt (1/d) over [{frac:g} t_end, t_end] (late) and "
           f"[{frac * frac:g} t_end, {frac:g} t_end] (early); p = late/early (T ~ t^-a: p = 2^(a/2-1), 1 for Haff's a = 2, > 1 steeper, "
           f"e.g. an approach under way; -> 0: levelling); r_H = uniform-gas Haff rate at the scene's e, nu_bar (lammps_inputs.steady."
-          f"haff_rate_theory); verdict: not_decaying (late r - 2 err <= 0), fluctuating (early r + 2 err < 0: T rose, then fell; "
+          f"haff_rate_theory); verdict: unresolved (late r - 2 err <= 0, but late r + 2 err >= a resolved early r: undetermined, 'mixed' in the bracket), not_decaying (late r - 2 err <= 0), fluctuating (early r + 2 err < 0: T rose, then fell; "
           f"undetermined, 'mixed' in the bracket), levelling (early r resolved, late r below half of it by 2 errors), "
           f"power_law_decay (no floor within the run); slope: haff_check's log-log slope of T_mean over the late window; P/D of haff_check over the late window; T_th: the corrected-wall theory's steady gap-mean T at the scene's e, psi, nu_bar, H (theory_T_mean); load average {os.getloadavg()[0]:.1f}")
     print(f"{'run':30s} {'e':>5s} {'init':>7s} {'t_end':>6s} {'T_late (8 blocks)':>19s} {'r_early':>17s} {'r_late':>17s} "
@@ -315,7 +320,7 @@ def print_rates(runs, frac: float, plot: Path | None = None) -> None:
               f"{r['persistence']:5.2f}+-{r['persistence_err']:5.2f} {r['late'] / rH:10.2e} "
               f"{h['wall_power_fraction']:5.2f}+-{h['wall_power_fraction_err']:5.2f} {u1[m].mean():6.3f} "
               f"{T_th[key_th]:9.3e} {h['slope']:6.2f}+-{h['slope_err']:4.2f} {r['verdict']}")
-        dec = None if r["verdict"] == "fluctuating" else r["verdict"] == "power_law_decay"   # None: undetermined
+        dec = None if r["verdict"] in ("fluctuating", "unresolved") else r["verdict"] == "power_law_decay"   # None: undetermined
         rows.append(dict(e=float(sc["e"]), psi=round(float(sc["psi"]), 4), init=str(sc["init"]), t=t, T=T,
                          late=r["late"], late_err=r["late_err"], decaying=dec,
                          tag=name.rsplit("_", 1)[-1] if name.rsplit("_", 1)[-1].startswith("s") else ""))

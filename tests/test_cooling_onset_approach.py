@@ -112,6 +112,14 @@ def test_haff_rates_tell_a_power_law_from_a_floor():
     assert haff_rates(t, bump)["verdict"] == "fluctuating"
     with pytest.raises(ValueError, match="need >= 20"):
         haff_rates(t[:30], haff[:30])
+    # Haff's decay going on under slow bursts (factor ~e^+-1, ~1000 d/V long) in the late window: its rate's 2-error band
+    # holds both 0 and the early rate, so the late window cannot call it a floor ('unresolved', not 'not_decaying')
+    for seed in range(6):
+        g = np.random.default_rng(10 + seed)
+        w = np.convolve(g.normal(size=t.size), np.ones(2000) / np.sqrt(2000), mode="same")
+        bursts = (T0 / (1.0 + r * t * T0 ** 0.5) ** 2 * np.exp(np.where(t > 10000.0, w, 0.0))
+                  * (1.0 + g.normal(0.0, 0.2, t.size)))
+        assert haff_rates(t, bursts)["verdict"] in ("unresolved", "power_law_decay")
 
 
 def test_onset_bracket_spans_an_e_whose_seeds_disagree():
