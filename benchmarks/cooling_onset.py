@@ -2,6 +2,8 @@
 
     ./run python benchmarks/cooling_onset.py RUN_DIR [RUN_DIR ...] [--window 500] [--theory]
     ./run python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.35 [--T 2000]  # make + run
+    ./run python benchmarks/cooling_onset.py --run OUT_DIR --case CASE_JSON --e 0.15 --T 1e4 --init state \
+        --from SOURCE_RUN_DIR [--chunk K]      # continuation of SOURCE's state (chunk K, default its last) at e
 
     ./run python benchmarks/cooling_onset.py --stability --psi 1.0472 --nu-bar 0.44 --es 0.2 0.35 0.5 0.6
     ./run python benchmarks/cooling_onset.py --approach RUN_DIR --target-u1 0.468 --target-T 2.68e-6 \
@@ -22,7 +24,10 @@ linearized time-dependent equations (theory.stability.growth_rate: two grids, Ri
 ``--run``: a linear start of the sweep case ``CASE_JSON`` (a workflow case.json: the thesis scene, its nu_bar, box,
 fr_tol, k_n/sigma floor, theory wall; k_n chosen from that theory's profile as in the sweep) at restitution ``--e``,
 fixed length ``--T`` d/V, no steady test, chunks of 50 d/V (resumable: rerun the same command); the same run control
-as benchmarks/dem_protocol.py's cases.
+as benchmarks/dem_protocol.py's cases.  ``--init state --from RUN_DIR [--chunk K]``: a continuation (scene init
+"state", lammps_inputs.scene): the new run starts at t = 0 from every atom's position and velocity at the end of the
+source's chunk K (default its last completed one), in the source's geometry (the case's must be the same), with the
+source's k_n and the new e; for the e where the theory has no steady solution to start from (pi/3 below e ~ 0.19).
 
 RUN_DIR: a lammps_inputs run folder (the sweep's e = 0.2, 0.5, 0.6 cases, theory start; benchmarks/dem_protocol.py's
 linear starts).  From the runner's series (lammps_inputs.runner.load_series) in consecutive windows of ``--window``
@@ -271,7 +276,7 @@ def plot_rates(rows: list[dict], out: Path, bin_width: float = 250.0) -> None:
     a.set_yscale("log")
     a.set_ylabel(r"$(T_{mean}/V^2)^{-1/2}$ (log scale: flat at a floor, rising without one)")
     a.legend(fontsize=6, ncol=2)
-    mk = {"linear": "o", "theory": "s"}
+    mk = {"linear": "o", "theory": "s", "state": "^"}
     for (psi, init) in sorted({(r["psi"], r["init"]) for r in rows}):
         v = [r for r in rows if (r["psi"], r["init"]) == (psi, init)]
         b.errorbar([r["e"] for r in v], [r["late"] for r in v], yerr=[2 * r["late_err"] for r in v], fmt=mk[init],
@@ -491,8 +496,10 @@ def theory_slip(e: float, psi: float, nu_bar: float, H: float) -> dict:
     return out
 
 
-def run_start(out: Path, case_json: Path, e: float, T: float, init: str = "linear") -> dict:
-    """Make (once) and run the ``init`` start (linear, or the theory profile of the case's theory_wall) of ``--run``."""
+def run_start(out: Path, case_json: Path, e: float, T: float, init: str = "linear", state_from: Path | None = None,
+              state_chunk: int | None = None) -> dict:
+    """Make (once) and run the ``init`` start (linear, the theory profile of the case's theory_wall, or the state of
+    the run ``state_from`` at its chunk ``state_chunk``, default its last, with the source's k_n) of ``--run``."""
     from lammps_inputs import runner, scene
 
     if not (out / "scene.json").exists():
@@ -501,6 +508,8 @@ def run_start(out: Path, case_json: Path, e: float, T: float, init: str = "linea
                                "kn_over_sigma_min", "nc", "theory_wall")}
         p.update(e=e, init=init, t_max=T, t_production=10.0, steady_window=100.0, steady_check=False,
                  production_samples=2, chunk_time=50.0)
+        if init == "state":
+            p.update(state_from=None if state_from is None else str(state_from), state_chunk=state_chunk)
         scene.make_scene(p, out)
     with open(out / "runner.log", "a") as logf:
         st = runner.run(out, log=lambda m: (logf.write(m + "\n"), logf.flush()))
@@ -541,8 +550,12 @@ def main(argv=None):
     ap.add_argument("--case", type=Path, help="--run: the workflow case.json whose scene is run")
     ap.add_argument("--e", type=float, help="--run: restitution")
     ap.add_argument("--T", type=float, default=2000.0, help="--run: run length (d/V)")
-    ap.add_argument("--init", default="linear", choices=("linear", "theory"),
-                    help="--run: initial state (theory: the case's theory_wall profile, as the sweep starts)")
+    ap.add_argument("--init", default="linear", choices=("linear", "theory", "state"),
+                    help="--run: initial state (theory: the case's theory_wall profile, as the sweep starts; state: the "
+                         "final state of the run --from, a continuation to the new --e)")
+    ap.add_argument("--from", dest="state_from", type=Path,
+                    help="--run --init state: the source run folder (its geometry must be the case's)")
+    ap.add_argument("--chunk", type=int, help="--run --init state: the source's chunk K (restart/rst.K; default its last)")
     ap.add_argument("--stability", action="store_true", help="the theory's slip and linear stability per e")
     ap.add_argument("--psi", type=float, default=math.pi / 3)
     ap.add_argument("--nu-bar", type=float, default=0.44)
@@ -576,7 +589,9 @@ def main(argv=None):
     if a.run:
         if a.case is None or a.e is None:
             ap.error("--run needs --case CASE_JSON and --e")
-        run_start(a.run, a.case, a.e, a.T, a.init)
+        if (a.init == "state") != (a.state_from is not None) or (a.chunk is not None and a.init != "state"):
+            ap.error("--init state needs --from RUN_DIR (and only it takes --from / --chunk)")
+        run_start(a.run, a.case, a.e, a.T, a.init, a.state_from, a.chunk)
         return
     if a.rates:
         if not 0.0 < a.frac < 1.0:

@@ -47,11 +47,12 @@ MOP_COLUMNS = ["row", "coord", "kin_xy", "kin_yy", "kin_zy", "conf_xy", "conf_yy
 VIRIAL_COLUMNS = ["chunk", "coord", "count", "wyy", "wxy", "vxvy", "vyvy"]
 
 
-def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> dict:
+def write_data(path, geom, glued_density: float, top_velocity: float = 1.0, omega_flow=None) -> dict:
     """Write ``data.couette`` (atom_style sphere: id type diameter density x y z; plus Velocities).
 
-    Flowing spheres get density 1 (mass pi/6) and the geometry's initial velocities; glued spheres get
-    ``glued_density`` and the velocity of their wall.  Returns counts and the id ranges per type.
+    Flowing spheres get density 1 (mass pi/6) and the geometry's initial velocities (angular velocities
+    ``omega_flow``, default 0); glued spheres get ``glued_density`` and the velocity of their wall.  Returns counts
+    and the id ranges per type.
     """
     pf = np.asarray(geom.pos_flow, dtype=float).reshape(-1, 3)
     vf = np.asarray(geom.vel_flow, dtype=float).reshape(-1, 3)
@@ -69,6 +70,9 @@ def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> d
     vel[: len(pf)] = vf
     vel[types == TYPE_TOP, 0] = top_velocity
     ids = np.arange(1, n + 1)
+    om = np.zeros((n, 3))
+    if omega_flow is not None:
+        om[: len(pf)] = np.asarray(omega_flow, dtype=float).reshape(-1, 3)
     lines = [f"LAMMPS data file: granular Couette scene (lammps_inputs.deck), {len(pf)} flowing + "
              f"{len(pb)} bottom glued + {len(pt)} top glued spheres", "",
              f"{n} atoms", "3 atom types", "",
@@ -77,7 +81,8 @@ def write_data(path, geom, glued_density: float, top_velocity: float = 1.0) -> d
     body = np.column_stack([ids, types, np.ones(n), dens, pos])
     lines += [f"{int(r[0])} {int(r[1])} 1 {r[3]:.17g} {r[4]:.17g} {r[5]:.17g} {r[6]:.17g}" for r in body]
     lines += ["", "Velocities", ""]
-    lines += [f"{i} {v[0]:.17g} {v[1]:.17g} {v[2]:.17g} 0 0 0" for i, v in zip(ids, vel)]
+    lines += [f"{i} {v[0]:.17g} {v[1]:.17g} {v[2]:.17g} {w[0]:.17g} {w[1]:.17g} {w[2]:.17g}"
+              for i, v, w in zip(ids, vel, om)]
     Path(path).write_text("\n".join(lines) + "\n")
     return {"n_atoms": int(n), "n_flow": int(len(pf)), "n_bottom": int(len(pb)), "n_top": int(len(pt)),
             "ids_flow": [1, int(len(pf))], "ids_bottom": [int(len(pf)) + 1, int(len(pf) + len(pb))],

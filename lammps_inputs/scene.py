@@ -11,11 +11,26 @@ the key and its allowed range), then
    floor ``k_n/sigma >= kn_over_sigma_min``.  If the theory does not converge, the contact model's floor
    is used and scene.json says so (``stiffness.note``);
 3. writes ``data.couette``, ``in.couette`` (plain LAMMPS, runnable by hand) and ``scene.json``.
+
+``init = "state"`` (a continuation, e.g. to a neighbouring e where the theory has no steady solution to start
+from): the new scene is the final state of another run, ``state_from`` (a run folder), at its chunk
+``state_chunk`` (default: its last completed chunk with a restart).  ``source_state`` reads ``restart/rst.K`` with
+the wheel's LAMMPS (``read_restart`` in-process, no time step) and takes every atom's position (wrapped into the
+box), velocity and angular velocity; the geometry (box, glued spheres, N, nu_bar) is the source's, and the keys
+defining it (``STATE_MATCH_KEYS`` and N / nu_bar) must equal the source's (ValueError naming the key otherwise).
+The top glued spheres are where the source's ``fix move`` had taken them, moving at V: the new run's ``fix move``
+starts from there, so the wall motion is continuous.  The new run's clock starts at t = 0.  Allowed to differ: e,
+k_n, nc and the run-control keys.  Stiffness: the source's k_n unless ``kn`` is given (the source's overlaps are
+in equilibrium with it, and the stiffness rule needs the theory's profile, which need not exist at the new e);
+dt = t_c/nc of the new e.  scene.json's ``state_source`` records the source (folder, chunk, step, time, e, k_n).
 """
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import numbers
+import re
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +38,7 @@ import numpy as np
 from theory.io import write_json_atomic
 
 from . import deck as _deck
-from .formats import SPHERE_DIAMETER, SPHERE_MASS, TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
+from .formats import SPHERE_DIAMETER, SPHERE_MASS, SPHERE_VOLUME, TOP_WALL_VELOCITY, TYPE_BOTTOM, TYPE_FLOW, TYPE_TOP
 
 PI = math.pi
 
@@ -37,8 +52,12 @@ SCENE_KEYS = {
     "nu_bar": (None, "mean concentration, 0 < nu_bar <= 0.6 (exactly one of nu_bar and N)"),
     "N": (None, "number of flowing spheres, integer >= 1 (exactly one of nu_bar and N)"),
     "wall": ("hex", "'hex' or 'disordered'"),
-    "init": ("rest", "'rest', 'linear' or 'theory'"),
+    "init": ("rest", "'rest', 'linear', 'theory' or 'state' (the final state of another run, see state_from)"),
     "seed": (1, "integer >= 1"),
+    "state_from": (None, "init = 'state' only (required there): the source run folder (its scene.json and "
+                         "restart/rst.K), a path"),
+    "state_chunk": (None, "init = 'state' only: the source's chunk K whose restart/rst.K is the start, integer >= 0, "
+                          "or null (the source's last completed chunk)"),
 }
 DEM_KEYS = {
     "kn": (None, "normal stiffness > 0, or null (chosen from fr_tol and kn_over_sigma_min)"),
@@ -120,7 +139,18 @@ def validate_params(params: dict) -> dict:
     out["nu_bar"] = _num(p, "nu_bar", 0.0, 0.6, lo_open=True, allow_none=True)
     out["N"] = _num(p, "N", 1, integer=True, allow_none=True)
     out["wall"] = _choice(p, "wall", ("hex", "disordered"))
-    out["init"] = _choice(p, "init", ("rest", "linear", "theory"))
+    out["init"] = _choice(p, "init", ("rest", "linear", "theory", "state"))
+    if out["init"] == "state":
+        if not isinstance(p["state_from"], (str, Path)) or not str(p["state_from"]).strip():
+            raise ValueError(f"parameter 'state_from' = {p['state_from']!r} is required with init = 'state' "
+                             f"({SCENE_KEYS['state_from'][1]})")
+        out["state_from"] = str(p["state_from"])
+        out["state_chunk"] = _num(p, "state_chunk", 0, integer=True, allow_none=True)
+    else:
+        for k in ("state_from", "state_chunk"):
+            if p[k] is not None:
+                raise ValueError(f"parameter {k!r} = {p[k]!r} is only allowed with init = 'state' (got init = "
+                                 f"{out['init']!r}; {SCENE_KEYS[k][1]})")
     out["seed"] = _num(p, "seed", 1, 2**31 - 1, integer=True)
     out["kn"] = _num(p, "kn", 0.0, lo_open=True, allow_none=True)
     out["fr_tol"] = _num(p, "fr_tol", 0.0, 0.5, lo_open=True)
@@ -211,6 +241,10 @@ def make_scene(params: dict, outdir) -> dict:
     from .geometry import build_geometry
 
     outdir = Path(outdir)
+    if p["init"] == "state":
+        src = source_state(p)                      # every check before anything is written
+        outdir.mkdir(parents=True, exist_ok=True)
+        return _make_state_scene(p, src, outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     notes: list[str] = []
     gkw = dict(psi=p["psi"], H=p["H"], Lx=p["Lx"], Lz=p["Lz"], nu_bar=p["nu_bar"], N=p["N"], wall=p["wall"],
@@ -230,6 +264,172 @@ def make_scene(params: dict, outdir) -> dict:
         _note_unreachable_rest(geom, p["H"], notes)
     deck, counts, flat = _write_deck(p, geom, contact, nu_bar, outdir)
     scene = _scene_record(p, geom, contact, stiff, deck, counts, flat, nu_bar, notes)
+    write_json_atomic(outdir / "scene.json", scene, sort_keys=True, nonfinite_to_null=True)
+    return scene
+
+
+# ----------------------------------------------------------------------------------------------
+# init = "state": the continuation of another run's final state
+# ----------------------------------------------------------------------------------------------
+#: parameters that define the geometry: with init = "state" they must equal the source's (nu_bar / N: the same N)
+STATE_MATCH_KEYS = ("psi", "H", "Lx", "Lz", "wall", "seed")
+_ARRAY_FIELDS = ("pos_flow", "vel_flow", "pos_bottom", "pos_top", "notes")
+_RESTART_RE = re.compile(r"^rst\.(\d+)$")
+
+
+def _mismatch(key, value, src_value, src_dir) -> ValueError:
+    return ValueError(f"parameter {key!r} = {value!r} differs from the source run's {src_value!r} ({src_dir}/scene.json): "
+                      f"init = 'state' keeps the source's geometry, so {', '.join(STATE_MATCH_KEYS)} and N (or a "
+                      f"nu_bar giving the source's N) must match; allowed to differ: e, kn, nc and the run-control / "
+                      f"contact keys")
+
+
+def source_chunks(src_dir: Path) -> list[int]:
+    """Completed chunks of a run folder that have their restart: the chunks in state.json (the runner's record of
+    finished chunks) with ``restart/rst.K`` present; without state.json, every ``restart/rst.K``."""
+    have = sorted(int(m.group(1)) for f in (src_dir / "restart").glob("rst.*") if (m := _RESTART_RE.match(f.name)))
+    stf = src_dir / "state.json"
+    if not stf.is_file():
+        return have
+    done = {int(c["k"]) for c in json.loads(stf.read_text()).get("chunks", [])}
+    return [k for k in have if k in done]
+
+
+def read_restart_atoms(path) -> dict:
+    """Atoms of a LAMMPS restart file, sorted by id (in-process LAMMPS of the wheel: ``read_restart`` only, no run):
+    id, type, x, v, omega, radius, rmass, and the restart's step, time and box."""
+    from . import engine
+
+    lmp = engine.lammps()
+    try:
+        lmp.command(f'read_restart "{Path(path)}"')
+        o = np.argsort(np.asarray(lmp.numpy.extract_atom("id")))
+        out = {k: np.array(lmp.numpy.extract_atom(k))[o] for k in ("id", "type", "x", "v", "omega", "radius", "rmass")}
+        lo, hi = lmp.extract_box()[:2]
+        out.update(step=int(lmp.extract_global("ntimestep")), time=float(lmp.get_thermo("time")),
+                   dt=float(lmp.extract_global("dt")), box_lo=np.asarray(lo, float), box_hi=np.asarray(hi, float))
+    finally:
+        lmp.close()
+    return out
+
+
+def _check_state_match(p: dict, ssc: dict, src_dir: Path) -> None:
+    """ValueError naming the first geometry key of ``p`` that differs from the source scene ``ssc``."""
+    sp, gd = ssc.get("params", {}), ssc.get("geometry", {})
+    for k in STATE_MATCH_KEYS:
+        a, b = p[k], sp.get(k)
+        same = (a == b) if isinstance(a, str) or k == "seed" else (
+            b is not None and math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12))
+        if not same:
+            raise _mismatch(k, a, b, src_dir)
+    n_src = int(ssc["N"])
+    if p["N"] is not None and p["N"] != n_src:
+        raise _mismatch("N", p["N"], n_src, src_dir)
+    if p["nu_bar"] is not None:
+        n_req = int(round(p["nu_bar"] * float(gd["accessible_volume"]) / SPHERE_VOLUME))
+        if n_req != n_src:
+            raise ValueError(f"parameter 'nu_bar' = {p['nu_bar']!r} gives N = {n_req} in the source's accessible "
+                             f"volume {float(gd['accessible_volume']):.6g}, but the source run ({src_dir}) has N = "
+                             f"{n_src} (nu_bar {float(ssc['nu_bar']):.6g}): init = 'state' keeps the source's N")
+
+
+def _state_chunk(p: dict, src_dir: Path) -> int:
+    """The source chunk of an init = "state" start: ``state_chunk``, checked, or the last completed one."""
+    done = source_chunks(src_dir)
+    k = p["state_chunk"]
+    if k is None:
+        if not done:
+            raise ValueError(f"parameter 'state_from' = {p['state_from']!r}: the source has no completed chunk with "
+                             f"a restart (restart/rst.K listed in state.json)")
+        k = done[-1]
+    elif k not in done:
+        have = f"{done[0]}..{done[-1]} ({len(done)} of them)" if done else "none"
+        raise ValueError(f"parameter 'state_chunk' = {k!r}: the source {src_dir} has no completed chunk {k} with "
+                         f"restart/rst.{k} (completed chunks with a restart: {have})")
+    return k
+
+
+def source_state(p: dict) -> dict:
+    """The source of an init = "state" scene, checked (ValueError naming the parameter): the source's scene.json,
+    its geometry rebuilt with the atoms of ``restart/rst.K`` (positions wrapped into the box, velocities, angular
+    velocities) and the record of where it came from (scene.json's ``state_source``)."""
+    from .geometry import Geometry
+
+    src_dir = Path(p["state_from"])
+    scj = src_dir / "scene.json"
+    if not scj.is_file():
+        raise ValueError(f"parameter 'state_from' = {p['state_from']!r}: no scene.json in {src_dir} (a lammps_inputs "
+                         f"run folder is needed; {SCENE_KEYS['state_from'][1]})")
+    ssc = json.loads(scj.read_text())
+    sp, gd = ssc.get("params", {}), ssc.get("geometry", {})
+    _check_state_match(p, ssc, src_dir)
+    k = _state_chunk(p, src_dir)
+    rst = src_dir / "restart" / f"rst.{k}"
+    a = read_restart_atoms(rst)
+    counts = ssc["atoms"]
+    n = int(counts["n_atoms"])
+    if len(a["id"]) != n or not np.array_equal(a["id"], np.arange(1, n + 1)):
+        raise ValueError(f"parameter 'state_from': {rst} holds {len(a['id'])} atoms, not the ids 1..{n} of the "
+                         f"source's scene.json")
+    sel = {}
+    for name, t in (("flow", TYPE_FLOW), ("bottom", TYPE_BOTTOM), ("top", TYPE_TOP)):
+        i0, i1 = counts[f"ids_{name}"]
+        sel[name] = slice(i0 - 1, i1)
+        if not np.all(a["type"][sel[name]] == t):
+            raise ValueError(f"parameter 'state_from': atoms {i0}..{i1} of {rst} are not all of type {t} ({name})")
+    (xlo, xhi), (zlo, zhi) = (float(gd["xlo"]), float(gd["xhi"])), (float(gd["zlo"]), float(gd["zhi"]))
+    x = np.array(a["x"], float)
+    x[:, 0] = xlo + np.mod(x[:, 0] - xlo, xhi - xlo)
+    x[:, 2] = zlo + np.mod(x[:, 2] - zlo, zhi - zlo)
+    v = np.array(a["v"], float)
+    H = float(ssc["H"])
+    wall_dev = max(float(np.max(np.abs(x[sel["bottom"], 1] + 0.5))), float(np.max(np.abs(x[sel["top"], 1] - H - 0.5))),
+                   float(np.max(np.abs(v[sel["bottom"]]))),
+                   float(np.max(np.abs(v[sel["top"]] - np.array([TOP_WALL_VELOCITY, 0.0, 0.0])))))
+    if wall_dev > 1e-9:
+        raise ValueError(f"parameter 'state_from': the glued spheres of {rst} are off their walls (largest deviation "
+                         f"{wall_dev:.3g} from y = -0.5 / H + 0.5, v = 0 / (V, 0, 0))")
+    kw = {f.name: gd[f.name] for f in dataclasses.fields(Geometry) if f.name not in _ARRAY_FIELDS}
+    if kw["pocket_depth_material"] is None:
+        kw["pocket_depth_material"] = math.nan
+    t_src = float(a["step"]) * float(ssc["dt"])
+    note = (f"state start: atoms of {rst.resolve()} (source e = {float(ssc['e']):g}, chunk {k}, t = {t_src:.6g} d/V); "
+            f"top glued spheres shifted by the source's wall motion")
+    kw.update(init="state", pos_flow=x[sel["flow"]], vel_flow=v[sel["flow"]], pos_bottom=x[sel["bottom"]],
+              pos_top=x[sel["top"]], notes=tuple(gd.get("notes", [])) + (note,))
+    record = {"path": str(src_dir.resolve()), "chunk": int(k), "restart": str(rst.resolve()), "step": a["step"],
+              "time": t_src, "time_lammps": a["time"], "e": float(ssc["e"]), "kn": float(ssc["kn"]),
+              "dt": float(ssc["dt"]), "nc": sp.get("nc"), "init": ssc.get("init"), "N": int(ssc["N"]),
+              "max_abs_omega": float(np.max(np.abs(a["omega"]))),
+              "origin": ssc.get("state_source"),
+              "definition": "the new run starts at t = 0 from the positions, velocities and angular velocities of "
+                            "every atom of the source's restart/rst.K (end of its chunk K, at the source's time "
+                            "'time' = step x dt); 'origin': the source's own state_source (a chain of continuations)"}
+    return {"geometry": Geometry(**kw), "omega_flow": np.array(a["omega"], float)[sel["flow"]], "scene": ssc,
+            "record": record}
+
+
+def _make_state_scene(p: dict, src: dict, outdir: Path) -> dict:
+    """The scene of an init = "state" start (``source_state`` checked it): the source's geometry and atoms, the new
+    e. k_n: the source's unless ``kn`` is given, dt = t_c/nc at the new e (contact_model)."""
+    from .contact import contact_model
+
+    geom, ssc = src["geometry"], src["scene"]
+    notes: list[str] = []
+    kn_src = float(ssc["kn"])
+    kn = kn_src if p["kn"] is None else p["kn"]
+    contact = contact_model(p["e"], kn=kn, nc=p["nc"], fr_tol=p["fr_tol"], kn_over_sigma_min=p["kn_over_sigma_min"])
+    stiff = {"source": "state source (k_n of the source run)" if p["kn"] is None else "given", "kn": float(contact.kn),
+             "kn_source": kn_src, "theory_wall": p["theory_wall"], "theory_converged": False,
+             "theory_message": "not used (init = 'state': the stiffness of the source run)",
+             "why": str(getattr(contact, "why", ""))}
+    if not math.isclose(float(contact.kn), kn_src, rel_tol=1e-12):
+        notes.append(f"k_n = {contact.kn:g} differs from the source's {kn_src:g}: the source's overlaps carry "
+                     f"{contact.kn / kn_src:.4g} times their elastic energy at t = 0")
+    notes.append(f"dt = {contact.dt:.6g} (t_c/{p['nc']:g} at e = {p['e']:g}) against the source's {float(ssc['dt']):.6g}")
+    deck, counts, flat = _write_deck(p, geom, contact, float(geom.nu_bar), outdir, omega_flow=src["omega_flow"])
+    scene = _scene_record(p, geom, contact, stiff, deck, counts, flat, float(geom.nu_bar), notes)
+    scene["state_source"] = src["record"]
     write_json_atomic(outdir / "scene.json", scene, sort_keys=True, nonfinite_to_null=True)
     return scene
 
@@ -269,7 +469,7 @@ def _note_unreachable_rest(geom, H: float, notes: list) -> None:
                      f"there is no gravity, so nothing will ever move (the runner will report not_steady)")
 
 
-def _write_deck(p: dict, geom, contact, nu_bar: float, outdir: Path) -> tuple[dict, dict, dict]:
+def _write_deck(p: dict, geom, contact, nu_bar: float, outdir: Path, omega_flow=None) -> tuple[dict, dict, dict]:
     """Write data.couette and in.couette; returns the deck settings (scene.json's ``deck``), the atom counts and
     whether the flat walls are included."""
     from .contact import interaction_commands
@@ -282,7 +482,7 @@ def _write_deck(p: dict, geom, contact, nu_bar: float, outdir: Path) -> tuple[di
     n_atoms = len(np.atleast_2d(geom.pos_flow)) + len(np.atleast_2d(geom.pos_bottom)) + len(np.atleast_2d(geom.pos_top))
     chunk_time = p["chunk_time"] or auto_chunk_time(n_atoms, dt, p["steady_window"])
     chunk_steps = max(sample_every, int(round(chunk_time / dt / sample_every)) * sample_every)
-    counts = _deck.write_data(outdir / "data.couette", geom, float(contact.rho_glued))
+    counts = _deck.write_data(outdir / "data.couette", geom, float(contact.rho_glued), omega_flow=omega_flow)
     flat = flat_walls_needed(geom)
     lines = interaction_commands(contact, p["H"], top_velocity=TOP_WALL_VELOCITY, flat_walls=flat["needed"])
     if isinstance(lines, str):
