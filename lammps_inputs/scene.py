@@ -242,6 +242,9 @@ def make_scene(params: dict, outdir) -> dict:
 
     outdir = Path(outdir)
     if p["init"] == "state":
+        if outdir.resolve() == Path(p["state_from"]).resolve():
+            raise ValueError(f"parameter 'state_from' = {p['state_from']!r} is the new scene's own folder: a "
+                             f"continuation needs a folder of its own (it would overwrite its source's scene)")
         src = source_state(p)                      # every check before anything is written
         outdir.mkdir(parents=True, exist_ok=True)
         return _make_state_scene(p, src, outdir)

@@ -135,3 +135,7 @@ def test_state_parameters_are_validated(source, tmp_path):
         scene.make_scene(dict(CONT, init="state", state_from=str(tmp_path)), tmp_path / "d")
     with pytest.raises(ValueError, match="parameter 'init' = 'restart' is not allowed"):
         scene.make_scene(dict(CONT, init="restart"), tmp_path / "e")
+    before = (source / "scene.json").read_bytes()
+    with pytest.raises(ValueError, match="parameter 'state_from' = .* is the new scene's own folder"):
+        scene.make_scene(dict(CONT, init="state", state_from=str(source)), source)
+    assert (source / "scene.json").read_bytes() == before
