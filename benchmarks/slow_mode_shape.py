@@ -571,8 +571,10 @@ def plot_shapes(rows, path: Path):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def fit_arguments(doc: str, argv=None) -> argparse.Namespace:
+    """The command line of the mode-shape fit (runs, --bin, --t0, --ref, --boot, --plot), shared with
+    benchmarks/slow_mode_wall.py, which runs the same fit; prints the fit's settings and the machine load."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--bin", type=float, default=100.0)
     ap.add_argument("--t0", type=float, default=200.0)
@@ -580,10 +582,19 @@ def main(argv=None):
     ap.add_argument("--boot", type=int, default=200)
     ap.add_argument("--plot", type=Path)
     a = ap.parse_args(argv)
-    c0 = time.process_time()
-    print(f"# benchmarks/slow_mode_shape.py: bins {a.bin:g} d/V, window t >= {a.t0:g}, reference = mean of the last "
+    return a
+
+
+def print_fit_settings(script: str, a: argparse.Namespace) -> None:
+    print(f"# benchmarks/{script}: bins {a.bin:g} d/V, window t >= {a.t0:g}, reference = mean of the last "
           f"{a.ref:g} d/V, {a.boot} block-bootstrap replicates; load average {os.getloadavg()[0]:.1f} on "
           f"{os.cpu_count()} cores (shared machine)")
+
+
+def main(argv=None):
+    a = fit_arguments(__doc__, argv)
+    c0 = time.process_time()
+    print_fit_settings("slow_mode_shape.py", a)
     cache, rows = {}, []
     for p in a.runs:
         rows.append(analyse_run(p, a, cache))

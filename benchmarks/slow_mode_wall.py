@@ -54,16 +54,15 @@ costs, the calibration of the same test on the DEM.  Quantities:
 """
 from __future__ import annotations
 
-import argparse
 import math
-import os
 import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from benchmarks.slow_mode_shape import OBS, WALLS, H, _pm, _seed_mean, analyse_run, split_fields
+from benchmarks.slow_mode_shape import (OBS, WALLS, H, _pm, _seed_mean, analyse_run, fit_arguments,
+                                        print_fit_settings, split_fields)
 from theory.walls import richman_h
 
 IX = {k: i for i, k in enumerate(OBS)}
@@ -551,18 +550,9 @@ def plot(rows, summ, path: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("runs", nargs="+", type=Path)
-    ap.add_argument("--bin", type=float, default=100.0)
-    ap.add_argument("--t0", type=float, default=200.0)
-    ap.add_argument("--ref", type=float, default=1000.0)
-    ap.add_argument("--boot", type=int, default=200)
-    ap.add_argument("--plot", type=Path)
-    a = ap.parse_args(argv)
+    a = fit_arguments(__doc__, argv)
     c0 = time.process_time()
-    print(f"# benchmarks/slow_mode_wall.py: bins {a.bin:g} d/V, window t >= {a.t0:g}, reference = mean of the last "
-          f"{a.ref:g} d/V, {a.boot} block-bootstrap replicates; load average {os.getloadavg()[0]:.1f} on "
-          f"{os.cpu_count()} cores (shared machine)")
+    print_fit_settings("slow_mode_wall.py", a)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rows = analyse(a.runs, a)

@@ -115,6 +115,8 @@ def test_same_e_continues_the_source(source, tmp_path):
 @pytest.mark.parametrize("key, value", [("H", 9.0), ("Lx", 8.0), ("psi", math.pi / 4), ("wall", "disordered"),
                                         ("seed", 4), ("nu_bar", 0.3)])
 def test_geometry_mismatch_is_refused_before_lammps(source, tmp_path, monkeypatch, key, value):
+    # not a mock of LAMMPS: a tripwire. The claim under test is that a mismatched continuation is refused before
+    # anything is written or run, so starting LAMMPS at all (engine.lammps) must fail the test
     def no_lammps(*a, **k):
         raise AssertionError("LAMMPS was started for a refused continuation")
 
